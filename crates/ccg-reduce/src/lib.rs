@@ -1,0 +1,1 @@
+//! Sound order reduction of CCGs, adaptive enclosing polygons and the compact broadcast message

@@ -1,0 +1,1 @@
+//! Synchronized distributed set-based observer and formation controller (TDMA)

@@ -1,0 +1,1 @@
+//! The paper's experiments: AUV formation and drone fire detection, figures and summaries

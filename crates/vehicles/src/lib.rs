@@ -1,0 +1,1 @@
+//! Vehicle models: Medusa AUV 3-DOF dynamics with velocity tracker, and drones

@@ -1,1 +1,68 @@
-//! placeholder
+//! # ccg-core: constrained convex generators
+//!
+//! A *constrained convex generator* (CCG) [RS, Def. 1] is
+//!
+//! $$ \mathcal Z = \{ G\xi + c : A\xi = b,\ \xi \in C_1 \times \dots \times C_p \} \subset \mathbb R^n, $$
+//!
+//! where each `C_j` is a unit ℓ∞, ℓ2 or ℓ1 ball, a second-order cone or an
+//! orthant ([`Block`]). CCGs contain zonotopes, constrained zonotopes,
+//! ellipsoids and their intersections, and are closed under the operations of
+//! set-based estimation:
+//!
+//! * exact: [`Ccg::linear_map`], [`Ccg::affine_map`], [`Ccg::minkowski_sum`],
+//!   [`Ccg::cartesian_product`], [`Ccg::intersect_mapped`] (`Z ∩_R Y`, with the
+//!   coupling rows the paper's Def. 2 omits), [`Ccg::intersect_halfspace`],
+//!   [`Ccg::project`];
+//! * certified queries (Clarabel): [`Ccg::support`] / [`SupportSolver`],
+//!   [`Ccg::emptiness`], [`Ccg::contains_point`], [`Ccg::interval_hull`],
+//!   [`Ccg::center`], and for planar sets [`Ccg::outer_polygon`],
+//!   [`Ccg::inner_polygon`], [`Ccg::area_bounds`].
+//!
+//! ## Soundness
+//! No number taken from the solver is trusted as is. A support value is the
+//! weak-duality bound `dᵀc + bᵀλ + Σ_j σ_{C_j}(G_jᵀd − A_jᵀλ)` evaluated with
+//! outward rounding at the solver's multipliers — an upper bound for *any*
+//! `λ` — so every outer approximation built from it (boxes, polygons, areas)
+//! is an outer bound even when a solve is inexact or fails. Emptiness is
+//! claimed only with a checked Farkas certificate; answers near a boundary are
+//! reported as undecided, with their margin.
+//!
+//! ## Example
+//! ```
+//! use ccg_core::{Ccg, Emptiness};
+//! // A disc intersected with a box: area between the two.
+//! let disc = Ccg::ball_l2(&[0.0, 0.0], 1.0).unwrap();
+//! let square = Ccg::interval(&[-0.5, -2.0], &[2.0, 2.0]).unwrap();
+//! let cap = disc.intersect(&square).unwrap();
+//! let area = cap.area_bounds(1e-3, 512).unwrap();
+//! assert!(area.outer < std::f64::consts::PI && area.inner > 0.5);
+//! assert!(matches!(cap.emptiness().unwrap(), Emptiness::NonEmpty { .. }));
+//! ```
+//!
+//! References are keyed as in `docs/references.md`: [RS] is the cooperative
+//! navigation paper (Rego & Silvestre), [Scott16] is Scott et al. (2016).
+//!
+//! Layering: this crate knows nothing of vehicles, fleets or messages.
+
+mod block;
+mod ccg;
+mod construct;
+mod error;
+#[cfg(feature = "serde")]
+mod json;
+pub mod measure;
+pub mod query;
+mod solve;
+#[cfg(feature = "testkit")]
+pub mod testkit;
+
+pub use block::Block;
+pub use ccg::Ccg;
+pub use error::{CcgError, Result};
+pub use query::emptiness::{Containment, EMPTINESS_TOL, Emptiness};
+pub use query::hull::IntervalHull;
+pub use query::polygon::{AreaBounds, PlanarSampler, SupportSample, outer_vertices, polygon_area};
+pub use query::support::{Certificate, SupportBound, SupportSolver};
+
+/// Re-export of the matrix crate used in the public API.
+pub use faer;

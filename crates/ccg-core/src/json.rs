@@ -1,0 +1,1 @@
+//! JSON layout of a CCG (feature `serde`). Filled in by the serde work.

@@ -1,0 +1,6 @@
+//! Queries on CCGs; each one that needs a conic solve returns a sound answer.
+
+pub mod emptiness;
+pub mod hull;
+pub mod polygon;
+pub mod support;

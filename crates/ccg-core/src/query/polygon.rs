@@ -1,0 +1,285 @@
+//! Planar sets: outer and inner polygons from support queries, and area bounds.
+//!
+//! For directions `d_k = (cos θ_k, sin θ_k)` with certified values `h_k`:
+//! * the **outer polygon** `⋂_k {x : d_kᵀx ≤ h_k}` contains the set; its
+//!   vertices are the intersections of consecutive support lines;
+//! * the **inner polygon** `conv{x_k}` of the support points lies in the set (up
+//!   to the solver's feasibility tolerance).
+//!
+//! Hence `area(inner) ≤ area(Z) ≤ area(outer)`. [`Ccg::area_bounds`] refines
+//! adaptively: it bisects the angular gap whose outer vertex lies farthest
+//! outside the inner chord (largest gap triangle) until the relative gap is met.
+
+use std::f64::consts::PI;
+
+use crate::ccg::Ccg;
+use crate::error::{CcgError, Result};
+use crate::query::support::SupportSolver;
+
+/// One certified support sample of a planar set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupportSample {
+    /// Direction angle `θ` in radians.
+    pub angle: f64,
+    /// Certified upper bound of `h(d(θ))`.
+    pub upper: f64,
+    /// Support point (approximately in the set).
+    pub point: [f64; 2],
+}
+
+/// Area bounds `inner ≤ area ≤ outer` of a planar set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AreaBounds {
+    /// Area of the inner polygon (lower bound, up to solver tolerance).
+    pub inner: f64,
+    /// Area of the outer polygon (guaranteed upper bound).
+    pub outer: f64,
+    /// Number of support directions used.
+    pub directions: usize,
+}
+
+impl AreaBounds {
+    /// `(outer − inner) / outer` (0 for a degenerate set).
+    pub fn relative_gap(&self) -> f64 {
+        if self.outer > 0.0 {
+            (self.outer - self.inner) / self.outer
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Shoelace area of a closed polygon (vertices in order).
+pub fn polygon_area(vertices: &[[f64; 2]]) -> f64 {
+    let n = vertices.len();
+    if n < 3 {
+        return 0.0;
+    }
+    // Shift to the first vertex to limit cancellation.
+    let o = vertices[0];
+    let mut s = 0.0;
+    for i in 1..n - 1 {
+        let (a, b) = (vertices[i], vertices[i + 1]);
+        s += (a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1]);
+    }
+    0.5 * s.abs()
+}
+
+fn dir(angle: f64) -> [f64; 2] {
+    [angle.cos(), angle.sin()]
+}
+
+/// Intersection of the lines `d(a)ᵀx = ha` and `d(b)ᵀx = hb`.
+fn line_intersection(a: f64, ha: f64, b: f64, hb: f64) -> [f64; 2] {
+    let (da, db) = (dir(a), dir(b));
+    let det = da[0] * db[1] - da[1] * db[0];
+    [
+        (ha * db[1] - hb * da[1]) / det,
+        (da[0] * hb - db[0] * ha) / det,
+    ]
+}
+
+/// Vertices of the outer polygon of sorted samples (consecutive angles `< π` apart).
+pub fn outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
+    let n = samples.len();
+    (0..n)
+        .map(|k| {
+            let (s, t) = (&samples[k], &samples[(k + 1) % n]);
+            line_intersection(s.angle, s.upper, t.angle, t.upper)
+        })
+        .collect()
+}
+
+fn check_planar(set: &Ccg, op: &'static str) -> Result<()> {
+    if set.dim() != 2 {
+        return Err(CcgError::DimensionMismatch {
+            op,
+            expected: 2,
+            found: set.dim(),
+        });
+    }
+    Ok(())
+}
+
+/// Collects certified samples of a planar set, reusing one solver.
+pub struct PlanarSampler<'a> {
+    solver: SupportSolver<'a>,
+}
+
+impl<'a> PlanarSampler<'a> {
+    /// Prepares sampling of a planar set.
+    ///
+    /// # Errors
+    /// [`CcgError::DimensionMismatch`] unless `dim = 2`.
+    pub fn new(set: &'a Ccg) -> Result<Self> {
+        check_planar(set, "PlanarSampler")?;
+        Ok(PlanarSampler {
+            solver: SupportSolver::new(set)?,
+        })
+    }
+
+    /// A certified sample at `angle`.
+    ///
+    /// # Errors
+    /// [`CcgError::Unbounded`] if the set is unbounded in that direction;
+    /// [`CcgError::EmptySet`] if it is proved empty.
+    pub fn sample(&mut self, angle: f64) -> Result<SupportSample> {
+        let d = dir(angle);
+        let s = self.solver.support(&d)?;
+        if !s.upper.is_finite() {
+            return Err(CcgError::Unbounded {
+                op: "planar support",
+            });
+        }
+        // Without a primal point, use the foot of the support line nearest the
+        // centre: only the outer bound is then meaningful.
+        let point = match s.point {
+            Some(p) => [p[0], p[1]],
+            None => {
+                let c = self.solver.set().c();
+                let off = s.upper - (d[0] * c[0] + d[1] * c[1]);
+                [c[0] + off * d[0], c[1] + off * d[1]]
+            }
+        };
+        Ok(SupportSample {
+            angle,
+            upper: s.upper,
+            point,
+        })
+    }
+
+    /// Certified samples at `k ≥ 3` uniformly spaced angles starting at `offset`.
+    ///
+    /// # Errors
+    /// As [`PlanarSampler::sample`]; `InvalidArgument` if `k < 3`.
+    pub fn uniform(&mut self, k: usize, offset: f64) -> Result<Vec<SupportSample>> {
+        if k < 3 {
+            return Err(CcgError::InvalidArgument {
+                op: "uniform samples",
+                reason: format!("need at least 3 directions, got {k}"),
+            });
+        }
+        (0..k)
+            .map(|i| self.sample(offset + 2.0 * PI * i as f64 / k as f64))
+            .collect()
+    }
+}
+
+/// Area of the "gap triangle" between samples `s` and `t`: the outer vertex and
+/// the inner chord `x_s x_t`.
+fn gap(s: &SupportSample, t: &SupportSample) -> f64 {
+    let v = line_intersection(s.angle, s.upper, t.angle, t.upper);
+    let (p, q) = (s.point, t.point);
+    0.5 * ((q[0] - p[0]) * (v[1] - p[1]) - (v[0] - p[0]) * (q[1] - p[1])).abs()
+}
+
+impl Ccg {
+    /// Outer polygon from `k` uniformly spaced certified support lines
+    /// (counter-clockwise vertices). Contains the set.
+    ///
+    /// # Soundness
+    /// Outer bound: every edge lies on a certified support line.
+    ///
+    /// # Errors
+    /// Not planar, `k < 3`, unbounded or empty set.
+    pub fn outer_polygon(&self, k: usize) -> Result<Vec<[f64; 2]>> {
+        let samples = PlanarSampler::new(self)?.uniform(k, 0.0)?;
+        Ok(outer_vertices(&samples))
+    }
+
+    /// Inner polygon: the support points of `k` uniformly spaced directions
+    /// (counter-clockwise). Lies in the set up to solver tolerance.
+    ///
+    /// # Errors
+    /// As [`Ccg::outer_polygon`].
+    pub fn inner_polygon(&self, k: usize) -> Result<Vec<[f64; 2]>> {
+        let samples = PlanarSampler::new(self)?.uniform(k, 0.0)?;
+        Ok(samples.iter().map(|s| s.point).collect())
+    }
+
+    /// Area bounds `inner ≤ area ≤ outer`, refined adaptively until
+    /// `(outer − inner) ≤ rel_gap · outer` or `max_directions` is reached.
+    ///
+    /// # Soundness
+    /// `outer` is a guaranteed upper bound (certified support lines);
+    /// `inner` is a lower bound up to the solver's feasibility tolerance.
+    ///
+    /// # Errors
+    /// Not planar, unbounded or empty set; `InvalidArgument` for a non-positive
+    /// or non-finite `rel_gap`.
+    ///
+    /// # Examples
+    /// ```
+    /// use ccg_core::Ccg;
+    /// let disc = Ccg::ball_l2(&[0.0, 0.0], 1.0).unwrap();
+    /// let a = disc.area_bounds(1e-3, 512).unwrap();
+    /// assert!(a.inner <= std::f64::consts::PI && std::f64::consts::PI <= a.outer);
+    /// assert!(a.relative_gap() <= 1e-3);
+    /// ```
+    pub fn area_bounds(&self, rel_gap: f64, max_directions: usize) -> Result<AreaBounds> {
+        if !(rel_gap.is_finite() && rel_gap > 0.0) {
+            return Err(CcgError::InvalidArgument {
+                op: "area_bounds",
+                reason: format!("relative gap must be positive and finite, got {rel_gap}"),
+            });
+        }
+        let mut sampler = PlanarSampler::new(self)?;
+        let mut samples = sampler.uniform(8, 0.0)?;
+        loop {
+            let inner = polygon_area(&samples.iter().map(|s| s.point).collect::<Vec<_>>());
+            let outer = polygon_area(&outer_vertices(&samples));
+            let bounds = AreaBounds {
+                inner,
+                outer,
+                directions: samples.len(),
+            };
+            if bounds.outer - bounds.inner <= rel_gap * bounds.outer
+                || samples.len() >= max_directions.max(8)
+            {
+                return Ok(bounds);
+            }
+            // Bisect the largest gaps (up to a quarter of the edges per round).
+            let n = samples.len();
+            let mut gaps: Vec<(f64, usize)> = (0..n)
+                .map(|k| (gap(&samples[k], &samples[(k + 1) % n]), k))
+                .collect();
+            gaps.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let budget = (max_directions.saturating_sub(n)).min(n.div_ceil(4)).max(1);
+            let target = (outer - inner) / n as f64;
+            let mut new = Vec::new();
+            for &(g, k) in gaps.iter().take(budget) {
+                if g < 0.25 * target && !new.is_empty() {
+                    break;
+                }
+                let a = samples[k].angle;
+                let mut b = samples[(k + 1) % n].angle;
+                if b <= a {
+                    b += 2.0 * PI;
+                }
+                new.push(sampler.sample(0.5 * (a + b))?);
+            }
+            for mut s in new {
+                s.angle = s.angle.rem_euclid(2.0 * PI);
+                samples.push(s);
+            }
+            samples.sort_by(|a, b| a.angle.total_cmp(&b.angle));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shoelace_unit_square() {
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        assert!((polygon_area(&sq) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lines_intersect_at_corner() {
+        let v = line_intersection(0.0, 1.0, PI / 2.0, 2.0);
+        assert!((v[0] - 1.0).abs() < 1e-12 && (v[1] - 2.0).abs() < 1e-12);
+    }
+}

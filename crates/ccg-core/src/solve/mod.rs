@@ -1,0 +1,381 @@
+//! The only module that talks to Clarabel: problem assembly, solver reuse and
+//! the certification of every bound taken from a solve.
+//!
+//! # Conic encoding
+//! Variables are `(ξ, u, t)`: the generator coefficients, one auxiliary vector
+//! per ℓ1 block (`|ξ_i| ≤ u_i`, `Σu ≤ 1`) and, for the emptiness test only, the
+//! scale `t`. Rows, in Clarabel's form `A x + s = b, s ∈ K`:
+//!
+//! | constraint | rows | cone |
+//! |---|---|---|
+//! | `Aξ = b` (+ extra equalities) | `A`, `b` | zero |
+//! | `‖ξ‖_∞ ≤ 1` (or `≤ t`) | `±ξ_i (−t) + s = 1 (0)` | non-negative, `2k` |
+//! | `‖ξ‖₂ ≤ 1` (or `≤ t`) | `(−t) + s₀ = 1 (0)`, `−ξ_i + s_i = 0` | second order, `k + 1` |
+//! | `‖ξ‖₁ ≤ 1` (or `≤ t`) | `ξ_i − u_i + s = 0`, `−ξ_i − u_i + s = 0`, `Σu (−t) + s = 1 (0)` | non-negative, `2k + 1` |
+//! | second-order cone | `−ξ_i + s_i = 0` | second order, `k` |
+//! | `ξ ≥ 0` | `−ξ_i + s_i = 0` | non-negative, `k` |
+//!
+//! Presolve and zero dropping are disabled so that `q` can be updated in
+//! place between support queries on the same set (the KKT structure and its
+//! symbolic factorisation are reused; Clarabel has no warm start).
+
+mod certify;
+
+pub(crate) use certify::dual_bound;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+use crate::block::Block;
+use crate::ccg::Ccg;
+use crate::error::{CcgError, Result};
+
+/// Outcome class of one conic solve, in our own words (no Clarabel types leak).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SolveStatus {
+    /// Solved to the requested or reduced accuracy.
+    Solved,
+    /// The solver claims primal infeasibility (to be certified by the caller).
+    Infeasible,
+    /// The solver claims dual infeasibility (unbounded objective).
+    Unbounded,
+    /// Anything else: iteration limit, numerical error, lack of progress.
+    Failed(&'static str),
+}
+
+fn map_status(s: SolverStatus) -> SolveStatus {
+    match s {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => SolveStatus::Solved,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            SolveStatus::Infeasible
+        }
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => SolveStatus::Unbounded,
+        SolverStatus::MaxIterations => SolveStatus::Failed("iteration limit"),
+        SolverStatus::MaxTime => SolveStatus::Failed("time limit"),
+        SolverStatus::NumericalError => SolveStatus::Failed("numerical error"),
+        SolverStatus::InsufficientProgress => SolveStatus::Failed("insufficient progress"),
+        SolverStatus::CallbackTerminated => SolveStatus::Failed("terminated by callback"),
+        SolverStatus::Unsolved => SolveStatus::Failed("not solved"),
+    }
+}
+
+/// Result of one solve: primal `ξ`, the equality multipliers `λ`, the scale `t`.
+#[derive(Debug, Clone)]
+pub(crate) struct RawSolution {
+    pub status: SolveStatus,
+    /// Generator coefficients `ξ` (length `n_g`).
+    pub xi: Vec<f64>,
+    /// Multipliers of the equality rows (length `n_eq`), same sign as the `λ` of
+    /// the weak-duality bound.
+    pub lambda: Vec<f64>,
+    /// The scale variable of the emptiness problem, if present.
+    pub t: Option<f64>,
+}
+
+/// What the assembled problem is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Mode {
+    /// `max (Gᵀd)ᵀξ` over the set's generator domain.
+    Support,
+    /// `min t` with every ball block scaled to radius `t` (Scott's test).
+    Scaled,
+}
+
+/// An assembled conic problem for one CCG (plus optional extra equalities),
+/// holding a Clarabel solver whose `q` is updated in place.
+pub(crate) struct ConicProblem {
+    solver: DefaultSolver<f64>,
+    n_xi: usize,
+    n_eq: usize,
+    n_vars: usize,
+    t_index: Option<usize>,
+}
+
+/// Solver settings used everywhere: quiet, default accuracy, no presolve and no
+/// zero dropping (so data updates are allowed).
+pub(crate) fn settings() -> DefaultSettings<f64> {
+    let mut s = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .input_sparse_dropzeros(false)
+        .max_iter(200)
+        .build()
+        .unwrap_or_default();
+    s.verbose = false;
+    s.presolve_enable = false;
+    s.input_sparse_dropzeros = false;
+    s
+}
+
+impl ConicProblem {
+    /// Assembles the problem for `set`, with extra equality rows `E ξ = f`
+    /// appended after `Aξ = b` (given as dense rows over `ξ`).
+    pub(crate) fn new(set: &Ccg, extra_rows: &[(Vec<f64>, f64)], mode: Mode) -> Result<Self> {
+        let n_xi = set.n_generators();
+        let n_aux: usize = set
+            .blocks()
+            .iter()
+            .map(|b| if let Block::L1(k) = b { *k } else { 0 })
+            .sum();
+        let t_index = match mode {
+            Mode::Scaled => Some(n_xi + n_aux),
+            Mode::Support => None,
+        };
+        let n_vars = n_xi + n_aux + usize::from(t_index.is_some());
+
+        let mut rows: Vec<usize> = Vec::new();
+        let mut cols: Vec<usize> = Vec::new();
+        let mut vals: Vec<f64> = Vec::new();
+        let mut rhs: Vec<f64> = Vec::new();
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        let mut push = |r: usize, c: usize, v: f64| {
+            rows.push(r);
+            cols.push(c);
+            vals.push(v);
+        };
+
+        // Equalities.
+        let a = set.a();
+        let mut r = 0;
+        for i in 0..set.n_constraints() {
+            for j in 0..n_xi {
+                let v = a[(i, j)];
+                if v != 0.0 {
+                    push(r, j, v);
+                }
+            }
+            rhs.push(set.b()[i]);
+            r += 1;
+        }
+        for (row, f) in extra_rows {
+            for (j, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    push(r, j, v);
+                }
+            }
+            rhs.push(*f);
+            r += 1;
+        }
+        let n_eq = r;
+        if n_eq > 0 {
+            cones.push(SupportedConeT::ZeroConeT(n_eq));
+        }
+
+        let mut nonneg_run = 0usize;
+        let flush = |cones: &mut Vec<SupportedConeT<f64>>, run: &mut usize| {
+            if *run > 0 {
+                cones.push(SupportedConeT::NonnegativeConeT(*run));
+                *run = 0;
+            }
+        };
+        // Right-hand side of a "≤ radius" row: 1 for support, 0 (with −t) when scaled.
+        let radius_rhs = if t_index.is_some() { 0.0 } else { 1.0 };
+        let mut aux = n_xi;
+        for (blk, range) in set.block_ranges() {
+            match blk {
+                Block::Linf(_) => {
+                    for j in range {
+                        for sign in [1.0, -1.0] {
+                            push(r, j, sign);
+                            if let Some(t) = t_index {
+                                push(r, t, -1.0);
+                            }
+                            rhs.push(radius_rhs);
+                            r += 1;
+                            nonneg_run += 1;
+                        }
+                    }
+                }
+                Block::L2(k) => {
+                    flush(&mut cones, &mut nonneg_run);
+                    if let Some(t) = t_index {
+                        push(r, t, -1.0);
+                    }
+                    rhs.push(radius_rhs);
+                    r += 1;
+                    for j in range {
+                        push(r, j, -1.0);
+                        rhs.push(0.0);
+                        r += 1;
+                    }
+                    cones.push(SupportedConeT::SecondOrderConeT(k + 1));
+                }
+                Block::L1(k) => {
+                    for (off, j) in range.enumerate() {
+                        let u = aux + off;
+                        push(r, j, 1.0);
+                        push(r, u, -1.0);
+                        rhs.push(0.0);
+                        push(r + 1, j, -1.0);
+                        push(r + 1, u, -1.0);
+                        rhs.push(0.0);
+                        r += 2;
+                        nonneg_run += 2;
+                    }
+                    for off in 0..k {
+                        push(r, aux + off, 1.0);
+                    }
+                    if let Some(t) = t_index {
+                        push(r, t, -1.0);
+                    }
+                    rhs.push(radius_rhs);
+                    r += 1;
+                    nonneg_run += 1;
+                    aux += k;
+                }
+                Block::SecondOrderCone(k) => {
+                    flush(&mut cones, &mut nonneg_run);
+                    for j in range {
+                        push(r, j, -1.0);
+                        rhs.push(0.0);
+                        r += 1;
+                    }
+                    cones.push(SupportedConeT::SecondOrderConeT(k));
+                }
+                Block::NonNegative(_) => {
+                    for j in range {
+                        push(r, j, -1.0);
+                        rhs.push(0.0);
+                        r += 1;
+                        nonneg_run += 1;
+                    }
+                }
+            }
+        }
+        if let Some(t) = t_index {
+            // t ≥ 0 (implied by any ball block; explicit for cone-only sets).
+            push(r, t, -1.0);
+            rhs.push(0.0);
+            r += 1;
+            nonneg_run += 1;
+        }
+        flush(&mut cones, &mut nonneg_run);
+
+        let a_csc = CscMatrix::new_from_triplets(r, n_vars, rows, cols, vals);
+        let p = CscMatrix::<f64>::zeros((n_vars, n_vars));
+        let mut q = vec![0.0; n_vars];
+        if let Some(t) = t_index {
+            q[t] = 1.0;
+        }
+        let solver = DefaultSolver::new(&p, &q, &a_csc, &rhs, &cones, settings()).map_err(|e| {
+            CcgError::SolveFailed {
+                query: "assemble",
+                reason: e.to_string(),
+            }
+        })?;
+        Ok(ConicProblem {
+            solver,
+            n_xi,
+            n_eq,
+            n_vars,
+            t_index,
+        })
+    }
+
+    /// Solves `min qᵀx` where `q` is `q_xi` on the `ξ` variables (and `1` on
+    /// `t` in scaled mode). Reuses the assembled KKT structure.
+    pub(crate) fn solve(&mut self, q_xi: Option<&[f64]>) -> Result<RawSolution> {
+        if let Some(q_xi) = q_xi {
+            let mut q = vec![0.0; self.n_vars];
+            q[..self.n_xi].copy_from_slice(q_xi);
+            if let Some(t) = self.t_index {
+                q[t] = 1.0;
+            }
+            self.solver
+                .update_q(&q)
+                .map_err(|e| CcgError::SolveFailed {
+                    query: "update",
+                    reason: e.to_string(),
+                })?;
+        }
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let xi = sol.x[..self.n_xi].to_vec();
+        let lambda = sol.z[..self.n_eq].to_vec();
+        let t = self.t_index.map(|t| sol.x[t]);
+        let mut status = map_status(sol.status);
+        if status == SolveStatus::Solved && !(finite(&xi) && finite(&lambda)) {
+            status = SolveStatus::Failed("non-finite solution");
+        }
+        Ok(RawSolution {
+            status,
+            xi,
+            lambda,
+            t,
+        })
+    }
+}
+
+/// Interval hull of `{x : Hx ≤ k}` by `2n` linear programs on one assembled
+/// problem, padded outward by `1e-7·(1 + width)` per side.
+pub(crate) fn lp_box(h: faer::MatRef<'_, f64>, k: &[f64]) -> Result<crate::IntervalHull> {
+    let (m, n) = (h.nrows(), h.ncols());
+    let mut rows = Vec::new();
+    let mut cols = Vec::new();
+    let mut vals = Vec::new();
+    for i in 0..m {
+        for j in 0..n {
+            if h[(i, j)] != 0.0 {
+                rows.push(i);
+                cols.push(j);
+                vals.push(h[(i, j)]);
+            }
+        }
+    }
+    let a = CscMatrix::new_from_triplets(m, n, rows, cols, vals);
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let cones = [SupportedConeT::NonnegativeConeT(m)];
+    let mut solver =
+        DefaultSolver::new(&p, &vec![0.0; n], &a, k, &cones, settings()).map_err(|e| {
+            CcgError::SolveFailed {
+                query: "polytope box",
+                reason: e.to_string(),
+            }
+        })?;
+    let mut lo = vec![0.0; n];
+    let mut hi = vec![0.0; n];
+    for i in 0..n {
+        for sign in [1.0, -1.0] {
+            let mut q = vec![0.0; n];
+            q[i] = -sign;
+            solver.update_q(&q).map_err(|e| CcgError::SolveFailed {
+                query: "polytope box",
+                reason: e.to_string(),
+            })?;
+            solver.solve();
+            let sol = &solver.solution;
+            match map_status(sol.status) {
+                SolveStatus::Solved => {}
+                SolveStatus::Unbounded => {
+                    return Err(CcgError::Unbounded {
+                        op: "from_halfspaces",
+                    });
+                }
+                SolveStatus::Infeasible => {
+                    return Err(CcgError::EmptySet {
+                        op: "from_halfspaces",
+                    });
+                }
+                SolveStatus::Failed(why) => {
+                    return Err(CcgError::SolveFailed {
+                        query: "polytope box",
+                        reason: why.into(),
+                    });
+                }
+            }
+            let v = sol.x[i];
+            if sign > 0.0 {
+                hi[i] = v;
+            } else {
+                lo[i] = v;
+            }
+        }
+        let pad = 1e-7 * (1.0 + (hi[i] - lo[i]).abs());
+        lo[i] -= pad;
+        hi[i] += pad;
+    }
+    Ok(crate::IntervalHull { lo, hi })
+}

@@ -1,0 +1,1 @@
+//! Proptest strategies and oracles for soundness tests (feature `testkit`).

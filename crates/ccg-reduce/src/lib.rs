@@ -1,1 +1,20 @@
-//! Sound order reduction of CCGs, adaptive enclosing polygons and the compact broadcast message
+//! # ccg-reduce: sound order reduction and the compact broadcast message
+//!
+//! * [`planar`]: `ord_red` in the plane [RS, Sec. 2.5.2] — an adaptive enclosing
+//!   polygon with `2n − 2` sides built from certified support lines, whose
+//!   constrained-zonotope form [Scott16, Thm. 1] has order `n`.
+//! * [`message`]: the bandwidth-limited message of `6·n_transmit − 4` numbers
+//!   (the polygon's normals, offsets and centre), with a documented byte layout.
+//! * [`nd`]: `ord_red` for the fleet state in `ℝ^{2N}`: a guaranteed outer bound
+//!   of bounded order.
+//!
+//! Every reduction here returns an **outer** bound of its input.
+//!
+//! Layering: depends on `ccg-core` only; knows nothing of vehicles or fleets.
+
+mod error;
+pub mod message;
+pub mod nd;
+pub mod planar;
+
+pub use error::{MessageError, ReduceError, Result};

@@ -1,0 +1,1 @@
+//! The broadcast message codec (to be written).

@@ -1,0 +1,1 @@
+//! Order reduction in n dimensions (to be written).

@@ -1,0 +1,1 @@
+//! Planar order reduction (to be written).

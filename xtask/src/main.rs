@@ -1,1 +1,149 @@
-fn main() {}
+//! Repository automation, following the `cargo xtask` convention: a plain Rust
+//! program in the workspace, run through the alias in `.cargo/config.toml`.
+//!
+//! ```text
+//! cargo xtask reproduce-figures [--out DIR] [--quick]
+//! ```
+//!
+//! `reproduce-figures` builds and runs the `scenarios` binary in release mode
+//! (the numerics are always optimised), then checks what it wrote: every file
+//! of the run's manifest exists and is not empty, every expected figure exists
+//! as SVG, PNG and CSV, and the summary reports 100 % containment of the true
+//! positions. It prints the output folder and exits non-zero on any gap.
+//!
+//! This crate is std-only on purpose: keep it free of dependencies.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// The figure stems the paper's experiments must produce (Figs. 1–3, 5–12).
+const EXPECTED_FIGURES: &[&str] = &[
+    "fig01_measurement_region",
+    "fig02_measurement_cz",
+    "fig03_measurement_ccg",
+    "fig05_auv_sets_k40",
+    "fig06_auv_area_agent2",
+    "fig07_auv_area_agent3",
+    "fig08_auv_area_agent4",
+    "fig09_drone_sets_k10",
+    "fig10_drone_area_agent1",
+    "fig11_drone_area_agent2",
+    "fig12_drone_area_agent3",
+];
+
+fn project_root() -> PathBuf {
+    // xtask lives one level below the workspace root.
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.parent().map(Path::to_path_buf).unwrap_or(here)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("reproduce-figures") => match reproduce_figures(&args[1..]) {
+            Ok(out) => {
+                println!("figures, data and summary written to {}", out.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("reproduce-figures failed: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        Some("help") | Some("--help") | None => {
+            println!("usage: cargo xtask reproduce-figures [--out DIR] [--quick]");
+            ExitCode::SUCCESS
+        }
+        Some(other) => {
+            eprintln!("unknown task `{other}`; try `cargo xtask help`");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn reproduce_figures(args: &[String]) -> Result<PathBuf, String> {
+    let root = project_root();
+    let mut out = root.join("figures");
+    let mut quick = false;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => {
+                let dir = it.next().ok_or("--out needs a directory")?;
+                out = PathBuf::from(dir);
+            }
+            "--quick" => quick = true,
+            other => return Err(format!("unknown argument `{other}`")),
+        }
+    }
+    if out.is_relative() {
+        out = std::env::current_dir()
+            .map_err(|e| e.to_string())?
+            .join(out);
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(&root).args([
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "scenarios",
+        "--",
+        "reproduce",
+        "--out",
+    ]);
+    cmd.arg(&out);
+    if quick {
+        cmd.arg("--quick");
+    }
+    let status = cmd
+        .status()
+        .map_err(|e| format!("could not start cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("the scenarios run failed ({status})"));
+    }
+    check_outputs(&out)?;
+    Ok(out)
+}
+
+fn non_empty(path: &Path) -> Result<(), String> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.len() > 0 => Ok(()),
+        Ok(_) => Err(format!("{} is empty", path.display())),
+        Err(e) => Err(format!("{} is missing ({e})", path.display())),
+    }
+}
+
+fn check_outputs(out: &Path) -> Result<(), String> {
+    let manifest = std::fs::read_to_string(out.join("manifest.txt"))
+        .map_err(|e| format!("no manifest.txt in {} ({e})", out.display()))?;
+    let mut listed = 0;
+    for line in manifest.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        non_empty(&out.join(line))?;
+        listed += 1;
+    }
+    for stem in EXPECTED_FIGURES {
+        for ext in ["svg", "png", "csv"] {
+            non_empty(&out.join(format!("{stem}.{ext}")))?;
+        }
+    }
+    let summary = std::fs::read_to_string(out.join("summary.md"))
+        .map_err(|e| format!("no summary.md ({e})"))?;
+    let containment: Vec<&str> = summary
+        .lines()
+        .filter(|l| l.trim_start().starts_with("Containment:"))
+        .collect();
+    if containment.is_empty() {
+        return Err("summary.md reports no containment check".into());
+    }
+    if let Some(bad) = containment.iter().find(|l| !l.contains("100%")) {
+        return Err(format!("containment below 100%: {}", bad.trim()));
+    }
+    println!(
+        "checked {listed} files of the manifest, {} figures, {} containment lines",
+        EXPECTED_FIGURES.len(),
+        containment.len()
+    );
+    Ok(())
+}

@@ -1,1 +1,394 @@
-//! Order reduction in n dimensions (to be written).
+//! # `ord_red` in n dimensions: sound order reduction of the fleet state
+//!
+//! [RS, Alg. 1] reduces the fleet estimate `X ⊂ ℝ^{2N}` whenever
+//! `order(X) = ⌈n_g/n⌉ ≥ 2n_max`, to a CCG of order `≤ n_max` that
+//! **contains** `X` (Sec. 2.5.2; Remark 3 only says "polynomial"). This module
+//! provides [`reduce_outer`] (a guaranteed outer bound meeting the order target)
+//! and [`simplify_exact`] (never enlarges the set), built from the steps below.
+//! Notation: `X = (G, c, A, b, C)`, `ξ ∈ C = C_1 × … × C_p`, `n_g` generators,
+//! `n_c` constraints, generator budget `B = n · target_order`.
+//!
+//! ## 1. Exact steps (math-notes §4.4.1, [Scott16, §4.2])
+//! * **Trivial rows/columns**: columns zero in `G` and `A`, rows `0 = 0`.
+//! * **Interval propagation** on `Aξ = b`: for each row `i` and column `j`,
+//!   `ξ_j ∈ (b_i − Σ_{l≠j} a_il [ξ_l])/a_ij` in interval arithmetic (padded
+//!   outward), swept until it stalls. The resulting ranges are implied.
+//! * **Rescaling**: a box coordinate with implied range `[l, u] ⊊ [−1, 1]` is
+//!   rewritten `ξ_j = m + rη` (`m = (l+u)/2`, `r = (u−l)/2`):
+//!   `G' = G diag(r)`, `c' = c + G m`, `A' = A diag(r)`, `b' = b − A m`.
+//!   A non-negative coordinate with a finite implied upper bound becomes a box
+//!   coordinate the same way. The set is unchanged.
+//! * **Exact constraint elimination**: let `R_j` be the range of `ξ_j` implied
+//!   by the rows when every *other* coordinate ranges over its explicit bound
+//!   (after rescaling, its tight box; ℓ2/ℓ1 coordinates over `[−1, 1]`). If
+//!   `R_j ⊆ [−1, 1]` (for `ξ_j ≥ 0`: `R_j ⊆ [0, ∞)`) the bound of `ξ_j` is
+//!   inactive, `ξ_j` is effectively free, and eliminating a row by `ξ_j` is
+//!   exact. This also removes constraints proven redundant (a slack column with
+//!   zero `G` column disappears with its row).
+//!
+//! ## 2. Scott's constraint elimination [Scott16, §4.2, eqs. (27)–(29)]
+//! Pick a row `i` and a **box or non-negative** column `j` with `a_ij ≠ 0`;
+//! with `Λ_G = G e_j e_iᵀ/a_ij`, `Λ_A = A e_j e_iᵀ/a_ij`:
+//!
+//! `c' = c + Λ_G b,  G' = G − Λ_G A,  A' = A − Λ_A A,  b' = b − Λ_A b`,
+//!
+//! then delete row `i` and column `j`. The bound `|ξ_j| ≤ 1` is dropped, so the
+//! result is an **outer bound** (exact in case 1). Order of elimination:
+//! increasing `H_j = r_j²(‖g_j‖² + 1)`, `r_j = max(0, max|R_j| − 1)` (Scott's
+//! Hausdorff-error proxy of App. A.8 with the coupling through `A` ignored).
+//! ℓ2/ℓ1 coordinates are never eliminated (that would change the block's norm);
+//! when only such coordinates remain in the rows to be eliminated, their block
+//! is **boxed** first (`‖ξ‖₂ ≤ 1 ⊂ ‖ξ‖_∞ ≤ 1`: an outer bound).
+//!
+//! ## 3. Generator reduction of the lifted zonotope [Scott16, §4.3]
+//! `X = {x : (x, 0) ∈ X⁺}` with `X⁺ = [c; −b] + [G; A] C ⊂ ℝ^{n+n_c}`.
+//! `X⁺` is a Minkowski sum over *units*: each box column, and each ℓ2/ℓ1
+//! block as a whole. Keep the units with the largest sort key and replace the
+//! others by the box `diag(Σ_{u absorbed} σ_{C_u}(M_{k,u}))` (one box generator
+//! per lifted row `k`; `σ` is the dual norm: `|·|`, `‖·‖₂`, `‖·‖_∞`). A box
+//! containing each absorbed summand gives `X⁺' ⊇ X⁺`, hence an outer bound.
+//! ℓ2 blocks are therefore *kept as they are* when they rank high (they keep
+//! their curvature); only when absorbed do they contribute their interval hull,
+//! which is tighter than boxing them first. Sort keys, on lifted rows
+//! normalised by their total radius ([`NdReduceOptions::normalize_lifted_rows`]):
+//! * Girard (2005): `‖m‖₁ − ‖m‖_∞` — the excess of a generator's box over itself;
+//! * Combastel (2003): `‖m‖₂`.
+//!
+//! With `m` constraints kept, the result has `kept + n + m ≤ B` generators;
+//! [`NdReduceOptions::constraint_fraction`] sets `m ≤ ⌊f (B − n)⌋`, step 2
+//! eliminates down to that (or until `n_g ≤ B`, when no step 3 is needed).
+//!
+//! ## 4. Template polytope [RS, §2.5.2; math-notes §4.3; Scott16, Thm. 1]
+//! `P = {x ∈ B : dᵀx ≤ h̄(d), d ∈ D}` with `B` the certified interval hull and
+//! `h̄(d) ≥ h_X(d)` certified support values (weak duality, [`ccg_core::SupportSolver`]);
+//! Thm. 1 writes `P ∩ B` as a constrained zonotope with `n + |D|` generators,
+//! so `|D| ≤ n(target − 1)` (for `n = 2`: the paper's `2n_max − 2` sides).
+//! One conic solve per facet: the accurate but expensive method.
+//!
+//! ## 5. Combined
+//! The Scott result `Z` (budget `B − T`) intersected with `T` certified
+//! template half-spaces (`±e_i` and the caller's directions), each written with
+//! a box slack `s = (h̄ − σ)/2 (1 + η)` where `σ ≤ min_Z dᵀx`: `X ⊆ Z` and
+//! `X ⊆` every half-space, so `X ⊆ Z ∩ P`. The template restores the
+//! per-vehicle and relative-position extents that elimination loosened.
+//!
+//! The reductions of Raghuraman & Koeln (2022) are **inner** approximations
+//! and are not used.
+//!
+//! # Soundness
+//! Every step is exact or an outer bound in exact arithmetic. In floating
+//! point: propagated bounds are padded outward (relative `1e-12` of the row's
+//! magnitude); support values are certified upper bounds; the absorbed-box
+//! radii are rounded up. The "bound is implied" test of the exact elimination
+//! accepts `R_j` exceeding the unit bound by a relative `1e-9` (the tight box
+//! after rescaling touches `R_j` by construction), so an "exact" elimination
+//! may enlarge `ξ_j`'s range by that much; the substitution itself has the
+//! rounding of the exact operations of `ccg-core`. Rows reading `0 = b` with
+//! `|b| > 1e-9·scale` prove emptiness ([`ccg_core::CcgError::EmptySet`]).
+//!
+//! References: [RS] the paper, [Scott16] Scott, Raimondo, Marseglia & Braatz
+//! (2016), Automatica 69; Girard (2005), HSCC, LNCS 3414; Combastel (2003),
+//! ECC; see `docs/references.md`.
+
+mod scott;
+mod simplify;
+pub mod synthetic;
+mod template;
+mod work;
+
+use ccg_core::Ccg;
+
+pub use template::fleet_directions;
+
+use crate::error::{ReduceError, Result};
+use scott::ScottStats;
+use work::Work;
+
+/// Which zonotope generator sort ranks the units of the lifted zonotope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GeneratorSort {
+    /// Girard (2005): key `‖m‖₁ − ‖m‖_∞`.
+    #[default]
+    Girard,
+    /// Combastel (2003): key `‖m‖₂`.
+    Combastel,
+}
+
+/// The reduction pipeline used by [`reduce_outer`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum NdMethod {
+    /// Exact steps, Scott16 constraint elimination (eqs. 27–29) and generator
+    /// reduction of the lifted zonotope (Scott16 §4.3) with Girard's (2005)
+    /// sort. Linear algebra and interval propagation only: no conic solve.
+    #[default]
+    ScottGirard,
+    /// As [`NdMethod::ScottGirard`] with Combastel's (2003) sort.
+    ScottCombastel,
+    /// Template polytope: certified interval hull and certified support values
+    /// in the template directions, written by Scott16 Thm. 1. One conic solve
+    /// per facet.
+    TemplatePolytope,
+    /// [`NdMethod::ScottGirard`] intersected with certified half-spaces in the
+    /// directions `±e_i` and the template directions (a share
+    /// [`NdReduceOptions::combined_template_fraction`] of the budget).
+    Combined,
+}
+
+/// Options of [`reduce_outer`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct NdReduceOptions {
+    /// Extra template directions (each of length n) for the template-polytope step, e.g. per-vehicle and pairwise-relative directions; the caller (observer) supplies them.
+    ///
+    /// Each direction is used with both signs ([`fleet_directions`] builds the
+    /// usual set). Empty: [`NdMethod::TemplatePolytope`] and
+    /// [`NdMethod::Combined`] fall back to the octagonal directions
+    /// `(e_i ± e_k)/√2`, `i < k`.
+    pub template_directions: Vec<Vec<f64>>,
+    /// Which pipeline. Default: [`NdMethod::ScottGirard`].
+    pub method: NdMethod,
+    /// Share `f` of the generator budget left to constraints in the Scott
+    /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.25`.
+    pub constraint_fraction: f64,
+    /// Normalise the lifted rows by their total radius before ranking the
+    /// units (the ranking is otherwise at the mercy of the arbitrary scaling of
+    /// the rows of `[A b]`). Default `true`.
+    pub normalize_lifted_rows: bool,
+    /// Share of the generator budget given to template half-spaces in
+    /// [`NdMethod::Combined`] (at most half of `B − n`). Default `0.25`.
+    pub combined_template_fraction: f64,
+}
+
+impl Default for NdReduceOptions {
+    fn default() -> Self {
+        NdReduceOptions {
+            template_directions: Vec::new(),
+            method: NdMethod::default(),
+            constraint_fraction: 0.25,
+            normalize_lifted_rows: true,
+            combined_template_fraction: 0.25,
+        }
+    }
+}
+
+/// What one [`reduce_outer`] call did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NdReduceReport {
+    /// Constraint eliminations proven exact.
+    pub exact_eliminations: usize,
+    /// Scott-heuristic (enlarging) eliminations.
+    pub heuristic_eliminations: usize,
+    /// ℓ2/ℓ1 blocks replaced by boxes to allow elimination.
+    pub boxed_blocks: usize,
+    /// Generators absorbed into the lifted box.
+    pub absorbed_generators: usize,
+    /// Template half-spaces in the result.
+    pub template_facets: usize,
+    /// Certified support queries (conic solves) made.
+    pub support_queries: usize,
+}
+
+/// Outer bound of `set` with order(result) ≤ target_order (order = ⌈n_g / n⌉).
+///
+/// Sets already within the target are returned unchanged. See the module
+/// documentation for the methods.
+///
+/// # Soundness
+/// The result contains `set` (see the module's *Soundness* section for the
+/// floating-point caveats); it is never an inner approximation.
+///
+/// # Errors
+/// `InvalidArgument` for `target_order = 0`, malformed template directions or
+/// a target that cannot be met (cone blocks that cannot be absorbed);
+/// `Core(EmptySet)` when the set is proved empty; `Core(Unbounded)` when a
+/// template method meets an unbounded set; solver errors of `ccg-core`.
+///
+/// # Examples
+/// ```
+/// use ccg_core::Ccg;
+/// use ccg_reduce::nd::{NdReduceOptions, reduce_outer};
+/// // A box in ℝ⁴ cut by many random-ish half-spaces: order grows, then is reduced.
+/// let mut x = Ccg::interval(&[-1.0; 4], &[1.0; 4]).unwrap();
+/// for k in 0..12 {
+///     let t = k as f64;
+///     let h = [t.cos(), t.sin(), (0.5 * t).cos(), (0.3 * t).sin()];
+///     x = x.minkowski_sum(&Ccg::ball_linf(&[0.0; 4], 0.05).unwrap()).unwrap();
+///     x = x.intersect_halfspace(&h, 1.0).unwrap();
+/// }
+/// let y = reduce_outer(&x, 3, &NdReduceOptions::default()).unwrap();
+/// assert!(y.order() <= 3);
+/// let d = [0.3, -0.2, 0.9, 0.1];
+/// assert!(y.support(&d).unwrap().upper >= x.support(&d).unwrap().estimate - 1e-6);
+/// ```
+pub fn reduce_outer(set: &Ccg, target_order: usize, options: &NdReduceOptions) -> Result<Ccg> {
+    Ok(reduce_outer_report(set, target_order, options)?.0)
+}
+
+/// [`reduce_outer`], also returning what was done.
+///
+/// # Errors
+/// As [`reduce_outer`].
+pub fn reduce_outer_report(
+    set: &Ccg,
+    target_order: usize,
+    options: &NdReduceOptions,
+) -> Result<(Ccg, NdReduceReport)> {
+    if target_order == 0 {
+        return Err(ReduceError::InvalidArgument {
+            op: "reduce_outer",
+            reason: "target order must be at least 1".into(),
+        });
+    }
+    let frac_ok = |f: f64| f.is_finite() && (0.0..=1.0).contains(&f);
+    if !frac_ok(options.constraint_fraction) || !frac_ok(options.combined_template_fraction) {
+        return Err(ReduceError::InvalidArgument {
+            op: "reduce_outer",
+            reason: "fractions must lie in [0, 1]".into(),
+        });
+    }
+    let mut report = NdReduceReport::default();
+    let n = set.dim();
+    if n == 0 || set.order() <= target_order {
+        return Ok((set.clone(), report));
+    }
+    let budget = n * target_order;
+    let out = match options.method {
+        NdMethod::ScottGirard => {
+            scott_reduce(set, budget, GeneratorSort::Girard, options, &mut report)?
+        }
+        NdMethod::ScottCombastel => {
+            scott_reduce(set, budget, GeneratorSort::Combastel, options, &mut report)?
+        }
+        NdMethod::TemplatePolytope => {
+            let simplified = simplify_exact(set)?;
+            let dirs = template::signed_directions(n, &directions_or_default(n, options))?;
+            let max_facets = budget - n;
+            report.support_queries = 2 * n + dirs.len();
+            let p = template::template_polytope(&simplified, &dirs, max_facets)?;
+            report.template_facets = p.n_constraints();
+            p
+        }
+        NdMethod::Combined => combined(set, budget, options, &mut report)?,
+    };
+    debug_assert!(out.n_generators() <= budget);
+    Ok((out, report))
+}
+
+/// Exact simplifications only (never enlarges the set): drop zero/redundant generators, eliminate free variables, remove constraints proven redundant by interval propagation, exact constraint elimination where interval propagation proves the eliminated variable's bound inactive.
+///
+/// Also rescales box coordinates to their implied ranges (exact), which is
+/// what makes more bounds provably inactive. See the module docs, step 1.
+///
+/// # Soundness
+/// The result equals `set` up to the floating-point caveats of the module's
+/// *Soundness* section (a relative `1e-9` in the implied-bound test).
+///
+/// # Errors
+/// `Core(EmptySet)` if interval propagation proves the set empty.
+///
+/// # Examples
+/// ```
+/// use ccg_core::Ccg;
+/// // A square cut by a half-space that misses it: the slack row is redundant.
+/// let sq = Ccg::interval(&[-1.0, -1.0], &[1.0, 1.0]).unwrap();
+/// let cut = sq.intersect_halfspace(&[1.0, 0.0], 5.0).unwrap();
+/// let s = ccg_reduce::nd::simplify_exact(&cut).unwrap();
+/// assert_eq!((s.n_generators(), s.n_constraints()), (2, 0));
+/// ```
+pub fn simplify_exact(set: &Ccg) -> Result<Ccg> {
+    let mut w = Work::from_ccg(set);
+    simplify::exact_rounds(&mut w)?;
+    w.to_ccg()
+}
+
+fn directions_or_default(n: usize, options: &NdReduceOptions) -> Vec<Vec<f64>> {
+    if !options.template_directions.is_empty() {
+        return options.template_directions.clone();
+    }
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let mut out = Vec::new();
+    for i in 0..n {
+        for k in i + 1..n {
+            for sign in [1.0, -1.0] {
+                let mut d = vec![0.0; n];
+                d[i] = s;
+                d[k] = sign * s;
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
+/// Scott-style pipeline to at most `budget` generators.
+fn scott_reduce(
+    set: &Ccg,
+    budget: usize,
+    sort: GeneratorSort,
+    options: &NdReduceOptions,
+    report: &mut NdReduceReport,
+) -> Result<Ccg> {
+    let n = set.dim();
+    let mut stats = ScottStats::default();
+    let mut w = Work::from_ccg(set);
+    stats.exact_eliminations += simplify::exact_rounds(&mut w)?.eliminated;
+    if w.n_alive_cols() > budget {
+        let room = budget.saturating_sub(n);
+        let max_rows = ((options.constraint_fraction * room as f64).floor() as usize)
+            .min(room.saturating_sub(1));
+        scott::eliminate_constraints(&mut w, max_rows, budget, &mut stats)?;
+    }
+    let out = if w.n_alive_cols() > budget {
+        let z = scott::lifted_reduce(&w, budget, sort, options.normalize_lifted_rows, &mut stats)?;
+        // The relaxed rows may now have inactive slacks: exact clean-up.
+        let mut w2 = Work::from_ccg(&z);
+        stats.exact_eliminations += simplify::exact_rounds(&mut w2)?.eliminated;
+        w2.to_ccg()?
+    } else {
+        w.to_ccg()?
+    };
+    report.exact_eliminations += stats.exact_eliminations;
+    report.heuristic_eliminations += stats.heuristic_eliminations;
+    report.boxed_blocks += stats.boxed_blocks;
+    report.absorbed_generators += stats.absorbed_generators;
+    Ok(out)
+}
+
+fn combined(
+    set: &Ccg,
+    budget: usize,
+    options: &NdReduceOptions,
+    report: &mut NdReduceReport,
+) -> Result<Ccg> {
+    let n = set.dim();
+    let simplified = simplify_exact(set)?;
+    let extra = template::signed_directions(n, &directions_or_default(n, options))?;
+    let room = budget - n;
+    // Total template half-spaces: the 2n box faces first, then the caller's.
+    let t_max = ((options.combined_template_fraction * budget as f64).floor() as usize)
+        .min(room / 2)
+        .min(2 * n + extra.len());
+    let n_extra = t_max.saturating_sub(2 * n);
+    let (bx, dir_facets) = template::certified_facets(&simplified, &extra[..n_extra])?;
+    report.support_queries += 2 * n + n_extra;
+    let mut facets: Vec<(Vec<f64>, f64)> = Vec::with_capacity(t_max);
+    for i in 0..n {
+        let mut e = vec![0.0; n];
+        e[i] = 1.0;
+        facets.push((e.clone(), bx.hi[i]));
+        e[i] = -1.0;
+        facets.push((e, -bx.lo[i]));
+    }
+    facets.truncate(t_max);
+    facets.extend(dir_facets);
+    let z = scott_reduce(
+        &simplified,
+        budget - facets.len(),
+        GeneratorSort::Girard,
+        options,
+        report,
+    )?;
+    let out = template::intersect_facets(&z, &facets)?;
+    report.template_facets = out.n_constraints() - z.n_constraints();
+    Ok(out)
+}

@@ -1,0 +1,291 @@
+//! Scott-style reduction: constraint elimination [Scott16, §4.2, eqs. (27)–(29)]
+//! followed by generator reduction of the lifted zonotope [Scott16, §4.3]
+//! with the sorts of Girard (2005) or Combastel (2003).
+
+use ccg_core::faer::Mat;
+use ccg_core::{Block, Ccg};
+
+use super::GeneratorSort;
+use super::simplify::{column_counts, exact_rounds, pivot_row};
+use super::work::{Kind, Work};
+use crate::error::{ReduceError, Result};
+
+/// Counters of one Scott-style reduction.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct ScottStats {
+    pub exact_eliminations: usize,
+    pub heuristic_eliminations: usize,
+    pub boxed_blocks: usize,
+    pub absorbed_generators: usize,
+}
+
+/// Eliminates constraints (exactly when provable, else by Scott's heuristic)
+/// until at most `max_rows` constraints or at most `max_cols` generators are
+/// left, or nothing more can be eliminated.
+///
+/// Heuristic order: increasing `H_j = r_j² (‖g_j‖² + 1)`, where
+/// `r_j = max(0, max|R_j| − 1)` is the excess of the row-implied range of
+/// `ξ_j` over its unit bound (after exact rescaling). `r_j²(‖g_j‖² + 1)` is
+/// the value of Scott's Hausdorff-error proxy `min ‖GΔξ‖² + ‖Δξ‖²` s.t.
+/// `Δξ_j = r_j` when the coupling through `AΔξ = 0` is ignored — a cheap
+/// stand-in for [Scott16, App. A.8] (no `(n_g + n_c)²` matrix is formed).
+pub(crate) fn eliminate_constraints(
+    w: &mut Work,
+    max_rows: usize,
+    max_cols: usize,
+    stats: &mut ScottStats,
+) -> Result<()> {
+    loop {
+        stats.exact_eliminations += exact_rounds(w)?.eliminated;
+        let m = w.n_alive_constraints();
+        let ng = w.n_alive_cols();
+        if m <= max_rows || ng <= max_cols {
+            return Ok(());
+        }
+        let need = (m - max_rows).min(ng - max_cols);
+        let (rlo, rhi) = w.row_implied(&w.lo, &w.hi);
+        let counts = column_counts(w);
+        let mut cands: Vec<(f64, usize)> = Vec::new();
+        for j in 0..w.ncols() {
+            if !w.col_alive[j] || counts[j] == 0 {
+                continue;
+            }
+            let r = match w.kind[j] {
+                Kind::Box => (rhi[j] - w.hi[j]).max(w.lo[j] - rlo[j]).max(0.0),
+                Kind::NonNeg => (-rlo[j]).max(0.0),
+                _ => continue,
+            };
+            if !r.is_finite() {
+                continue;
+            }
+            let g2: f64 = (0..w.n).map(|i| w.m[i][j] * w.m[i][j]).sum();
+            cands.push((r * r * (g2 + 1.0), j));
+        }
+        if cands.is_empty() {
+            // Box an ℓ2/ℓ1 block that still appears in a constraint.
+            let group = (0..w.ncols()).find_map(|j| match w.kind[j] {
+                Kind::L2(g) | Kind::L1(g) if w.col_alive[j] && counts[j] > 0 => Some(g),
+                _ => None,
+            });
+            match group {
+                Some(g) => {
+                    w.box_group(g);
+                    stats.boxed_blocks += 1;
+                    continue;
+                }
+                None => return Ok(()),
+            }
+        }
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut dirty = vec![false; w.m.len()];
+        let mut done = 0;
+        for &(_, j) in &cands {
+            if done >= need {
+                break;
+            }
+            let rows = w.rows_of(j);
+            if rows.is_empty() || rows.iter().any(|&k| dirty[k]) {
+                continue;
+            }
+            let Some(i) = pivot_row(w, &rows, j) else {
+                continue;
+            };
+            w.eliminate(i, j);
+            for &k in &rows {
+                dirty[k] = true;
+            }
+            done += 1;
+        }
+        stats.heuristic_eliminations += done;
+        if done == 0 {
+            return Ok(());
+        }
+    }
+}
+
+/// A unit of the lifted zonotope: one box column, or a whole ℓ2/ℓ1 block.
+struct Unit {
+    cols: Vec<usize>,
+    kind: Kind,
+}
+
+/// Row-wise interval radius of a unit's lifted image in lifted row `k`:
+/// `σ_C(M_{k,unit})` — `|m|` for a box column, `‖·‖₂` for an ℓ2 block,
+/// `‖·‖_∞` for an ℓ1 block (the dual norms).
+fn row_radius(w: &Work, u: &Unit, k: usize) -> f64 {
+    let row = &w.m[k];
+    match u.kind {
+        Kind::L2(_) => u.cols.iter().map(|&j| row[j] * row[j]).sum::<f64>().sqrt(),
+        Kind::L1(_) => u.cols.iter().fold(0.0_f64, |m, &j| m.max(row[j].abs())),
+        _ => u.cols.iter().map(|&j| row[j].abs()).sum(),
+    }
+}
+
+/// Generator reduction of the lifted zonotope `⟨[c; −b], [G; A]⟩`
+/// [Scott16, §4.3]: keep the units with the largest sort key, replace the
+/// others by the box `diag(Σ_{u absorbed} σ(M_{k,u}))` in lifted space (one box
+/// generator per lifted row with a non-zero radius). ℓ2/ℓ1 blocks are units of
+/// their own and keep their norm when kept; when absorbed, each contributes its
+/// dual-norm row radius — the interval hull of its lifted image, which is
+/// tighter than boxing the block first. Cone and unbounded non-negative
+/// columns are always kept.
+///
+/// # Soundness
+/// The lifted set is the Minkowski sum of the units' lifted images; replacing
+/// some summands by boxes containing them gives a lifted superset `Z⁺' ⊇ Z⁺`,
+/// and `Z = {x : (x, 0) ∈ Z⁺}` ⊆ `{x : (x, 0) ∈ Z⁺'}`. Radii are rounded up.
+///
+/// # Errors
+/// `InvalidArgument` if the kept-always columns plus one generator per
+/// lifted row exceed `budget`.
+pub(crate) fn lifted_reduce(
+    w: &Work,
+    budget: usize,
+    sort: GeneratorSort,
+    normalize: bool,
+    stats: &mut ScottStats,
+) -> Result<Ccg> {
+    let n = w.n;
+    let rows: Vec<usize> = (0..w.m.len()).filter(|&k| w.row_alive[k]).collect();
+    let mut units: Vec<Unit> = Vec::new();
+    let mut fixed: Vec<usize> = Vec::new();
+    let mut seen_group = vec![false; w.ncols()];
+    for j in 0..w.ncols() {
+        if !w.col_alive[j] {
+            continue;
+        }
+        match w.kind[j] {
+            Kind::Box => units.push(Unit {
+                cols: vec![j],
+                kind: Kind::Box,
+            }),
+            Kind::NonNeg | Kind::Soc { .. } => fixed.push(j),
+            Kind::L2(g) | Kind::L1(g) => {
+                if !seen_group[g] {
+                    seen_group[g] = true;
+                    let cols: Vec<usize> = (j..w.ncols())
+                        .filter(|&l| w.col_alive[l] && w.kind[l] == w.kind[j])
+                        .collect();
+                    units.push(Unit {
+                        cols,
+                        kind: w.kind[j],
+                    });
+                }
+            }
+        }
+    }
+    if fixed.len() + rows.len() > budget {
+        return Err(ReduceError::InvalidArgument {
+            op: "reduce_outer (lifted generator reduction)",
+            reason: format!(
+                "{} cone/unbounded columns plus {} lifted rows exceed the budget of {budget} generators",
+                fixed.len(),
+                rows.len()
+            ),
+        });
+    }
+    // σ per unit and row, row weights.
+    let radii: Vec<Vec<f64>> = units
+        .iter()
+        .map(|u| rows.iter().map(|&k| row_radius(w, u, k)).collect())
+        .collect();
+    let mut weight = vec![1.0; rows.len()];
+    if normalize {
+        for (r, wt) in weight.iter_mut().enumerate() {
+            let s: f64 = radii.iter().map(|v| v[r]).sum();
+            if s > 0.0 {
+                *wt = 1.0 / s;
+            }
+        }
+    }
+    let keys: Vec<f64> = radii
+        .iter()
+        .map(|v| {
+            let scaled = v.iter().zip(&weight).map(|(a, b)| a * b);
+            match sort {
+                GeneratorSort::Girard => {
+                    let (s, mx) = scaled.fold((0.0_f64, 0.0_f64), |(s, m), x| (s + x, m.max(x)));
+                    s - mx
+                }
+                GeneratorSort::Combastel => scaled.map(|x| x * x).sum::<f64>().sqrt(),
+            }
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..units.len()).collect();
+    order.sort_by(|&a, &b| keys[b].total_cmp(&keys[a]));
+    let mut room = budget - fixed.len() - rows.len();
+    let mut keep = vec![false; units.len()];
+    for &u in &order {
+        let size = units[u].cols.len();
+        if size <= room {
+            keep[u] = true;
+            room -= size;
+        }
+    }
+    let mut residual = vec![0.0_f64; rows.len()];
+    for (u, v) in radii.iter().enumerate() {
+        if !keep[u] {
+            stats.absorbed_generators += units[u].cols.len();
+            for (r, x) in residual.iter_mut().zip(v) {
+                *r += x;
+            }
+        }
+    }
+    for r in residual.iter_mut() {
+        if *r > 0.0 {
+            *r = *r * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+        }
+    }
+    // Kept columns in their original order (blocks stay contiguous).
+    let mut kept_cols: Vec<usize> = fixed.clone();
+    for (u, unit) in units.iter().enumerate() {
+        if keep[u] {
+            kept_cols.extend(&unit.cols);
+        }
+    }
+    kept_cols.sort_unstable();
+    let res_rows: Vec<usize> = (0..rows.len()).filter(|&r| residual[r] > 0.0).collect();
+    let ng = kept_cols.len() + res_rows.len();
+    let cons: Vec<usize> = rows.iter().copied().filter(|&k| k >= n).collect();
+    let value = |k: usize, j: usize| -> f64 {
+        if j < kept_cols.len() {
+            w.m[k][kept_cols[j]]
+        } else {
+            let r = res_rows[j - kept_cols.len()];
+            if rows[r] == k { residual[r] } else { 0.0 }
+        }
+    };
+    let g = Mat::from_fn(n, ng, |i, j| value(i, j));
+    let a = Mat::from_fn(cons.len(), ng, |i, j| value(cons[i], j));
+    let c = w.z[..n].to_vec();
+    let b: Vec<f64> = cons.iter().map(|&k| -w.z[k]).collect();
+    let mut blocks = Vec::new();
+    let mut idx = 0;
+    while idx < kept_cols.len() {
+        let kd = w.kind[kept_cols[idx]];
+        let mut end = idx + 1;
+        while end < kept_cols.len() {
+            let other = w.kind[kept_cols[end]];
+            let same = match (kd.group(), other.group()) {
+                (Some(a), Some(b)) => a == b,
+                (None, None) => kd == other,
+                _ => false,
+            };
+            if !same {
+                break;
+            }
+            end += 1;
+        }
+        let size = end - idx;
+        blocks.push(match kd {
+            Kind::Box => Block::Linf(size),
+            Kind::NonNeg => Block::NonNegative(size),
+            Kind::L2(_) => Block::L2(size),
+            Kind::L1(_) => Block::L1(size),
+            Kind::Soc { .. } => Block::SecondOrderCone(size),
+        });
+        idx = end;
+    }
+    blocks.push(Block::Linf(res_rows.len()));
+    Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?)
+}

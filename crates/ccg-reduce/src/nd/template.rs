@@ -1,0 +1,237 @@
+//! Template polytopes from certified support values [RS, §2.5.2; math-notes
+//! §4.3] and their use as extra half-spaces (the combined method).
+
+use ccg_core::faer::Mat;
+use ccg_core::{Block, Ccg, CcgError, IntervalHull, SupportSolver};
+
+use crate::error::{ReduceError, Result};
+
+/// Directions for the fleet state `x = (p¹, …, p^N) ∈ ℝ^{2N}`: for every
+/// vehicle `i`, `C^{iᵀ} u(θ)`, and for every pair `i < j`,
+/// `(C^i − C^j)ᵀ u(θ) / √2`, with `u(θ) = (cos θ, sin θ)` and `θ = kπ/a`,
+/// `k = 0, …, a − 1` (`a` = `per_vehicle` resp. `per_pair`). Half a circle is
+/// enough: the reductions use every direction with both signs.
+/// `C^i = e_iᵀ ⊗ I₂` and `C^{i,j} = (e_i − e_j)ᵀ ⊗ I₂` as in [RS, §2.5].
+///
+/// # Examples
+/// ```
+/// let d = ccg_reduce::nd::fleet_directions(3, 4, 2);
+/// assert_eq!(d.len(), 3 * 4 + 3 * 2);
+/// assert_eq!(d[0].len(), 6);
+/// ```
+pub fn fleet_directions(n_vehicles: usize, per_vehicle: usize, per_pair: usize) -> Vec<Vec<f64>> {
+    let n = 2 * n_vehicles;
+    let mut out = Vec::new();
+    let angle = |k: usize, a: usize| std::f64::consts::PI * k as f64 / a as f64;
+    for i in 0..n_vehicles {
+        for k in 0..per_vehicle {
+            let t = angle(k, per_vehicle);
+            let mut d = vec![0.0; n];
+            d[2 * i] = t.cos();
+            d[2 * i + 1] = t.sin();
+            out.push(d);
+        }
+    }
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    for i in 0..n_vehicles {
+        for j in i + 1..n_vehicles {
+            for k in 0..per_pair {
+                let t = angle(k, per_pair);
+                let mut d = vec![0.0; n];
+                d[2 * i] = s * t.cos();
+                d[2 * i + 1] = s * t.sin();
+                d[2 * j] = -s * t.cos();
+                d[2 * j + 1] = -s * t.sin();
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
+/// `d` and `−d` for every caller direction (validated, duplicates and zero
+/// directions removed), in the caller's order.
+pub(crate) fn signed_directions(n: usize, dirs: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    let mut seen: Vec<Vec<f64>> = Vec::new();
+    for (idx, d) in dirs.iter().enumerate() {
+        if d.len() != n {
+            return Err(ReduceError::InvalidArgument {
+                op: "reduce_outer (template directions)",
+                reason: format!("direction {idx} has length {}, expected {n}", d.len()),
+            });
+        }
+        if !d.iter().all(|v| v.is_finite()) {
+            return Err(ReduceError::InvalidArgument {
+                op: "reduce_outer (template directions)",
+                reason: format!("direction {idx} is not finite"),
+            });
+        }
+        let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            continue;
+        }
+        for sign in [1.0, -1.0] {
+            let unit: Vec<f64> = d.iter().map(|v| sign * v / norm).collect();
+            let dup = seen.iter().any(|s| {
+                s.iter()
+                    .zip(&unit)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    < 1e-12
+            });
+            if !dup {
+                seen.push(unit);
+                out.push(d.iter().map(|v| sign * v).collect());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Certified interval hull and certified support values of `set` in
+/// `dirs`, from one [`SupportSolver`]. A direction whose bound is not finite is
+/// dropped (no half-space is a sound answer).
+pub(crate) fn certified_facets(
+    set: &Ccg,
+    dirs: &[Vec<f64>],
+) -> Result<(IntervalHull, Vec<(Vec<f64>, f64)>)> {
+    let n = set.dim();
+    let mut solver = SupportSolver::new(set)?;
+    let mut lo = vec![0.0; n];
+    let mut hi = vec![0.0; n];
+    let mut e = vec![0.0; n];
+    for i in 0..n {
+        e[i] = 1.0;
+        hi[i] = solver.support(&e)?.upper;
+        e[i] = -1.0;
+        lo[i] = -solver.support(&e)?.upper;
+        e[i] = 0.0;
+    }
+    if !lo.iter().chain(&hi).all(|v| v.is_finite()) {
+        return Err(ReduceError::Core(CcgError::Unbounded {
+            op: "reduce_outer (template box)",
+        }));
+    }
+    let mut facets = Vec::with_capacity(dirs.len());
+    for d in dirs {
+        let h = solver.support(d)?.upper;
+        if h.is_finite() {
+            facets.push((d.clone(), h));
+        }
+    }
+    Ok((IntervalHull { lo, hi }, facets))
+}
+
+/// Template polytope `{x ∈ B : dᵀx ≤ h(d), d ∈ D}` as a constrained zonotope
+/// by [Scott16, Thm. 1] ([`Ccg::from_halfspaces`]), where `B` is the certified
+/// interval hull and `h(d)` are certified support values. Facets redundant on
+/// `B` are skipped. At most `max_facets` facets are used (caller order).
+///
+/// # Soundness
+/// Every half-space contains the set because `h(d)` is a certified upper
+/// bound of the support function; so does `B`; Thm. 1 is exact for `P ∩ B`.
+pub(crate) fn template_polytope(set: &Ccg, dirs: &[Vec<f64>], max_facets: usize) -> Result<Ccg> {
+    let n = set.dim();
+    let (bx, facets) = certified_facets(set, dirs)?;
+    let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+    for (d, h) in facets {
+        if rows.len() >= max_facets {
+            break;
+        }
+        // Redundant on the box: max over B of dᵀx ≤ h.
+        let box_max: f64 = (0..n)
+            .map(|i| {
+                if d[i] >= 0.0 {
+                    d[i] * bx.hi[i]
+                } else {
+                    d[i] * bx.lo[i]
+                }
+            })
+            .sum();
+        if box_max <= h {
+            continue;
+        }
+        rows.push((d, h));
+    }
+    let hm = Mat::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
+    let k: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    Ok(Ccg::from_halfspaces(hm.as_ref(), &k, Some(&bx))?)
+}
+
+/// Lower and upper bounds of `dᵀx` over `set` ignoring its equality
+/// constraints (a relaxation, hence valid bounds): `dᵀc ∓ Σ_j σ_{C_j}(G_jᵀd)`.
+fn relaxed_range(set: &Ccg, d: &[f64]) -> (f64, f64) {
+    let g = set.g();
+    let dc: f64 = d.iter().zip(set.c()).map(|(a, b)| a * b).sum();
+    let (mut up, mut down) = (0.0_f64, 0.0_f64);
+    let mut y = Vec::new();
+    let mut ny = Vec::new();
+    for (blk, range) in set.block_ranges() {
+        y.clear();
+        ny.clear();
+        for j in range {
+            let v: f64 = (0..set.dim()).map(|i| d[i] * g[(i, j)]).sum();
+            y.push(v);
+            ny.push(-v);
+        }
+        up += blk.support(&y);
+        down += blk.support(&ny);
+    }
+    let slack = 1e-12 * (dc.abs() + up.abs() + down.abs()) + f64::MIN_POSITIVE;
+    (dc - down - slack, dc + up + slack)
+}
+
+/// `set ∩ {x : dᵀx ≤ h}` for each facet, each with a *box* slack
+/// `s = (h − σ)/2 (1 + η)`, `η ∈ [−1, 1]`, where `σ ≤ min_{x∈set} dᵀx` (the
+/// trick of [Scott16, Thm. 1]): one generator and one row per facet, and the
+/// result stays a box/ball CCG. Facets redundant on the relaxation of `set`
+/// are skipped, as are facets that would cut the relaxation away entirely
+/// (only possible through rounding, since `set ⊇ X ≠ ∅`; skipping is sound).
+pub(crate) fn intersect_facets(set: &Ccg, facets: &[(Vec<f64>, f64)]) -> Result<Ccg> {
+    let (n, ng, nc) = (set.dim(), set.n_generators(), set.n_constraints());
+    let mut rows: Vec<(Vec<f64>, f64, f64)> = Vec::new();
+    for (d, h) in facets {
+        let (sigma, upper) = relaxed_range(set, d);
+        if upper <= *h || sigma > *h || !sigma.is_finite() {
+            continue;
+        }
+        rows.push((d.clone(), *h, sigma));
+    }
+    if rows.is_empty() {
+        return Ok(set.clone());
+    }
+    let m = rows.len();
+    let (g0, a0) = (set.g(), set.a());
+    let g = Mat::from_fn(n, ng + m, |i, j| if j < ng { g0[(i, j)] } else { 0.0 });
+    let dg: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|(d, _, _)| {
+            (0..ng)
+                .map(|j| (0..n).map(|i| d[i] * g0[(i, j)]).sum())
+                .collect()
+        })
+        .collect();
+    let a = Mat::from_fn(nc + m, ng + m, |i, j| {
+        if i < nc {
+            if j < ng { a0[(i, j)] } else { 0.0 }
+        } else {
+            let r = i - nc;
+            if j < ng {
+                dg[r][j]
+            } else if j - ng == r {
+                0.5 * (rows[r].1 - rows[r].2)
+            } else {
+                0.0
+            }
+        }
+    });
+    let mut b = set.b().to_vec();
+    for (d, h, sigma) in &rows {
+        let dc: f64 = d.iter().zip(set.c()).map(|(x, y)| x * y).sum();
+        b.push(h - dc - 0.5 * (h - sigma));
+    }
+    let mut blocks = set.blocks().to_vec();
+    blocks.push(Block::Linf(m));
+    Ok(Ccg::new(g.as_ref(), set.c(), a.as_ref(), &b, &blocks)?)
+}

@@ -1,0 +1,469 @@
+//! The mutable working form of a CCG used by every n-D reduction: the lifted
+//! matrix `M = [G; A]` stored by rows, the lifted centre `z = [c; −b]`, one
+//! kind per generator column, and the explicit/implied bounds of each column.
+//!
+//! Rows `0..n` are the rows of `G` (`x_k = M_kᵀξ + z_k`), rows `n..n+n_c`
+//! are the rows of `A` (`M_kᵀξ + z_k = 0`, i.e. `A_iξ = b_i`). With this
+//! sign convention Scott's elimination [Scott16, eqs. (27)–(29)] is one
+//! uniform Gaussian pivot on the lifted system (see [`Work::eliminate`]).
+//!
+//! Deleted rows and columns are only flagged; [`Work::to_ccg`] compacts.
+
+use ccg_core::faer::Mat;
+use ccg_core::{Block, Ccg, CcgError};
+
+use crate::error::{ReduceError, Result};
+
+/// What constrains one generator column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// A box coordinate `ξ_j ∈ [−1, 1]` (one coordinate of an `Linf` block).
+    Box,
+    /// `ξ_j ≥ 0` (one coordinate of a `NonNegative` block).
+    NonNeg,
+    /// A coordinate of the `ℓ2` block with the given group index.
+    L2(usize),
+    /// A coordinate of the `ℓ1` block with the given group index.
+    L1(usize),
+    /// A coordinate of the second-order-cone block with the given group index
+    /// (`head`: the `t` coordinate).
+    Soc { group: usize, head: bool },
+}
+
+impl Kind {
+    pub(crate) fn group(self) -> Option<usize> {
+        match self {
+            Kind::L2(g) | Kind::L1(g) | Kind::Soc { group: g, .. } => Some(g),
+            Kind::Box | Kind::NonNeg => None,
+        }
+    }
+}
+
+/// Relative tolerance of the "bound is implied" test (see the module docs of
+/// [`crate::nd`], *Soundness*).
+pub(crate) const IMPLIED_TOL: f64 = 1e-9;
+/// Relative outward padding of every propagated bound (covers the rounding of
+/// the interval sums).
+const PROP_PAD: f64 = 1e-12;
+
+/// The working form.
+#[derive(Debug, Clone)]
+pub(crate) struct Work {
+    /// Ambient dimension `n`.
+    pub n: usize,
+    /// Lifted rows `[G; A]`, each of length `ncols`.
+    pub m: Vec<Vec<f64>>,
+    /// Lifted centre `[c; −b]`.
+    pub z: Vec<f64>,
+    pub kind: Vec<Kind>,
+    pub col_alive: Vec<bool>,
+    /// Alive flags of the lifted rows (the first `n` are always alive).
+    pub row_alive: Vec<bool>,
+    /// Explicit bounds of each column (the block's own constraint, or the
+    /// box after rescaling).
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+impl Work {
+    pub(crate) fn from_ccg(set: &Ccg) -> Work {
+        let n = set.dim();
+        let nc = set.n_constraints();
+        let ng = set.n_generators();
+        let (g, a) = (set.g(), set.a());
+        let mut m = Vec::with_capacity(n + nc);
+        for i in 0..n {
+            m.push((0..ng).map(|j| g[(i, j)]).collect::<Vec<f64>>());
+        }
+        for i in 0..nc {
+            m.push((0..ng).map(|j| a[(i, j)]).collect::<Vec<f64>>());
+        }
+        let mut z = set.c().to_vec();
+        z.extend(set.b().iter().map(|v| -v));
+        let mut kind = Vec::with_capacity(ng);
+        let (mut lo, mut hi) = (Vec::with_capacity(ng), Vec::with_capacity(ng));
+        for (group, (blk, range)) in set.block_ranges().enumerate() {
+            for (off, _) in range.enumerate() {
+                let (k, l, h) = match blk {
+                    Block::Linf(_) => (Kind::Box, -1.0, 1.0),
+                    Block::NonNegative(_) => (Kind::NonNeg, 0.0, f64::INFINITY),
+                    Block::L2(_) => (Kind::L2(group), -1.0, 1.0),
+                    Block::L1(_) => (Kind::L1(group), -1.0, 1.0),
+                    Block::SecondOrderCone(_) => {
+                        let head = off == 0;
+                        let l = if head { 0.0 } else { f64::NEG_INFINITY };
+                        (Kind::Soc { group, head }, l, f64::INFINITY)
+                    }
+                };
+                kind.push(k);
+                lo.push(l);
+                hi.push(h);
+            }
+        }
+        Work {
+            n,
+            m,
+            z,
+            kind,
+            col_alive: vec![true; ng],
+            row_alive: vec![true; n + nc],
+            lo,
+            hi,
+        }
+    }
+
+    pub(crate) fn ncols(&self) -> usize {
+        self.kind.len()
+    }
+    /// Alive constraint rows (lifted indices `≥ n`).
+    pub(crate) fn alive_constraint_rows(&self) -> Vec<usize> {
+        (self.n..self.m.len())
+            .filter(|&k| self.row_alive[k])
+            .collect()
+    }
+    pub(crate) fn n_alive_cols(&self) -> usize {
+        self.col_alive.iter().filter(|&&a| a).count()
+    }
+    pub(crate) fn n_alive_constraints(&self) -> usize {
+        (self.n..self.m.len())
+            .filter(|&k| self.row_alive[k])
+            .count()
+    }
+
+    /// Back to a [`Ccg`] (alive rows and columns, in order; adjacent `Linf`
+    /// columns are merged into one block by [`Ccg::new`]).
+    pub(crate) fn to_ccg(&self) -> Result<Ccg> {
+        let cols: Vec<usize> = (0..self.ncols()).filter(|&j| self.col_alive[j]).collect();
+        let rows = self.alive_constraint_rows();
+        let g = Mat::from_fn(self.n, cols.len(), |i, j| self.m[i][cols[j]]);
+        let a = Mat::from_fn(rows.len(), cols.len(), |i, j| self.m[rows[i]][cols[j]]);
+        let c: Vec<f64> = self.z[..self.n].to_vec();
+        let b: Vec<f64> = rows.iter().map(|&k| -self.z[k]).collect();
+        let mut blocks: Vec<Block> = Vec::new();
+        let mut idx = 0;
+        while idx < cols.len() {
+            let kd = self.kind[cols[idx]];
+            let mut end = idx + 1;
+            match kd.group() {
+                Some(gr) => {
+                    while end < cols.len() && self.kind[cols[end]].group() == Some(gr) {
+                        end += 1;
+                    }
+                }
+                None => {
+                    while end < cols.len() && self.kind[cols[end]] == kd {
+                        end += 1;
+                    }
+                }
+            }
+            let size = end - idx;
+            blocks.push(match kd {
+                Kind::Box => Block::Linf(size),
+                Kind::NonNeg => Block::NonNegative(size),
+                Kind::L2(_) => Block::L2(size),
+                Kind::L1(_) => Block::L1(size),
+                Kind::Soc { .. } => Block::SecondOrderCone(size),
+            });
+            idx = end;
+        }
+        Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?)
+    }
+
+    /// For each column, the intersection over the alive constraint rows of the
+    /// interval that the row implies for `ξ_j` when every *other* column
+    /// ranges over `(lo, hi)` (the row's own bound of `ξ_j` is not used).
+    /// Columns in no row get `(−∞, ∞)`. Padded outward.
+    pub(crate) fn row_implied(&self, lo: &[f64], hi: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let nc = self.ncols();
+        let mut rlo = vec![f64::NEG_INFINITY; nc];
+        let mut rhi = vec![f64::INFINITY; nc];
+        let mut nz: Vec<usize> = Vec::new();
+        let mut tlo: Vec<f64> = Vec::new();
+        let mut thi: Vec<f64> = Vec::new();
+        for k in self.n..self.m.len() {
+            if !self.row_alive[k] {
+                continue;
+            }
+            let row = &self.m[k];
+            nz.clear();
+            tlo.clear();
+            thi.clear();
+            let (mut slo, mut shi, mut mag) = (0.0_f64, 0.0_f64, 0.0_f64);
+            let (mut inf_lo, mut inf_hi) = (0usize, 0usize);
+            for j in 0..nc {
+                let a = row[j];
+                if a == 0.0 || !self.col_alive[j] {
+                    continue;
+                }
+                let (p, q) = (a * lo[j], a * hi[j]);
+                let (l, h) = if p <= q { (p, q) } else { (q, p) };
+                nz.push(j);
+                tlo.push(l);
+                thi.push(h);
+                if l.is_finite() {
+                    slo += l;
+                    mag += l.abs();
+                } else {
+                    inf_lo += 1;
+                }
+                if h.is_finite() {
+                    shi += h;
+                    mag += h.abs();
+                } else {
+                    inf_hi += 1;
+                }
+            }
+            // Row: Σ a_j ξ_j = b with b = −z_k.
+            let b = -self.z[k];
+            let pad_abs = PROP_PAD * (mag + b.abs()) + f64::MIN_POSITIVE;
+            for (t, &j) in nz.iter().enumerate() {
+                // rest = Σ_{l≠j} a_l ξ_l ∈ [rest_lo, rest_hi].
+                let rest_lo = if tlo[t].is_finite() {
+                    if inf_lo == 0 {
+                        slo - tlo[t]
+                    } else {
+                        f64::NEG_INFINITY
+                    }
+                } else if inf_lo == 1 {
+                    slo
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let rest_hi = if thi[t].is_finite() {
+                    if inf_hi == 0 {
+                        shi - thi[t]
+                    } else {
+                        f64::INFINITY
+                    }
+                } else if inf_hi == 1 {
+                    shi
+                } else {
+                    f64::INFINITY
+                };
+                // a ξ_j = b − rest ∈ [b − rest_hi, b − rest_lo].
+                let (u_lo, u_hi) = (b - rest_hi - pad_abs, b - rest_lo + pad_abs);
+                let a = self.m[k][j];
+                let (l, h) = if a > 0.0 {
+                    (u_lo / a, u_hi / a)
+                } else {
+                    (u_hi / a, u_lo / a)
+                };
+                let (l, h) = (
+                    l - l.abs() * 4.0 * f64::EPSILON,
+                    h + h.abs() * 4.0 * f64::EPSILON,
+                );
+                if l > rlo[j] {
+                    rlo[j] = l;
+                }
+                if h < rhi[j] {
+                    rhi[j] = h;
+                }
+            }
+        }
+        (rlo, rhi)
+    }
+
+    /// Interval propagation on `Aξ = b` [Scott16, §4.2; math-notes §4.4.1]:
+    /// Jacobi sweeps starting from the explicit bounds, returning the implied
+    /// bounds `(ilo, ihi)` (each a superset of the true range of `ξ_j` over the
+    /// feasible set).
+    ///
+    /// # Errors
+    /// [`CcgError::EmptySet`] when a range becomes empty beyond the padding.
+    pub(crate) fn propagate(&self, sweeps: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+        let mut ilo = self.lo.clone();
+        let mut ihi = self.hi.clone();
+        for _ in 0..sweeps {
+            let (rlo, rhi) = self.row_implied(&ilo, &ihi);
+            let mut changed = false;
+            for j in 0..self.ncols() {
+                if !self.col_alive[j] {
+                    continue;
+                }
+                let width = ihi[j] - ilo[j];
+                let thresh = if width.is_finite() {
+                    1e-9 * width.max(1e-300)
+                } else {
+                    0.0
+                };
+                if rlo[j] > ilo[j] + thresh {
+                    ilo[j] = rlo[j];
+                    changed = true;
+                }
+                if rhi[j] < ihi[j] - thresh {
+                    ihi[j] = rhi[j];
+                    changed = true;
+                }
+                if ilo[j] > ihi[j] {
+                    return Err(ReduceError::Core(CcgError::EmptySet {
+                        op: "interval propagation",
+                    }));
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        Ok((ilo, ihi))
+    }
+
+    /// Exact rescaling [Scott16, §4.2; math-notes §4.4.1]: every box column
+    /// whose implied range `[l, u]` is strictly inside `[−1, 1]` is rewritten
+    /// `ξ_j = m + rη`, `η ∈ [−1, 1]` (`m = (l+u)/2`, `r = (u−l)/2`); every
+    /// non-negative column with a finite implied upper bound becomes such a
+    /// box column. The set is unchanged (the new bounds are implied).
+    /// Returns the number of rewritten columns.
+    pub(crate) fn rescale(&mut self, ilo: &[f64], ihi: &[f64]) -> usize {
+        let mut count = 0;
+        for j in 0..self.ncols() {
+            if !self.col_alive[j] {
+                continue;
+            }
+            let (l, u) = match self.kind[j] {
+                Kind::Box => {
+                    let l = ilo[j].max(self.lo[j]);
+                    let u = ihi[j].min(self.hi[j]);
+                    let w = self.hi[j] - self.lo[j];
+                    if l <= self.lo[j] + 1e-6 * w && u >= self.hi[j] - 1e-6 * w {
+                        continue;
+                    }
+                    (l, u)
+                }
+                Kind::NonNeg => {
+                    if !ihi[j].is_finite() {
+                        continue;
+                    }
+                    (ilo[j].max(0.0), ihi[j])
+                }
+                _ => continue,
+            };
+            if !(l.is_finite() && u.is_finite()) || u < l {
+                continue;
+            }
+            let mid = 0.5 * (l + u);
+            let rad = 0.5 * (u - l);
+            for k in 0..self.m.len() {
+                if !self.row_alive[k] {
+                    continue;
+                }
+                let v = self.m[k][j];
+                if v != 0.0 {
+                    self.z[k] += v * mid;
+                    self.m[k][j] = v * rad;
+                }
+            }
+            self.kind[j] = Kind::Box;
+            self.lo[j] = -1.0;
+            self.hi[j] = 1.0;
+            if rad == 0.0 {
+                self.col_alive[j] = false;
+            }
+            count += 1;
+        }
+        count
+    }
+
+    /// Alive constraint rows in which column `j` has a non-zero coefficient.
+    pub(crate) fn rows_of(&self, j: usize) -> Vec<usize> {
+        (self.n..self.m.len())
+            .filter(|&k| self.row_alive[k] && self.m[k][j] != 0.0)
+            .collect()
+    }
+
+    /// Scott's constraint elimination [Scott16, eqs. (27)–(29)] of the lifted
+    /// constraint row `i` with the pivot column `j`: `ξ_j` is solved from row
+    /// `i` and substituted everywhere,
+    ///
+    /// `c' = c + Λ_G b`, `G' = G − Λ_G A`, `A' = A − Λ_A A`, `b' = b − Λ_A b`
+    /// with `Λ_G = G e_j e_iᵀ / a_ij`, `Λ_A = A e_j e_iᵀ / a_ij` — on the
+    /// lifted rows this is `M_k ← M_k − (M_kj / M_ij) M_i`, `z_k ← z_k −
+    /// (M_kj / M_ij) z_i` for every row `k ≠ i`. Row `i` and column `j` are
+    /// deleted, so the bound of `ξ_j` is dropped: an outer bound, exact when
+    /// that bound is implied by the rest. Returns the rows that changed.
+    pub(crate) fn eliminate(&mut self, i: usize, j: usize) -> Vec<usize> {
+        debug_assert!(i >= self.n && self.row_alive[i] && self.col_alive[j]);
+        let piv = self.m[i][j];
+        let support: Vec<usize> = (0..self.ncols())
+            .filter(|&l| l != j && self.col_alive[l] && self.m[i][l] != 0.0)
+            .collect();
+        let zi = self.z[i];
+        let pivot_row: Vec<f64> = support.iter().map(|&l| self.m[i][l]).collect();
+        let mut touched = Vec::new();
+        for k in 0..self.m.len() {
+            if k == i || !self.row_alive[k] {
+                continue;
+            }
+            let v = self.m[k][j];
+            if v == 0.0 {
+                continue;
+            }
+            let f = v / piv;
+            let row = &mut self.m[k];
+            for (&l, &p) in support.iter().zip(&pivot_row) {
+                row[l] -= f * p;
+            }
+            row[j] = 0.0;
+            self.z[k] -= f * zi;
+            touched.push(k);
+        }
+        self.row_alive[i] = false;
+        self.col_alive[j] = false;
+        touched
+    }
+
+    /// Deletes alive columns that are zero in every alive row (exact for box,
+    /// non-negative, ℓ2 and ℓ1 coordinates: see [`Ccg::drop_trivial`]) and
+    /// constraint rows that became `0 = 0`.
+    ///
+    /// # Errors
+    /// [`CcgError::EmptySet`] for a row `0 = b` with `|b|` clearly non-zero.
+    pub(crate) fn drop_trivial(&mut self) -> Result<()> {
+        for j in 0..self.ncols() {
+            if !self.col_alive[j] || matches!(self.kind[j], Kind::Soc { .. }) {
+                continue;
+            }
+            if (0..self.m.len()).all(|k| !self.row_alive[k] || self.m[k][j] == 0.0) {
+                self.col_alive[j] = false;
+            }
+        }
+        for k in self.n..self.m.len() {
+            if !self.row_alive[k] {
+                continue;
+            }
+            let mut mag = 0.0_f64;
+            let mut any = false;
+            for j in 0..self.ncols() {
+                let v = self.m[k][j];
+                if v != 0.0 {
+                    if self.col_alive[j] {
+                        any = true;
+                        break;
+                    }
+                    mag = mag.max(v.abs());
+                }
+            }
+            if !any {
+                let scale = 1.0 + mag + self.z[k].abs();
+                if self.z[k].abs() > 1e-9 * scale {
+                    return Err(ReduceError::Core(CcgError::EmptySet {
+                        op: "simplify (row 0 = b)",
+                    }));
+                }
+                self.row_alive[k] = false;
+            }
+        }
+        Ok(())
+    }
+
+    /// Replaces the `ℓ2`/`ℓ1` block `group` by the box of the same columns
+    /// (`‖ξ‖₂ ≤ 1 ⊂ ‖ξ‖_∞ ≤ 1`, `‖ξ‖₁ ≤ 1 ⊂ ‖ξ‖_∞ ≤ 1`): an outer bound.
+    pub(crate) fn box_group(&mut self, group: usize) {
+        for j in 0..self.ncols() {
+            if matches!(self.kind[j], Kind::L2(g) | Kind::L1(g) if g == group) {
+                self.kind[j] = Kind::Box;
+                self.lo[j] = -1.0;
+                self.hi[j] = 1.0;
+            }
+        }
+    }
+}

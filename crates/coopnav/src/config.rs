@@ -1,0 +1,255 @@
+//! Fleet-wide parameters shared by every node (they must be identical on all
+//! nodes for the observers to stay synchronized).
+
+use ccg_core::measure::{RangeBearingNoise, SetFamily};
+use ccg_reduce::message::Precision;
+
+use crate::error::{NodeError, Result};
+
+/// Which set-based observer a node runs (the comparisons of [RS, Sec. 3]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variant {
+    /// The proposed observer: CCG measurement sets (eq. 10) and ℓ2 GPS discs.
+    Ccg,
+    /// The same observer restricted to constrained zonotopes: the trapezoid of
+    /// Fig. 2 for range–bearing data and boxes for position balls.
+    ConstrainedZonotope,
+    /// No communication: each node uses only its own absolute sensors (CCG sets).
+    NonCooperative,
+}
+
+impl Variant {
+    /// The set family measurement sets are built in.
+    pub fn family(&self) -> SetFamily {
+        match self {
+            Variant::Ccg | Variant::NonCooperative => SetFamily::Ccg,
+            Variant::ConstrainedZonotope => SetFamily::ConstrainedZonotope,
+        }
+    }
+    /// Whether nodes exchange messages and use relative measurements.
+    pub fn cooperative(&self) -> bool {
+        !matches!(self, Variant::NonCooperative)
+    }
+    /// A short label (`ccg`, `cz`, `noncoop`) for files and tables.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Variant::Ccg => "ccg",
+            Variant::ConstrainedZonotope => "cz",
+            Variant::NonCooperative => "noncoop",
+        }
+    }
+}
+
+/// The feed-forward reference velocity added to the formation law (the
+/// leader's pre-defined trajectory, which [RS] leaves unspecified).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceVelocity {
+    /// Hold position (formation only).
+    Zero,
+    /// A constant velocity `[m/s]`.
+    Constant {
+        /// Velocity in the plane.
+        velocity: [f64; 2],
+    },
+    /// Constant speed along a course turning at a constant rate: a circular arc.
+    Turning {
+        /// Speed `[m/s]`.
+        speed: f64,
+        /// Initial course `[rad]`.
+        course: f64,
+        /// Turn rate `[rad/s]`.
+        turn_rate: f64,
+    },
+}
+
+impl ReferenceVelocity {
+    /// The reference velocity for slot `k` (time `kΔt`).
+    pub fn at(&self, k: u64, dt: f64) -> [f64; 2] {
+        match *self {
+            ReferenceVelocity::Zero => [0.0, 0.0],
+            ReferenceVelocity::Constant { velocity } => velocity,
+            ReferenceVelocity::Turning {
+                speed,
+                course,
+                turn_rate,
+            } => {
+                let th = course + turn_rate * dt * k as f64;
+                [speed * th.cos(), speed * th.sin()]
+            }
+        }
+    }
+}
+
+/// Noise and disturbance bounds the observer assumes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// `‖w_k^i‖_∞ ≤ disturbance` per vehicle and step `[m]` (eq. 12).
+    pub disturbance: f64,
+    /// Range–bearing noise (eq. 17, eq. 22).
+    pub range_bearing: RangeBearingNoise,
+    /// GPS noise radius `p_u` (eq. 19): `‖v^p‖₂ ≤ gps_radius` `[m]`.
+    pub gps_radius: f64,
+    /// Relative-position noise radius (eq. 20) `[m]`.
+    pub relative_radius: f64,
+}
+
+/// Parameters shared by every node of a fleet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FleetConfig {
+    /// Number of vehicles `N ≥ 2`.
+    pub n_vehicles: usize,
+    /// Slot length `Δt` `[s]` (one broadcast per slot, TDMA).
+    pub dt: f64,
+    /// Target order `n_max` of `ord_red`; reduction triggers at `order ≥ 2 n_max`.
+    pub n_max: usize,
+    /// Order `n_transmit` of the broadcast set: a polygon with `2 n_transmit − 2` sides.
+    pub n_transmit: usize,
+    /// Formation gain `K_p` (eq. 29).
+    pub gain: f64,
+    /// Gain pulling the fleet centroid to the origin (`0` disables it). For the
+    /// fire problem the origin is the fire, so this puts the fire at the
+    /// centre of the formation.
+    pub centroid_gain: f64,
+    /// Desired offsets `d_{1j} = p^1 − p^j` for `j = 1..N` (`d_{11} = 0`).
+    pub offsets: Vec<[f64; 2]>,
+    /// Speed limit `‖u^j‖₂ ≤ max_speed` `[m/s]`, applied identically by every node.
+    pub max_speed: f64,
+    /// Largest change of a velocity reference between slots `[m/s]` (`∞` disables).
+    pub max_speed_change: f64,
+    /// Feed-forward reference velocity (the leader's trajectory).
+    pub reference: ReferenceVelocity,
+    /// Observer bounds.
+    pub bounds: Bounds,
+    /// Observer variant.
+    pub variant: Variant,
+    /// Precision of the broadcast message.
+    pub precision: Precision,
+    /// Initial guess `x̂_0` of every position (identical on all nodes).
+    pub initial_guess: Vec<[f64; 2]>,
+    /// Half-width of the initial box `X_0` around each guess `[m]`.
+    pub initial_radius: Vec<f64>,
+}
+
+fn bad(field: &'static str, reason: impl Into<String>) -> NodeError {
+    NodeError::Config {
+        field,
+        reason: reason.into(),
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, format!("must be positive and finite, got {v}")))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!("must be non-negative and finite, got {v}"),
+        ))
+    }
+}
+
+impl FleetConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`NodeError::Config`] naming the first invalid field.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.n_vehicles;
+        if n < 2 {
+            return Err(bad(
+                "n_vehicles",
+                format!("need at least 2 vehicles, got {n}"),
+            ));
+        }
+        positive("dt", self.dt)?;
+        if self.n_max < 2 {
+            return Err(bad(
+                "n_max",
+                format!("must be at least 2, got {}", self.n_max),
+            ));
+        }
+        if self.n_transmit < 3 {
+            return Err(bad(
+                "n_transmit",
+                format!(
+                    "must be at least 3 (a 4-gon or more), got {}",
+                    self.n_transmit
+                ),
+            ));
+        }
+        non_negative("gain", self.gain)?;
+        non_negative("centroid_gain", self.centroid_gain)?;
+        if (self.gain * n as f64 + self.centroid_gain) * self.dt >= 2.0 {
+            return Err(bad(
+                "gain",
+                "the discrete formation loop is unstable: (K_p N + K_c) Δt must be < 2",
+            ));
+        }
+        positive("max_speed", self.max_speed)?;
+        if !(self.max_speed_change > 0.0) {
+            return Err(bad("max_speed_change", "must be positive (or infinite)"));
+        }
+        for (field, len) in [
+            ("offsets", self.offsets.len()),
+            ("initial_guess", self.initial_guess.len()),
+            ("initial_radius", self.initial_radius.len()),
+        ] {
+            if len != n {
+                return Err(bad(field, format!("needs {n} entries, got {len}")));
+            }
+        }
+        if self
+            .offsets
+            .iter()
+            .flatten()
+            .chain(self.initial_guess.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(bad("offsets/initial_guess", "contains NaN or an infinity"));
+        }
+        for &r in &self.initial_radius {
+            positive("initial_radius", r)?;
+        }
+        non_negative("bounds.disturbance", self.bounds.disturbance)?;
+        non_negative("bounds.gps_radius", self.bounds.gps_radius)?;
+        non_negative("bounds.relative_radius", self.bounds.relative_radius)?;
+        self.bounds
+            .range_bearing
+            .validate()
+            .map_err(|e| bad("bounds.range_bearing", e.to_string()))?;
+        if let ReferenceVelocity::Turning {
+            speed,
+            course,
+            turn_rate,
+        } = self.reference
+        {
+            if ![speed, course, turn_rate].iter().all(|v| v.is_finite()) {
+                return Err(bad("reference", "contains NaN or an infinity"));
+            }
+        }
+        if let ReferenceVelocity::Constant { velocity } = self.reference {
+            if !velocity.iter().all(|v| v.is_finite()) {
+                return Err(bad("reference", "contains NaN or an infinity"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Dimension `2N` of the fleet state.
+    pub fn state_dim(&self) -> usize {
+        2 * self.n_vehicles
+    }
+
+    /// Number of sides `2 n_transmit − 2` of the broadcast polygon.
+    pub fn broadcast_sides(&self) -> usize {
+        2 * self.n_transmit - 2
+    }
+}

@@ -114,6 +114,27 @@ pub enum GeneratorSort {
     Combastel,
 }
 
+/// Order in which the Scott methods eliminate constraints that are not
+/// provably exact (exact eliminations always come first).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EliminationOrder {
+    /// Oldest generator column first (lowest column index: the exact
+    /// operations of `ccg-core` append new generators at the end). The bounds
+    /// of old generators — the initial box, early disturbances — are the ones
+    /// most likely inactive after many intersections have shrunk the set far
+    /// inside them, so dropping them loses least; measured 4–8× smaller
+    /// overestimation than [`EliminationOrder::ScottProxy`] on observer-like
+    /// sets (see `docs/performance.md`).
+    #[default]
+    OldestFirst,
+    /// Increasing `H_j = r_j²(‖g_j‖² + 1)`, `r_j = max(0, max|R_j| − 1)` the
+    /// excess of the row-implied range over the unit bound: Scott's
+    /// Hausdorff-error proxy [Scott16, App. A.8] with the coupling through
+    /// `A` ignored. Interval propagation makes `R_j` very loose in the long
+    /// coupling rows of `∩_R`, which is why this order does poorly there.
+    ScottProxy,
+}
+
 /// The reduction pipeline used by [`reduce_outer`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
@@ -148,8 +169,11 @@ pub struct NdReduceOptions {
     /// Which pipeline. Default: [`NdMethod::ScottGirard`].
     pub method: NdMethod,
     /// Share `f` of the generator budget left to constraints in the Scott
-    /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.25`.
+    /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.4`.
     pub constraint_fraction: f64,
+    /// Order of the non-exact constraint eliminations. Default
+    /// [`EliminationOrder::OldestFirst`].
+    pub elimination_order: EliminationOrder,
     /// Normalise the lifted rows by their total radius before ranking the
     /// units (the ranking is otherwise at the mercy of the arbitrary scaling of
     /// the rows of `[A b]`). Default `true`.
@@ -164,7 +188,8 @@ impl Default for NdReduceOptions {
         NdReduceOptions {
             template_directions: Vec::new(),
             method: NdMethod::default(),
-            constraint_fraction: 0.25,
+            constraint_fraction: 0.4,
+            elimination_order: EliminationOrder::default(),
             normalize_lifted_rows: true,
             combined_template_fraction: 0.25,
         }
@@ -336,14 +361,49 @@ fn scott_reduce(
         let room = budget.saturating_sub(n);
         let max_rows = ((options.constraint_fraction * room as f64).floor() as usize)
             .min(room.saturating_sub(1));
-        scott::eliminate_constraints(&mut w, max_rows, budget, &mut stats)?;
+        scott::eliminate_constraints(
+            &mut w,
+            max_rows,
+            budget,
+            options.elimination_order,
+            &mut stats,
+        )?;
     }
     let out = if w.n_alive_cols() > budget {
-        let z = scott::lifted_reduce(&w, budget, sort, options.normalize_lifted_rows, &mut stats)?;
-        // The relaxed rows may now have inactive slacks: exact clean-up.
-        let mut w2 = Work::from_ccg(&z);
-        stats.exact_eliminations += simplify::exact_rounds(&mut w2)?.eliminated;
-        w2.to_ccg()?
+        // Lifted reduction, then exact clean-up (rows relaxed by the absorbed
+        // box often get inactive slacks). The clean-up frees generators, so
+        // the internal budget is raised while the cleaned result still fits.
+        let mut inner = budget;
+        let mut best: Option<(Ccg, ScottStats)> = None;
+        for _ in 0..4 {
+            let mut s = stats;
+            let z = scott::lifted_reduce(&w, inner, sort, options.normalize_lifted_rows, &mut s)?;
+            let mut w2 = Work::from_ccg(&z);
+            s.exact_eliminations += simplify::exact_rounds(&mut w2)?.eliminated;
+            let z = w2.to_ccg()?;
+            let ng = z.n_generators();
+            if ng > budget {
+                break;
+            }
+            best = Some((z, s));
+            let slack = budget - ng;
+            if slack * 20 < budget || inner >= w.n_alive_cols() {
+                break;
+            }
+            inner += slack;
+        }
+        match best {
+            Some((z, s)) => {
+                stats = s;
+                z
+            }
+            None => {
+                return Err(ReduceError::InvalidArgument {
+                    op: "reduce_outer",
+                    reason: "the generator budget could not be met".into(),
+                });
+            }
+        }
     } else {
         w.to_ccg()?
     };

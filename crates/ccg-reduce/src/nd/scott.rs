@@ -5,9 +5,9 @@
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg};
 
-use super::GeneratorSort;
 use super::simplify::{column_counts, exact_rounds, pivot_row};
 use super::work::{Kind, Work};
+use super::{EliminationOrder, GeneratorSort};
 use crate::error::{ReduceError, Result};
 
 /// Counters of one Scott-style reduction.
@@ -23,16 +23,13 @@ pub(crate) struct ScottStats {
 /// until at most `max_rows` constraints or at most `max_cols` generators are
 /// left, or nothing more can be eliminated.
 ///
-/// Heuristic order: increasing `H_j = r_j² (‖g_j‖² + 1)`, where
-/// `r_j = max(0, max|R_j| − 1)` is the excess of the row-implied range of
-/// `ξ_j` over its unit bound (after exact rescaling). `r_j²(‖g_j‖² + 1)` is
-/// the value of Scott's Hausdorff-error proxy `min ‖GΔξ‖² + ‖Δξ‖²` s.t.
-/// `Δξ_j = r_j` when the coupling through `AΔξ = 0` is ignored — a cheap
-/// stand-in for [Scott16, App. A.8] (no `(n_g + n_c)²` matrix is formed).
+/// Heuristic order: see [`EliminationOrder`]. Columns whose row-implied
+/// range is unbounded are never eliminated (the set could become unbounded).
 pub(crate) fn eliminate_constraints(
     w: &mut Work,
     max_rows: usize,
     max_cols: usize,
+    order: EliminationOrder,
     stats: &mut ScottStats,
 ) -> Result<()> {
     loop {
@@ -58,8 +55,14 @@ pub(crate) fn eliminate_constraints(
             if !r.is_finite() {
                 continue;
             }
-            let g2: f64 = (0..w.n).map(|i| w.m[i][j] * w.m[i][j]).sum();
-            cands.push((r * r * (g2 + 1.0), j));
+            let cost = match order {
+                EliminationOrder::OldestFirst => j as f64,
+                EliminationOrder::ScottProxy => {
+                    let g2: f64 = (0..w.n).map(|i| w.m[i][j] * w.m[i][j]).sum();
+                    r * r * (g2 + 1.0)
+                }
+            };
+            cands.push((cost, j));
         }
         if cands.is_empty() {
             // Box an ℓ2/ℓ1 block that still appears in a constraint.

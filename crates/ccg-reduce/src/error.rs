@@ -52,6 +52,14 @@ pub enum MessageError {
         /// Index of the offending number in the payload.
         index: usize,
     },
+    /// The checksum does not match the bytes (a corrupted message).
+    #[error("checksum mismatch: computed {expected:#010x}, message says {found:#010x}")]
+    Checksum {
+        /// CRC-32 computed over the received header and payload.
+        expected: u32,
+        /// CRC-32 carried by the message.
+        found: u32,
+    },
     /// The payload is well-formed but does not describe a valid bounded polygon.
     #[error("invalid polygon: {0}")]
     InvalidPolygon(String),

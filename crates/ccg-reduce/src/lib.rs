@@ -18,3 +18,5 @@ pub mod nd;
 pub mod planar;
 
 pub use error::{MessageError, ReduceError, Result};
+pub use message::{Precision, decode, encode, message_bits, numbers_per_message};
+pub use planar::{Polygon, PolygonOptions, Selection, enclosing_polygon, reduce_planar};

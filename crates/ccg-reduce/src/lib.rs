@@ -19,4 +19,8 @@ pub mod planar;
 
 pub use error::{MessageError, ReduceError, Result};
 pub use message::{Precision, decode, encode, message_bits, numbers_per_message};
+pub use nd::{
+    EliminationOrder, GeneratorSort, NdMethod, NdReduceOptions, NdReduceReport, fleet_directions,
+    reduce_outer, reduce_outer_report, simplify_exact,
+};
 pub use planar::{Polygon, PolygonOptions, Selection, enclosing_polygon, reduce_planar};

@@ -51,8 +51,8 @@
 //! their curvature); only when absorbed do they contribute their interval hull,
 //! which is tighter than boxing them first. Sort keys, on lifted rows
 //! normalised by their total radius ([`NdReduceOptions::normalize_lifted_rows`]):
-//! * Girard (2005): `‖m‖₁ − ‖m‖_∞` — the excess of a generator's box over itself;
-//! * Combastel (2003): `‖m‖₂`.
+//! * \[Girard05\]: `‖m‖₁ − ‖m‖_∞` — the excess of a generator's box over itself;
+//! * \[Combastel03\]: `‖m‖₂`.
 //!
 //! With `m` constraints kept, the result has `kept + n + m ≤ B` generators;
 //! [`NdReduceOptions::constraint_fraction`] sets `m ≤ ⌊f (B − n)⌋`, step 2
@@ -86,8 +86,8 @@
 //! rounding of the exact operations of `ccg-core`. Rows reading `0 = b` with
 //! `|b| > 1e-9·scale` prove emptiness ([`ccg_core::CcgError::EmptySet`]).
 //!
-//! References: [RS] the paper, [Scott16] Scott, Raimondo, Marseglia & Braatz
-//! (2016), Automatica 69; Girard (2005), HSCC, LNCS 3414; Combastel (2003),
+//! References: \[RS\] the paper, \[Scott16\] Scott, Raimondo, Marseglia & Braatz
+//! (2016), Automatica 69; \[Girard05\], HSCC, LNCS 3414; \[Combastel03\],
 //! ECC; see `docs/references.md`.
 
 mod scott;
@@ -107,10 +107,10 @@ use work::Work;
 /// Which zonotope generator sort ranks the units of the lifted zonotope.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GeneratorSort {
-    /// Girard (2005): key `‖m‖₁ − ‖m‖_∞`.
+    /// \[Girard05\]: key `‖m‖₁ − ‖m‖_∞`.
     #[default]
     Girard,
-    /// Combastel (2003): key `‖m‖₂`.
+    /// \[Combastel03\]: key `‖m‖₂`.
     Combastel,
 }
 
@@ -140,11 +140,11 @@ pub enum EliminationOrder {
 #[non_exhaustive]
 pub enum NdMethod {
     /// Exact steps, Scott16 constraint elimination (eqs. 27–29) and generator
-    /// reduction of the lifted zonotope (Scott16 §4.3) with Girard's (2005)
+    /// reduction of the lifted zonotope (Scott16 §4.3) with \[Girard05\]'s
     /// sort. Linear algebra and interval propagation only: no conic solve.
     #[default]
     ScottGirard,
-    /// As [`NdMethod::ScottGirard`] with Combastel's (2003) sort.
+    /// As [`NdMethod::ScottGirard`] with \[Combastel03\]'s sort.
     ScottCombastel,
     /// Template polytope: certified interval hull and certified support values
     /// in the template directions, written by Scott16 Thm. 1. One conic solve
@@ -431,7 +431,7 @@ fn combined(
     let n_extra = t_max.saturating_sub(2 * n);
     let (bx, dir_facets) = template::certified_facets(&simplified, &extra[..n_extra])?;
     report.support_queries += 2 * n + n_extra;
-    let mut facets: Vec<(Vec<f64>, f64)> = Vec::with_capacity(t_max);
+    let mut facets: Vec<template::Facet> = Vec::with_capacity(t_max);
     for i in 0..n {
         let mut e = vec![0.0; n];
         e[i] = 1.0;

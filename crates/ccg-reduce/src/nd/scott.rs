@@ -1,11 +1,11 @@
 //! Scott-style reduction: constraint elimination [Scott16, §4.2, eqs. (27)–(29)]
 //! followed by generator reduction of the lifted zonotope [Scott16, §4.3]
-//! with the sorts of Girard (2005) or Combastel (2003).
+//! with the sorts of \[Girard05\] or \[Combastel03\].
 
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg};
 
-use super::simplify::{column_counts, exact_rounds, pivot_row};
+use super::simplify::{column_counts, exact_rounds_limited, pivot_row};
 use super::work::{Kind, Work};
 use super::{EliminationOrder, GeneratorSort};
 use crate::error::{ReduceError, Result};
@@ -33,7 +33,8 @@ pub(crate) fn eliminate_constraints(
     stats: &mut ScottStats,
 ) -> Result<()> {
     loop {
-        stats.exact_eliminations += exact_rounds(w)?.eliminated;
+        // One light exact round per pass (the caller ran full rounds first).
+        stats.exact_eliminations += exact_rounds_limited(w, 1, 4)?.eliminated;
         let m = w.n_alive_constraints();
         let ng = w.n_alive_cols();
         if m <= max_rows || ng <= max_cols {
@@ -258,7 +259,7 @@ pub(crate) fn lifted_reduce(
             if rows[r] == k { residual[r] } else { 0.0 }
         }
     };
-    let g = Mat::from_fn(n, ng, |i, j| value(i, j));
+    let g = Mat::from_fn(n, ng, value);
     let a = Mat::from_fn(cons.len(), ng, |i, j| value(cons[i], j));
     let c = w.z[..n].to_vec();
     let b: Vec<f64> = cons.iter().map(|&k| -w.z[k]).collect();

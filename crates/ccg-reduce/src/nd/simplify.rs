@@ -23,13 +23,22 @@ pub(crate) struct ExactStats {
 /// # Errors
 /// `EmptySet` when propagation proves the set empty.
 pub(crate) fn exact_rounds(w: &mut Work) -> Result<ExactStats> {
+    exact_rounds_limited(w, ROUNDS, SWEEPS)
+}
+
+/// [`exact_rounds`] with at most `rounds` rounds of `sweeps` sweeps each.
+pub(crate) fn exact_rounds_limited(
+    w: &mut Work,
+    rounds: usize,
+    sweeps: usize,
+) -> Result<ExactStats> {
     let mut stats = ExactStats::default();
-    for _ in 0..ROUNDS {
+    for _ in 0..rounds {
         w.drop_trivial()?;
         if w.n_alive_constraints() == 0 {
             break;
         }
-        let (ilo, ihi) = w.propagate(SWEEPS)?;
+        let (ilo, ihi) = w.propagate(sweeps)?;
         let rescaled = w.rescale(&ilo, &ihi);
         let eliminated = exact_eliminations(w);
         stats.rescaled += rescaled;

@@ -89,13 +89,13 @@ pub(crate) fn signed_directions(n: usize, dirs: &[Vec<f64>]) -> Result<Vec<Vec<f
     Ok(out)
 }
 
+/// A half-space `dᵀx ≤ h` as `(d, h)`.
+pub(crate) type Facet = (Vec<f64>, f64);
+
 /// Certified interval hull and certified support values of `set` in
 /// `dirs`, from one [`SupportSolver`]. A direction whose bound is not finite is
 /// dropped (no half-space is a sound answer).
-pub(crate) fn certified_facets(
-    set: &Ccg,
-    dirs: &[Vec<f64>],
-) -> Result<(IntervalHull, Vec<(Vec<f64>, f64)>)> {
+pub(crate) fn certified_facets(set: &Ccg, dirs: &[Vec<f64>]) -> Result<(IntervalHull, Vec<Facet>)> {
     let n = set.dim();
     let mut solver = SupportSolver::new(set)?;
     let mut lo = vec![0.0; n];
@@ -134,7 +134,7 @@ pub(crate) fn certified_facets(
 pub(crate) fn template_polytope(set: &Ccg, dirs: &[Vec<f64>], max_facets: usize) -> Result<Ccg> {
     let n = set.dim();
     let (bx, facets) = certified_facets(set, dirs)?;
-    let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+    let mut rows: Vec<Facet> = Vec::new();
     for (d, h) in facets {
         if rows.len() >= max_facets {
             break;
@@ -188,7 +188,7 @@ fn relaxed_range(set: &Ccg, d: &[f64]) -> (f64, f64) {
 /// result stays a box/ball CCG. Facets redundant on the relaxation of `set`
 /// are skipped, as are facets that would cut the relaxation away entirely
 /// (only possible through rounding, since `set ⊇ X ≠ ∅`; skipping is sound).
-pub(crate) fn intersect_facets(set: &Ccg, facets: &[(Vec<f64>, f64)]) -> Result<Ccg> {
+pub(crate) fn intersect_facets(set: &Ccg, facets: &[Facet]) -> Result<Ccg> {
     let (n, ng, nc) = (set.dim(), set.n_generators(), set.n_constraints());
     let mut rows: Vec<(Vec<f64>, f64, f64)> = Vec::new();
     for (d, h) in facets {

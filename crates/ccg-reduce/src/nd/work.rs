@@ -174,6 +174,32 @@ impl Work {
     /// ranges over `(lo, hi)` (the row's own bound of `ξ_j` is not used).
     /// Columns in no row get `(−∞, ∞)`. Padded outward.
     pub(crate) fn row_implied(&self, lo: &[f64], hi: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        self.row_implied_sparse(&self.row_supports(), lo, hi)
+    }
+
+    /// Alive columns with a non-zero entry, for every lifted row (empty for
+    /// dead rows and for the rows of `G`).
+    pub(crate) fn row_supports(&self) -> Vec<Vec<usize>> {
+        (0..self.m.len())
+            .map(|k| {
+                if k < self.n || !self.row_alive[k] {
+                    return Vec::new();
+                }
+                let row = &self.m[k];
+                (0..self.ncols())
+                    .filter(|&j| row[j] != 0.0 && self.col_alive[j])
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// [`Work::row_implied`] with precomputed row supports.
+    pub(crate) fn row_implied_sparse(
+        &self,
+        supports: &[Vec<usize>],
+        lo: &[f64],
+        hi: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
         let nc = self.ncols();
         let mut rlo = vec![f64::NEG_INFINITY; nc];
         let mut rhi = vec![f64::INFINITY; nc];
@@ -190,11 +216,8 @@ impl Work {
             thi.clear();
             let (mut slo, mut shi, mut mag) = (0.0_f64, 0.0_f64, 0.0_f64);
             let (mut inf_lo, mut inf_hi) = (0usize, 0usize);
-            for j in 0..nc {
+            for &j in &supports[k] {
                 let a = row[j];
-                if a == 0.0 || !self.col_alive[j] {
-                    continue;
-                }
                 let (p, q) = (a * lo[j], a * hi[j]);
                 let (l, h) = if p <= q { (p, q) } else { (q, p) };
                 nz.push(j);
@@ -273,8 +296,9 @@ impl Work {
     pub(crate) fn propagate(&self, sweeps: usize) -> Result<(Vec<f64>, Vec<f64>)> {
         let mut ilo = self.lo.clone();
         let mut ihi = self.hi.clone();
+        let supports = self.row_supports();
         for _ in 0..sweeps {
-            let (rlo, rhi) = self.row_implied(&ilo, &ihi);
+            let (rlo, rhi) = self.row_implied_sparse(&supports, &ilo, &ihi);
             let mut changed = false;
             for j in 0..self.ncols() {
                 if !self.col_alive[j] {
@@ -286,13 +310,15 @@ impl Work {
                 } else {
                     0.0
                 };
+                let big = if width.is_finite() { 1e-3 * width } else { 0.0 };
+                if rlo[j] > ilo[j] + big || rhi[j] < ihi[j] - big {
+                    changed = true;
+                }
                 if rlo[j] > ilo[j] + thresh {
                     ilo[j] = rlo[j];
-                    changed = true;
                 }
                 if rhi[j] < ihi[j] - thresh {
                     ihi[j] = rhi[j];
-                    changed = true;
                 }
                 if ilo[j] > ihi[j] {
                     return Err(ReduceError::Core(CcgError::EmptySet {

@@ -1,7 +1,7 @@
 //! Runs the single-integrator AUV fleet of [RS, Sec. 3.1] with a CZ shadow
 //! fleet and prints, per slot, each follower's own-set area and the time taken.
 //!
-//! `cargo run --release -p coopnav --example auv_sim -- [steps]`
+//! `cargo run --release -p coopnav --example auv_sim -- [steps] [n_max]`
 
 use coopnav::Variant;
 use coopnav::sim::{SimFleet, SimSetup};
@@ -12,7 +12,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(40);
+    let n_max: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100);
     let mut setup = SimSetup::auv_paper(Variant::Ccg, 1);
+    setup.config.n_max = n_max;
     setup.shadows = vec![Variant::ConstrainedZonotope];
     let mut fleet = SimFleet::new(setup)?;
     for _ in 0..steps {

@@ -194,7 +194,7 @@ impl FleetConfig {
             ));
         }
         positive("max_speed", self.max_speed)?;
-        if !(self.max_speed_change > 0.0) {
+        if self.max_speed_change.is_nan() || self.max_speed_change <= 0.0 {
             return Err(bad("max_speed_change", "must be positive (or infinite)"));
         }
         for (field, len) in [
@@ -225,20 +225,17 @@ impl FleetConfig {
             .range_bearing
             .validate()
             .map_err(|e| bad("bounds.range_bearing", e.to_string()))?;
-        if let ReferenceVelocity::Turning {
-            speed,
-            course,
-            turn_rate,
-        } = self.reference
-        {
-            if ![speed, course, turn_rate].iter().all(|v| v.is_finite()) {
-                return Err(bad("reference", "contains NaN or an infinity"));
-            }
-        }
-        if let ReferenceVelocity::Constant { velocity } = self.reference {
-            if !velocity.iter().all(|v| v.is_finite()) {
-                return Err(bad("reference", "contains NaN or an infinity"));
-            }
+        let reference_finite = match self.reference {
+            ReferenceVelocity::Zero => true,
+            ReferenceVelocity::Constant { velocity } => velocity.iter().all(|v| v.is_finite()),
+            ReferenceVelocity::Turning {
+                speed,
+                course,
+                turn_rate,
+            } => [speed, course, turn_rate].iter().all(|v| v.is_finite()),
+        };
+        if !reference_finite {
+            return Err(bad("reference", "contains NaN or an infinity"));
         }
         Ok(())
     }

@@ -322,13 +322,13 @@ impl Node {
                 got: input.k,
             });
         }
-        if let Some(u) = &input.applied_inputs {
-            if u.len() != self.config.n_vehicles || u.iter().flatten().any(|v| !v.is_finite()) {
-                return Err(NodeError::Input(format!(
-                    "applied inputs need {} finite entries",
-                    self.config.n_vehicles
-                )));
-            }
+        if let Some(u) = &input.applied_inputs
+            && (u.len() != self.config.n_vehicles || u.iter().flatten().any(|v| !v.is_finite()))
+        {
+            return Err(NodeError::Input(format!(
+                "applied inputs need {} finite entries",
+                self.config.n_vehicles
+            )));
         }
         for m in &input.measurements {
             match m {
@@ -464,11 +464,9 @@ impl Node {
             self.x_hat[s] = sent.center();
             events.push(NodeEvent::Broadcast { bytes: bytes.len() });
             broadcast = Some(bytes);
-        } else if cooperative {
-            if let Some(polygon) = &input.received {
-                updates.push((selector(s, n), polygon.to_ccg()?, FaultSource::Message));
-                self.x_hat[s] = polygon.center();
-            }
+        } else if cooperative && let Some(polygon) = &input.received {
+            updates.push((selector(s, n), polygon.to_ccg()?, FaultSource::Message));
+            self.x_hat[s] = polygon.center();
         }
 
         // 4. Local measurements.

@@ -106,6 +106,36 @@ impl SimSetup {
         }
     }
 
+    /// A fleet of `n ≥ 2` AUV-like vehicles on a circle of radius `2n` m around
+    /// the leader (vehicle 0, with GPS), otherwise with the parameters of
+    /// [`SimSetup::auv_paper`]: for scaling studies beyond the paper's N = 4.
+    pub fn circle(n: usize, variant: Variant, seed: u64) -> SimSetup {
+        let mut setup = SimSetup::auv_paper(variant, seed);
+        let radius = 2.0 * n as f64;
+        let offsets: Vec<[f64; 2]> = (0..n)
+            .map(|j| {
+                if j == 0 {
+                    [0.0, 0.0]
+                } else {
+                    let t = std::f64::consts::TAU * (j - 1) as f64 / (n - 1) as f64;
+                    [-radius * t.cos(), -radius * t.sin()]
+                }
+            })
+            .collect();
+        setup.truth = offsets.iter().map(|d| [-d[0], -d[1]]).collect();
+        setup.config.initial_guess = setup
+            .truth
+            .iter()
+            .map(|p| [p[0] + 0.5, p[1] - 0.5])
+            .collect();
+        setup.config.initial_radius = vec![2.0; n];
+        setup.config.offsets = offsets;
+        setup.config.n_vehicles = n;
+        // Keep the formation loop stable: (K_p N) Δt < 2.
+        setup.config.gain = setup.config.gain.min(1.0 / (n as f64 * setup.config.dt));
+        setup
+    }
+
     /// The drone experiment of [RS, Sec. 3.2] with positions relative to the
     /// fire at the origin: N = 3, offsets (32), `n_max = 20`, `b = ±30°`,
     /// relative-position radius 0.1.

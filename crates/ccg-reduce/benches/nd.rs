@@ -18,7 +18,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, SupportSolver};
-use ccg_reduce::nd::synthetic::{ObserverLikeConfig, SplitMix, observer_like, selector};
+use ccg_reduce::nd::synthetic::{ObserverLikeConfig, ObserverLikeSim, SplitMix, selector};
 use ccg_reduce::nd::{
     NdMethod, NdReduceOptions, fleet_directions, reduce_outer_report, simplify_exact,
 };
@@ -28,29 +28,27 @@ struct Case {
     name: &'static str,
     n_vehicles: usize,
     set: Ccg,
-    truth: Vec<f64>,
+    sim: ObserverLikeSim,
     target: usize,
 }
 
-/// Runs the synthetic observer until `order ≥ trigger` (or `steps` steps).
+/// Runs the synthetic observer until `order ≥ trigger` (or `cfg.steps` steps).
 fn case(name: &'static str, cfg: ObserverLikeConfig, trigger: usize, target: usize) -> Case {
-    let mut steps = 1;
-    loop {
-        let c = ObserverLikeConfig {
-            steps,
-            ..cfg.clone()
-        };
-        let s = observer_like(&c).expect("synthetic set");
-        if s.set.order() >= trigger || steps >= cfg.steps {
-            return Case {
-                name,
-                n_vehicles: cfg.n_vehicles,
-                set: s.set,
-                truth: s.truth,
-                target,
-            };
+    let (mut sim, x) = ObserverLikeSim::new(&cfg).expect("synthetic set");
+    let mut sets = [x];
+    for _ in 0..cfg.steps {
+        sim.step(&mut sets).expect("synthetic step");
+        if sets[0].order() >= trigger {
+            break;
         }
-        steps += 1;
+    }
+    let [set] = sets;
+    Case {
+        name,
+        n_vehicles: cfg.n_vehicles,
+        set,
+        sim,
+        target,
     }
 }
 
@@ -141,11 +139,24 @@ fn report(cases: &[Case]) {
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let inside = !matches!(
-                y.contains_point(&c.truth).expect("containment"),
+                y.contains_point(c.sim.truth()).expect("containment"),
                 ccg_core::Containment::Outside
             );
+            // The same 4 further updates applied to the set and its reduction.
+            let later = if x.n_generators() < 1000 {
+                let mut sim = c.sim.clone();
+                let mut sets = [x.clone(), y.clone()];
+                for _ in 0..4 {
+                    sim.step(&mut sets).expect("synthetic step");
+                }
+                let (a0, a1) = (areas(&sets[0], c.n_vehicles), areas(&sets[1], c.n_vehicles));
+                let r: Vec<f64> = a1.iter().zip(&a0).map(|(a, b)| a / b).collect();
+                format!("{:.3} / {:.3}", mean(&r), max(&r))
+            } else {
+                "—".to_string()
+            };
             println!(
-                "| {} | {m:?} | {:.1} ms | {} / {} → {} / {} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {inside} |",
+                "| {} | {m:?} | {:.1} ms | {} / {} → {} / {} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {later} | {inside} |",
                 c.name,
                 dt.as_secs_f64() * 1e3,
                 x.n_generators(),

@@ -142,7 +142,6 @@ pub enum NdMethod {
     /// Exact steps, Scott16 constraint elimination (eqs. 27–29) and generator
     /// reduction of the lifted zonotope (Scott16 §4.3) with \[Girard05\]'s
     /// sort. Linear algebra and interval propagation only: no conic solve.
-    #[default]
     ScottGirard,
     /// As [`NdMethod::ScottGirard`] with \[Combastel03\]'s sort.
     ScottCombastel,
@@ -153,6 +152,9 @@ pub enum NdMethod {
     /// [`NdMethod::ScottGirard`] intersected with certified half-spaces in the
     /// directions `±e_i` and the template directions (a share
     /// [`NdReduceOptions::combined_template_fraction`] of the budget).
+    /// The default: on observer-like sets it is the most accurate method and
+    /// needs fewer conic solves than [`NdMethod::TemplatePolytope`].
+    #[default]
     Combined,
 }
 
@@ -166,7 +168,8 @@ pub struct NdReduceOptions {
     /// [`NdMethod::Combined`] fall back to the octagonal directions
     /// `(e_i ± e_k)/√2`, `i < k`.
     pub template_directions: Vec<Vec<f64>>,
-    /// Which pipeline. Default: [`NdMethod::ScottGirard`].
+    /// Which pipeline. Default: [`NdMethod::Combined`] (use
+    /// [`NdMethod::ScottGirard`] when no conic solve can be afforded).
     pub method: NdMethod,
     /// Share `f` of the generator budget left to constraints in the Scott
     /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.4`.

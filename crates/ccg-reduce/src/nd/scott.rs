@@ -5,7 +5,7 @@
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg};
 
-use super::simplify::{column_counts, exact_rounds_limited, pivot_row};
+use super::simplify::{eliminate_if_clean, exact_rounds_limited};
 use super::work::{Kind, Work};
 use super::{EliminationOrder, GeneratorSort};
 use crate::error::{ReduceError, Result};
@@ -42,7 +42,8 @@ pub(crate) fn eliminate_constraints(
         }
         let need = (m - max_rows).min(ng - max_cols);
         let (rlo, rhi) = w.row_implied(&w.lo, &w.hi);
-        let counts = column_counts(w);
+        let col_rows = w.column_rows();
+        let counts: Vec<usize> = col_rows.iter().map(Vec::len).collect();
         let mut cands: Vec<(f64, usize)> = Vec::new();
         for j in 0..w.ncols() {
             if !w.col_alive[j] || counts[j] == 0 {
@@ -87,18 +88,9 @@ pub(crate) fn eliminate_constraints(
             if done >= need {
                 break;
             }
-            let rows = w.rows_of(j);
-            if rows.is_empty() || rows.iter().any(|&k| dirty[k]) {
-                continue;
+            if eliminate_if_clean(w, j, &col_rows[j], &mut dirty) {
+                done += 1;
             }
-            let Some(i) = pivot_row(w, &rows, j) else {
-                continue;
-            };
-            w.eliminate(i, j);
-            for &k in &rows {
-                dirty[k] = true;
-            }
-            done += 1;
         }
         stats.heuristic_eliminations += done;
         if done == 0 {

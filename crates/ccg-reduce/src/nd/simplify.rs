@@ -51,20 +51,31 @@ pub(crate) fn exact_rounds_limited(
     Ok(stats)
 }
 
-/// Number of alive constraint rows containing each column.
-pub(crate) fn column_counts(w: &Work) -> Vec<usize> {
-    let mut counts = vec![0usize; w.ncols()];
-    for k in w.n..w.m.len() {
-        if !w.row_alive[k] {
-            continue;
-        }
-        for (j, &v) in w.m[k].iter().enumerate() {
-            if v != 0.0 && w.col_alive[j] {
-                counts[j] += 1;
-            }
-        }
+/// Eliminates column `j` by its pivot row unless one of its rows (as listed
+/// in the possibly stale `rows_before`) is dirty; marks its rows dirty.
+/// A stale list suffices for the check: a row that gained `j` by fill-in was
+/// touched by an earlier pivot whose own (dirty) row contained `j`.
+pub(crate) fn eliminate_if_clean(
+    w: &mut Work,
+    j: usize,
+    rows_before: &[usize],
+    dirty: &mut [bool],
+) -> bool {
+    if rows_before.is_empty() || rows_before.iter().any(|&k| dirty[k]) {
+        return false;
     }
-    counts
+    let rows = w.rows_of(j);
+    if rows.is_empty() || rows.iter().any(|&k| dirty[k]) {
+        return false;
+    }
+    let Some(i) = pivot_row(w, &rows, j) else {
+        return false;
+    };
+    w.eliminate(i, j);
+    for &k in &rows {
+        dirty[k] = true;
+    }
+    true
 }
 
 /// Pivot row for column `j`: the alive row with the largest `|a_ij|`.
@@ -82,7 +93,8 @@ pub(crate) fn pivot_row(w: &Work, rows: &[usize], j: usize) -> Option<usize> {
 /// columns in them wait for the next pass.
 fn exact_eliminations(w: &mut Work) -> usize {
     let (rlo, rhi) = w.row_implied(&w.lo, &w.hi);
-    let counts = column_counts(w);
+    let col_rows = w.column_rows();
+    let counts: Vec<usize> = col_rows.iter().map(Vec::len).collect();
     let mut cands: Vec<usize> = (0..w.ncols())
         .filter(|&j| {
             if !w.col_alive[j] || counts[j] == 0 {
@@ -103,18 +115,9 @@ fn exact_eliminations(w: &mut Work) -> usize {
     let mut dirty = vec![false; w.m.len()];
     let mut done = 0;
     for j in cands {
-        let rows = w.rows_of(j);
-        if rows.is_empty() || rows.iter().any(|&k| dirty[k]) {
-            continue;
+        if eliminate_if_clean(w, j, &col_rows[j], &mut dirty) {
+            done += 1;
         }
-        let Some(i) = pivot_row(w, &rows, j) else {
-            continue;
-        };
-        w.eliminate(i, j);
-        for &k in &rows {
-            dirty[k] = true;
-        }
-        done += 1;
     }
     done
 }

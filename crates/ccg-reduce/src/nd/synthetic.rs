@@ -203,7 +203,117 @@ pub fn range_bearing(rho: (f64, f64), alpha: (f64, f64)) -> Result<Ccg> {
     Ok(trap.intersect(&disc)?)
 }
 
-/// Builds an observer-like set (see the module docs).
+/// A running synthetic observer: the true state, the random stream and the
+/// step counter, so that the *same* updates can be applied to several sets
+/// (e.g. to a set and to its reduction, to see whether later measurements
+/// absorb the overestimation of a reduction).
+#[derive(Debug, Clone)]
+pub struct ObserverLikeSim {
+    cfg: ObserverLikeConfig,
+    rng: SplitMix,
+    truth: Vec<f64>,
+    k: usize,
+    w_box: Ccg,
+}
+
+impl ObserverLikeSim {
+    /// The simulation at step 0 and the initial box `X_0` around the truth.
+    ///
+    /// # Errors
+    /// Only from `ccg-core` constructors (non-finite configuration values).
+    pub fn new(cfg: &ObserverLikeConfig) -> Result<(ObserverLikeSim, Ccg)> {
+        let nv = cfg.n_vehicles;
+        let n = 2 * nv;
+        let mut rng = SplitMix::new(cfg.seed);
+        // Formation-like true positions, 5 m apart.
+        let mut truth: Vec<f64> = (0..nv)
+            .flat_map(|i| {
+                let a = 2.0 * std::f64::consts::PI * i as f64 / nv.max(1) as f64;
+                [5.0 * a.cos(), 5.0 * a.sin()]
+            })
+            .collect();
+        for v in truth.iter_mut() {
+            *v += rng.uniform(-0.5, 0.5);
+        }
+        let lo: Vec<f64> = truth.iter().map(|v| v - cfg.initial_halfwidth).collect();
+        let hi: Vec<f64> = truth.iter().map(|v| v + cfg.initial_halfwidth).collect();
+        let x = Ccg::interval(&lo, &hi)?;
+        let w_box = Ccg::ball_linf(&vec![0.0; n], cfg.w)?;
+        Ok((
+            ObserverLikeSim {
+                cfg: cfg.clone(),
+                rng,
+                truth,
+                k: 0,
+                w_box,
+            },
+            x,
+        ))
+    }
+
+    /// The true state now (a point of every set the updates were applied to).
+    pub fn truth(&self) -> &[f64] {
+        &self.truth
+    }
+
+    /// One step (prediction, hexagon and range–bearing from the broadcaster,
+    /// GPS), applied identically to every set in `sets`.
+    ///
+    /// # Errors
+    /// Dimension errors from `ccg-core` if a set is not in `ℝ^{2N}`.
+    pub fn step(&mut self, sets: &mut [Ccg]) -> Result<()> {
+        let cfg = &self.cfg;
+        let rng = &mut self.rng;
+        let truth = &mut self.truth;
+        let nv = cfg.n_vehicles;
+        let n = 2 * nv;
+        let dt = 0.5;
+        self.k += 1;
+        let k = self.k;
+        // Prediction.
+        let u: Vec<f64> = (0..n).map(|_| dt * rng.uniform(-0.5, 0.5)).collect();
+        for (t, ui) in truth.iter_mut().zip(&u) {
+            *t += ui + rng.uniform(-cfg.w, cfg.w);
+        }
+        for x in sets.iter_mut() {
+            *x = x.translate(&u)?.minkowski_sum(&self.w_box)?;
+        }
+        let j = k % nv;
+        let i = cfg.receiver;
+        if j != i {
+            let pj = [truth[2 * j], truth[2 * j + 1]];
+            let hex = hexagon(pj, cfg.hexagon_margin, rng)?;
+            let rel = [truth[2 * i] - pj[0], truth[2 * i + 1] - pj[1]];
+            let range = (rel[0] * rel[0] + rel[1] * rel[1]).sqrt()
+                + rng.uniform(-cfg.range_noise, cfg.range_noise);
+            let bearing = rel[1].atan2(rel[0]) + rng.uniform(-cfg.bearing_noise, cfg.bearing_noise);
+            let y = range_bearing(
+                (range - cfg.range_noise, range + cfg.range_noise),
+                (bearing - cfg.bearing_noise, bearing + cfg.bearing_noise),
+            )?;
+            let (cj, cij) = (selector(nv, j), relative_selector(nv, i, j));
+            for x in sets.iter_mut() {
+                *x = x
+                    .intersect_mapped(cj.as_ref(), &hex)?
+                    .intersect_mapped(cij.as_ref(), &y)?;
+            }
+        }
+        if cfg.gps && i == 0 {
+            let a = rng.uniform(0.0, 2.0 * std::f64::consts::PI);
+            let r = rng.uniform(0.0, 0.7 * cfg.gps_radius);
+            let centre = [truth[0] + r * a.cos(), truth[1] + r * a.sin()];
+            let disc = Ccg::ball_l2(&centre, cfg.gps_radius)?;
+            let c0 = selector(nv, 0);
+            for x in sets.iter_mut() {
+                *x = x.intersect_mapped(c0.as_ref(), &disc)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Builds an observer-like set (see the module docs): [`ObserverLikeSim`]
+/// run for `cfg.steps` steps.
 ///
 /// # Errors
 /// Only from the exact operations of `ccg-core` (dimension errors cannot
@@ -218,57 +328,14 @@ pub fn range_bearing(rho: (f64, f64), alpha: (f64, f64)) -> Result<Ccg> {
 /// assert_eq!(s.truth.len(), 4);
 /// ```
 pub fn observer_like(cfg: &ObserverLikeConfig) -> Result<ObserverLike> {
-    let nv = cfg.n_vehicles;
-    let n = 2 * nv;
-    let mut rng = SplitMix::new(cfg.seed);
-    // Formation-like true positions, 5 m apart.
-    let mut truth: Vec<f64> = (0..nv)
-        .flat_map(|i| {
-            let a = 2.0 * std::f64::consts::PI * i as f64 / nv.max(1) as f64;
-            [5.0 * a.cos(), 5.0 * a.sin()]
-        })
-        .collect();
-    for v in truth.iter_mut() {
-        *v += rng.uniform(-0.5, 0.5);
+    let (mut sim, x) = ObserverLikeSim::new(cfg)?;
+    let mut sets = [x];
+    for _ in 0..cfg.steps {
+        sim.step(&mut sets)?;
     }
-    let lo: Vec<f64> = truth.iter().map(|v| v - cfg.initial_halfwidth).collect();
-    let hi: Vec<f64> = truth.iter().map(|v| v + cfg.initial_halfwidth).collect();
-    let mut x = Ccg::interval(&lo, &hi)?;
-    let w_box = Ccg::ball_linf(&vec![0.0; n], cfg.w)?;
-    let dt = 0.5;
-    for k in 1..=cfg.steps {
-        // Prediction.
-        let u: Vec<f64> = (0..n).map(|_| dt * rng.uniform(-0.5, 0.5)).collect();
-        for (t, (ui, wi)) in truth
-            .iter_mut()
-            .zip(u.iter().zip((0..n).map(|_| rng.uniform(-cfg.w, cfg.w))))
-        {
-            *t += ui + wi;
-        }
-        x = x.translate(&u)?.minkowski_sum(&w_box)?;
-        let j = k % nv;
-        let i = cfg.receiver;
-        if j != i {
-            let pj = [truth[2 * j], truth[2 * j + 1]];
-            let hex = hexagon(pj, cfg.hexagon_margin, &mut rng)?;
-            x = x.intersect_mapped(selector(nv, j).as_ref(), &hex)?;
-            let rel = [truth[2 * i] - pj[0], truth[2 * i + 1] - pj[1]];
-            let range = (rel[0] * rel[0] + rel[1] * rel[1]).sqrt()
-                + rng.uniform(-cfg.range_noise, cfg.range_noise);
-            let bearing = rel[1].atan2(rel[0]) + rng.uniform(-cfg.bearing_noise, cfg.bearing_noise);
-            let y = range_bearing(
-                (range - cfg.range_noise, range + cfg.range_noise),
-                (bearing - cfg.bearing_noise, bearing + cfg.bearing_noise),
-            )?;
-            x = x.intersect_mapped(relative_selector(nv, i, j).as_ref(), &y)?;
-        }
-        if cfg.gps && i == 0 {
-            let a = rng.uniform(0.0, 2.0 * std::f64::consts::PI);
-            let r = rng.uniform(0.0, 0.7 * cfg.gps_radius);
-            let centre = [truth[0] + r * a.cos(), truth[1] + r * a.sin()];
-            let disc = Ccg::ball_l2(&centre, cfg.gps_radius)?;
-            x = x.intersect_mapped(selector(nv, 0).as_ref(), &disc)?;
-        }
-    }
-    Ok(ObserverLike { set: x, truth })
+    let [set] = sets;
+    Ok(ObserverLike {
+        set,
+        truth: sim.truth.clone(),
+    })
 }

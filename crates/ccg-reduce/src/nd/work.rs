@@ -341,6 +341,7 @@ impl Work {
     /// Returns the number of rewritten columns.
     pub(crate) fn rescale(&mut self, ilo: &[f64], ihi: &[f64]) -> usize {
         let mut count = 0;
+        let mut scale: Vec<(usize, f64, f64)> = Vec::new();
         for j in 0..self.ncols() {
             if !self.col_alive[j] {
                 continue;
@@ -350,7 +351,7 @@ impl Work {
                     let l = ilo[j].max(self.lo[j]);
                     let u = ihi[j].min(self.hi[j]);
                     let w = self.hi[j] - self.lo[j];
-                    if l <= self.lo[j] + 1e-6 * w && u >= self.hi[j] - 1e-6 * w {
+                    if l <= self.lo[j] + 1e-3 * w && u >= self.hi[j] - 1e-3 * w {
                         continue;
                     }
                     (l, u)
@@ -368,25 +369,51 @@ impl Work {
             }
             let mid = 0.5 * (l + u);
             let rad = 0.5 * (u - l);
-            for k in 0..self.m.len() {
-                if !self.row_alive[k] {
-                    continue;
-                }
-                let v = self.m[k][j];
-                if v != 0.0 {
-                    self.z[k] += v * mid;
-                    self.m[k][j] = v * rad;
-                }
-            }
+            scale.push((j, mid, rad));
             self.kind[j] = Kind::Box;
             self.lo[j] = -1.0;
             self.hi[j] = 1.0;
+            count += 1;
+        }
+        // One row-wise pass (the rows are contiguous).
+        for k in 0..self.m.len() {
+            if !self.row_alive[k] {
+                continue;
+            }
+            let row = &mut self.m[k];
+            let mut shift = 0.0;
+            for &(j, mid, rad) in &scale {
+                let v = row[j];
+                if v != 0.0 {
+                    shift += v * mid;
+                    row[j] = v * rad;
+                }
+            }
+            self.z[k] += shift;
+        }
+        for &(j, _, rad) in &scale {
             if rad == 0.0 {
                 self.col_alive[j] = false;
             }
-            count += 1;
         }
         count
+    }
+
+    /// For every column, the alive constraint rows in which it is non-zero
+    /// (computed row-wise; goes stale after an elimination).
+    pub(crate) fn column_rows(&self) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new(); self.ncols()];
+        for k in self.n..self.m.len() {
+            if !self.row_alive[k] {
+                continue;
+            }
+            for (j, &v) in self.m[k].iter().enumerate() {
+                if v != 0.0 && self.col_alive[j] {
+                    out[j].push(k);
+                }
+            }
+        }
+        out
     }
 
     /// Alive constraint rows in which column `j` has a non-zero coefficient.
@@ -444,11 +471,19 @@ impl Work {
     /// # Errors
     /// [`CcgError::EmptySet`] for a row `0 = b` with `|b|` clearly non-zero.
     pub(crate) fn drop_trivial(&mut self) -> Result<()> {
-        for j in 0..self.ncols() {
-            if !self.col_alive[j] || matches!(self.kind[j], Kind::Soc { .. }) {
+        let mut used = vec![false; self.ncols()];
+        for k in 0..self.m.len() {
+            if !self.row_alive[k] {
                 continue;
             }
-            if (0..self.m.len()).all(|k| !self.row_alive[k] || self.m[k][j] == 0.0) {
+            for (u, &v) in used.iter_mut().zip(&self.m[k]) {
+                if v != 0.0 {
+                    *u = true;
+                }
+            }
+        }
+        for j in 0..self.ncols() {
+            if self.col_alive[j] && !used[j] && !matches!(self.kind[j], Kind::Soc { .. }) {
                 self.col_alive[j] = false;
             }
         }

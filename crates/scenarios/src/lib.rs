@@ -1,3 +1,31 @@
 //! The paper's experiments: AUV formation and drone fire detection, figures and summaries
+//!
+//! Reproduces Sec. 3 of Rego & Silvestre, *Cooperative navigation using
+//! constrained convex generators* ([RS]):
+//!
+//! * [`config`]: one TOML file per experiment ([`config::AUV_TOML`],
+//!   [`config::DRONE_TOML`]) with every parameter, the choices the paper
+//!   leaves open, and the seed;
+//! * [`run`]: the scenario loop — real vehicle models (the Medusa AUV with
+//!   its velocity tracker, or drones) driven by the synchronized observers of
+//!   `coopnav`, with shadow observers on the same trajectory;
+//! * [`summary`]: the `summary.md` tables (areas, ratios, containment,
+//!   faults, tracking error, message size, wall time);
+//! * [`figures`]: Figs. 1–3, 5–12 of the paper as SVG + PNG + CSV;
+//! * [`plot`]: the pure-Rust figure writer.
+//!
+//! The `scenarios` binary wraps them: `scenarios reproduce --out DIR
+//! [--quick]` (what `cargo xtask reproduce-figures` runs) and `scenarios run
+//! --config FILE [--seed N] [--variant V] [--steps K]`.
 
+pub mod config;
+pub mod error;
+pub mod figures;
 pub mod plot;
+pub mod reproduce;
+pub mod run;
+pub mod summary;
+
+pub use config::{Kind, ScenarioConfig};
+pub use error::{Result, ScenarioError};
+pub use run::{Progress, RunOptions, RunResult, run};

@@ -1,0 +1,860 @@
+//! The scenario loop: real vehicle models driven by the observers' inputs.
+//!
+//! # What one slot `k` does
+//! 1. **Truth.** Every vehicle `i` is stepped with `u_{k−1}^i`, the input its
+//!    own node of the **driving** observer (the first variant of the run)
+//!    computed in the previous slot: `step(u, Δt, rng)` of the Medusa (AUVs)
+//!    or of the drone model.
+//! 2. **Measurements** are drawn once from the new truth, with noise uniform
+//!    within the bounds (as `coopnav::sim`): USBL range–bearing of the
+//!    broadcaster (AUV receivers), GPS (AUV vehicle 1), the camera's
+//!    range–bearing to the fire and the relative position of the broadcaster
+//!    (drones).
+//! 3. **Observers.** Each fleet runs the TDMA slot: the broadcaster
+//!    `s = mod(k−1, N)` steps first; its message, encoded and decoded, reaches
+//!    every other node of *the same fleet* in the same slot.
+//!    Shadow fleets (the other variants) get exactly the same measurements and
+//!    the driving fleet's applied inputs (`SlotInput::applied_inputs`), so
+//!    **the figures compare observers on one trajectory**.
+//! 4. **Checks and areas** on every node of every fleet: containment of the
+//!    true fleet state in the node's set and of the node's own true position
+//!    in its own-position set (`contains_point ≠ Outside`; a certified
+//!    `Inside` of the fleet state implies the own position is inside its
+//!    projection, so that second query is only solved when needed), certified
+//!    inner/outer area bounds of the own-position set, and (once) the
+//!    polygons drawn in Fig. 5 / Fig. 9. The point estimates `x̂` and inputs of
+//!    all nodes of a fleet are compared bit for bit (synchronization).
+//!
+//! Independent node updates and queries run on a small pool of scoped
+//! threads; each computation is deterministic, so results do not depend on
+//! the thread count.
+
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use ccg_core::Containment;
+use ccg_reduce::message;
+use coopnav::sim::{measure_position, measure_range_bearing};
+use coopnav::{
+    FaultSource, Measurement, Node, NodeError, NodeEvent, SlotInput, SlotOutput, Variant,
+    broadcaster,
+};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use serde::Serialize;
+use vehicles::{Drone, Medusa, MedusaState, Vehicle};
+
+use crate::config::{Kind, Launch, ScenarioConfig, VehicleSection, map_node_error};
+use crate::error::{Result, ScenarioError};
+
+/// How to run a scenario (what may differ from its file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Run length in slots.
+    pub steps: u64,
+    /// Seed of the disturbance and noise generators.
+    pub seed: u64,
+    /// Observers, the driving one first.
+    pub variants: Vec<Variant>,
+    /// Slot whose own-position sets are stored as polygons (`None`: none).
+    pub set_step: Option<u64>,
+    /// Worker threads (1 = sequential).
+    pub threads: usize,
+}
+
+impl RunOptions {
+    /// The file's settings: its seed, variants and run length (`quick_steps`
+    /// when `quick`), the set figure's slot clamped to the run length, and one
+    /// thread per available core.
+    pub fn from_config(cfg: &ScenarioConfig, quick: bool) -> RunOptions {
+        let steps = if quick { cfg.quick_steps } else { cfg.steps };
+        RunOptions {
+            steps,
+            seed: cfg.seed,
+            variants: cfg.variant_list(),
+            set_step: Some(cfg.figure.set_step.min(steps)),
+            threads: default_threads(),
+        }
+    }
+}
+
+/// One thread per available core (at least 1), or `SCENARIOS_THREADS` if set.
+pub fn default_threads() -> usize {
+    std::env::var("SCENARIOS_THREADS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .filter(|&t| t > 0)
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+}
+
+/// Certified area bounds of one own-position set `[m²]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AreaSample {
+    /// Lower bound (inner polygon).
+    pub inner: f64,
+    /// Guaranteed upper bound (outer polygon).
+    pub outer: f64,
+    /// Support directions used.
+    pub directions: usize,
+}
+
+/// A failed containment check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContainmentFailure {
+    /// The slot.
+    pub k: u64,
+    /// The node (1-based).
+    pub node: usize,
+    /// `true`: the own position left the own-position set; `false`: the fleet
+    /// state left the node's fleet set.
+    pub own_position: bool,
+}
+
+/// A skipped update reported by a node (an assumption was broken).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultRecord {
+    /// The slot.
+    pub k: u64,
+    /// The node (1-based).
+    pub node: usize,
+    /// `message`, `range_bearing` or `position`.
+    pub source: &'static str,
+    /// Whether emptiness was certified (`false`: only undecided).
+    pub certified: bool,
+}
+
+/// The own-position sets of every node at one slot, as outer polygons.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecordedSets {
+    /// The slot.
+    pub k: u64,
+    /// One counter-clockwise polygon per vehicle (its own set on its own node).
+    pub polygons: Vec<Vec<[f64; 2]>>,
+}
+
+/// Everything recorded for one observer variant.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VariantRun {
+    /// The variant.
+    #[serde(serialize_with = "ser_variant")]
+    pub variant: Variant,
+    /// Whether this fleet's inputs drove the vehicles.
+    pub drives: bool,
+    /// `areas[k][i]`: own-position set of vehicle `i` on node `i` after slot
+    /// `k` (`k = 0` is `X_0`); `None` for slots skipped by `area.stride`.
+    pub areas: Vec<Option<Vec<AreaSample>>>,
+    /// Containment checks made.
+    pub checks: usize,
+    /// Checks that came out `Outside`.
+    pub failures: Vec<ContainmentFailure>,
+    /// Checks that came out `Undecided` (a point on the boundary; passed).
+    pub undecided: usize,
+    /// Whether `x̂` and the inputs were bit-identical on all nodes at every slot.
+    pub synchronized: bool,
+    /// The first slot where they were not.
+    pub first_desync: Option<u64>,
+    /// Skipped updates.
+    pub faults: Vec<FaultRecord>,
+    /// Fleet-set reductions (`ord_red`) over all nodes.
+    pub reductions: usize,
+    /// Largest fleet-set size seen on any node: generators.
+    pub max_generators: usize,
+    /// Largest fleet-set size seen on any node: constraints.
+    pub max_constraints: usize,
+    /// Bytes of one broadcast (`None` without communication).
+    pub message_bytes: Option<usize>,
+    /// The own-position polygons at the set figure's slot.
+    pub sets: Option<RecordedSets>,
+}
+
+fn ser_variant<S: serde::Serializer>(v: &Variant, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(v.label())
+}
+
+impl VariantRun {
+    /// Containment as a fraction of checks passed (1 with no checks).
+    pub fn containment_rate(&self) -> f64 {
+        if self.checks == 0 {
+            1.0
+        } else {
+            1.0 - self.failures.len() as f64 / self.checks as f64
+        }
+    }
+
+    /// `(t, inner, outer)` of vehicle `i`'s own set, for slots with areas.
+    pub fn area_series(&self, i: usize, dt: f64) -> Vec<(f64, f64, f64)> {
+        self.areas
+            .iter()
+            .enumerate()
+            .filter_map(|(k, a)| {
+                let s = a.as_ref()?.get(i)?;
+                Some((k as f64 * dt, s.inner, s.outer))
+            })
+            .collect()
+    }
+}
+
+/// Tracking error of one vehicle against the observer's model (eq. 12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackingSummary {
+    /// `max_k ‖p_{k+1} − p_k − Δt u_k‖∞` `[m]`.
+    pub max: f64,
+    /// Mean of the same `[m]`.
+    pub mean: f64,
+    /// Slot `k` of the maximum.
+    pub argmax: Option<usize>,
+}
+
+/// Wall-clock time of a run, split by stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Timing {
+    /// Whole run `[s]`.
+    pub total: f64,
+    /// Node updates (prediction, messages, measurements, reductions) `[s]`.
+    pub observers: f64,
+    /// Areas, containment checks and polygons `[s]`.
+    pub queries: f64,
+    /// Vehicle models `[s]`.
+    pub vehicles: f64,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// The experiment.
+    pub kind: Kind,
+    /// Its title.
+    pub name: String,
+    /// The seed used.
+    pub seed: u64,
+    /// Slots run.
+    pub steps: u64,
+    /// `Δt` `[s]`.
+    pub dt: f64,
+    /// Number of vehicles.
+    pub n_vehicles: usize,
+    /// The observer's disturbance bound `w_max` `[m]`.
+    pub w_max: f64,
+    /// `truth[k][i]`: true position of vehicle `i` at slot `k = 0..=steps`.
+    pub truth: Vec<Vec<[f64; 2]>>,
+    /// `inputs[k][i]`: input `u_k^i` applied over slot `k → k+1`.
+    pub inputs: Vec<Vec<[f64; 2]>>,
+    /// Per observer variant, the driving one first.
+    pub variants: Vec<VariantRun>,
+    /// Per vehicle.
+    pub tracking: Vec<TrackingSummary>,
+    /// Timing.
+    pub timing: Timing,
+}
+
+impl RunResult {
+    /// The record of `variant`, if it ran.
+    pub fn variant(&self, variant: Variant) -> Option<&VariantRun> {
+        self.variants.iter().find(|v| v.variant == variant)
+    }
+
+    /// The largest tracking error of any vehicle `[m]`.
+    pub fn max_tracking_error(&self) -> f64 {
+        self.tracking.iter().map(|t| t.max).fold(0.0, f64::max)
+    }
+}
+
+/// A snapshot reported after every slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// The slot just completed (0 = initial sets).
+    pub k: u64,
+    /// The run length.
+    pub steps: u64,
+    /// Time since the run started.
+    pub elapsed: Duration,
+    /// Per variant: label and mean outer own-set area over the vehicles
+    /// (`None` if not computed this slot).
+    pub mean_areas: Vec<(&'static str, Option<f64>)>,
+    /// Faults so far, all variants.
+    pub faults: usize,
+    /// Largest fleet-set generator count so far.
+    pub generators: usize,
+}
+
+/// One observer fleet and its record.
+struct Fleet {
+    nodes: Vec<Node>,
+    record: VariantRun,
+}
+
+/// Runs `work` on every item, on up to `threads` scoped threads.
+fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut T) + Sync) {
+    if threads <= 1 || items.len() <= 1 {
+        items.iter_mut().for_each(work);
+        return;
+    }
+    let workers = threads.min(items.len());
+    let queue = Mutex::new(items.iter_mut());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let next = match queue.lock() {
+                        Ok(mut q) => q.next(),
+                        Err(_) => None,
+                    };
+                    match next {
+                        Some(item) => work(item),
+                        None => break,
+                    }
+                }
+            });
+        }
+    });
+}
+
+struct StepJob<'a> {
+    fleet: usize,
+    node_index: usize,
+    node: &'a mut Node,
+    input: Option<SlotInput>,
+    out: Option<std::result::Result<SlotOutput, NodeError>>,
+}
+
+struct QueryJob<'a> {
+    fleet: usize,
+    i: usize,
+    node: &'a Node,
+    area: bool,
+    polygon: bool,
+    out: Option<Result<QueryOut>>,
+}
+
+struct QueryOut {
+    fleet_inside: Containment,
+    own_inside: Containment,
+    area: Option<AreaSample>,
+    polygon: Option<Vec<[f64; 2]>>,
+}
+
+struct QuerySettings<'a> {
+    state: &'a [f64],
+    truth: &'a [[f64; 2]],
+    rel_gap: f64,
+    max_directions: usize,
+    polygon_directions: usize,
+}
+
+fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
+    let i = job.i;
+    let what = |w: &str| {
+        format!(
+            "{w} of vehicle {} (variant {})",
+            i + 1,
+            job.node.config().variant.label()
+        )
+    };
+    let fleet_inside = job
+        .node
+        .fleet_set()
+        .contains_point(s.state)
+        .map_err(|e| ScenarioError::set(what("fleet containment"), e))?;
+    let own = job.node.position_set(i).map_err(|e| ScenarioError::Node {
+        variant: job.node.config().variant.label(),
+        node: i + 1,
+        k: job.node.slot(),
+        source: e,
+    })?;
+    // `x ∈ X` implies `C^i x ∈ C^i X`: a certified `Inside` of the fleet
+    // state settles the own position too; otherwise it is solved separately.
+    let own_inside = match fleet_inside {
+        Containment::Inside { margin } => Containment::Inside { margin },
+        _ => own
+            .contains_point(&s.truth[i])
+            .map_err(|e| ScenarioError::set(what("own containment"), e))?,
+    };
+    let area = if job.area {
+        let a = own
+            .area_bounds(s.rel_gap, s.max_directions)
+            .map_err(|e| ScenarioError::set(what("area"), e))?;
+        Some(AreaSample {
+            inner: a.inner,
+            outer: a.outer,
+            directions: a.directions,
+        })
+    } else {
+        None
+    };
+    let polygon = if job.polygon {
+        Some(
+            own.outer_polygon(s.polygon_directions)
+                .map_err(|e| ScenarioError::set(what("outer polygon"), e))?,
+        )
+    } else {
+        None
+    };
+    Ok(QueryOut {
+        fleet_inside,
+        own_inside,
+        area,
+        polygon,
+    })
+}
+
+fn node_error(variant: Variant, node: usize, k: u64) -> impl Fn(NodeError) -> ScenarioError {
+    move |source| match source {
+        NodeError::Config { .. } => map_node_error(source),
+        source => ScenarioError::Node {
+            variant: variant.label(),
+            node: node + 1,
+            k,
+            source,
+        },
+    }
+}
+
+fn fault_source(s: FaultSource) -> &'static str {
+    match s {
+        FaultSource::Message => "message",
+        FaultSource::RangeBearing => "range_bearing",
+        FaultSource::Position => "position",
+    }
+}
+
+fn record_events(record: &mut VariantRun, node: usize, out: &SlotOutput) {
+    for ev in &out.events {
+        if let NodeEvent::Fault {
+            k,
+            source,
+            certified,
+        } = ev
+        {
+            record.faults.push(FaultRecord {
+                k: *k,
+                node: node + 1,
+                source: fault_source(*source),
+                certified: *certified,
+            });
+        }
+        if let NodeEvent::Reduced { .. } = ev {
+            record.reductions += 1;
+        }
+        if let NodeEvent::Broadcast { bytes } = ev {
+            record.message_bytes = Some(*bytes);
+        }
+    }
+}
+
+fn build_vehicles(
+    cfg: &ScenarioConfig,
+    first_inputs: &[[f64; 2]],
+) -> Result<Vec<Box<dyn Vehicle + Send>>> {
+    cfg.initial
+        .positions
+        .iter()
+        .zip(first_inputs)
+        .enumerate()
+        .map(|(i, (&p, &u0))| -> Result<Box<dyn Vehicle + Send>> {
+            let err = |source| ScenarioError::Vehicle {
+                vehicle: i + 1,
+                k: 0,
+                source,
+            };
+            Ok(match cfg.vehicles {
+                VehicleSection::Medusa { yaw_gain, rk4_step } => {
+                    // Trimmed and aligned with the first input: the tracker
+                    // then follows the single-integrator model from the start.
+                    let tracker = vehicles::VelocityTracker {
+                        k_r: yaw_gain,
+                        ..Default::default()
+                    };
+                    let m = Medusa::new(
+                        vehicles::MedusaParams::default(),
+                        tracker,
+                        MedusaState::aligned(p, u0),
+                    )
+                    .and_then(|m| m.with_rk4_step(rk4_step))
+                    .map_err(err)?;
+                    Box::new(m)
+                }
+                VehicleSection::Drone { disturbance } => {
+                    Box::new(Drone::new(p, disturbance).map_err(err)?)
+                }
+            })
+        })
+        .collect()
+}
+
+fn synchronized(nodes: &[Node]) -> bool {
+    let Some(first) = nodes.first() else {
+        return true;
+    };
+    let bits = |n: &Node| -> Vec<u64> {
+        n.x_hat()
+            .iter()
+            .chain(n.inputs())
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    let reference = bits(first);
+    nodes[1..].iter().all(|n| bits(n) == reference)
+}
+
+/// Runs `cfg` with `options`, calling `progress` after every slot.
+///
+/// # Errors
+/// [`ScenarioError::Config`] for an invalid configuration or options,
+/// [`ScenarioError::Node`] / [`ScenarioError::Vehicle`] /
+/// [`ScenarioError::Set`] if a node, vehicle model or set query fails (broken
+/// noise bounds are not errors: they show up as faults and, possibly, as
+/// containment failures in the result).
+pub fn run(
+    cfg: &ScenarioConfig,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunResult> {
+    cfg.validate()?;
+    if options.steps == 0 {
+        return Err(ScenarioError::config("steps", "must be at least 1"));
+    }
+    if options.variants.is_empty() {
+        return Err(ScenarioError::config(
+            "variants",
+            "need at least one observer",
+        ));
+    }
+    let start = Instant::now();
+    let n = cfg.fleet.n_vehicles;
+    let dt = cfg.fleet.dt;
+    let threads = options.threads.max(1);
+    let mut timing = Timing {
+        threads,
+        ..Timing::default()
+    };
+
+    let mut fleets = Vec::with_capacity(options.variants.len());
+    for (f, &variant) in options.variants.iter().enumerate() {
+        let fc = cfg.fleet_config(variant)?;
+        let nodes = (0..n)
+            .map(|i| Node::new(i, fc.clone()))
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(map_node_error)?;
+        fleets.push(Fleet {
+            nodes,
+            record: VariantRun {
+                variant,
+                drives: f == 0,
+                areas: Vec::with_capacity(options.steps as usize + 1),
+                checks: 0,
+                failures: Vec::new(),
+                undecided: 0,
+                synchronized: true,
+                first_desync: None,
+                faults: Vec::new(),
+                reductions: 0,
+                max_generators: 0,
+                max_constraints: 0,
+                message_bytes: None,
+                sets: None,
+            },
+        });
+    }
+    let launch: Vec<[f64; 2]> = match cfg.initial.launch {
+        Launch::Controller => (0..n).map(|i| fleets[0].nodes[i].inputs()[i]).collect(),
+        Launch::Reference => {
+            let v = cfg.fleet_config(options.variants[0])?.reference.at(0, dt);
+            vec![v; n]
+        }
+    };
+    let first_inputs = launch.clone();
+    let mut vehicles = build_vehicles(cfg, &first_inputs)?;
+    let mut truth_rng = StdRng::seed_from_u64(options.seed);
+    let mut noise_rng = StdRng::seed_from_u64(options.seed ^ 0x5DEE_CE66_D1CE_4E5B);
+    let mut truth: Vec<Vec<[f64; 2]>> = vec![vehicles.iter().map(|v| v.position()).collect()];
+    let mut applied_log: Vec<Vec<[f64; 2]>> = Vec::with_capacity(options.steps as usize);
+    let noise = cfg.noise();
+    let bounds = &cfg.bounds;
+    let sensors = &cfg.sensors;
+    let gps: Vec<usize> = sensors.gps.iter().map(|g| g - 1).collect();
+    let settings_base = (
+        cfg.area.rel_gap,
+        cfg.area.max_directions,
+        cfg.figure.polygon_directions,
+    );
+
+    for k in 0..=options.steps {
+        if k > 0 {
+            // 1. Truth: each vehicle follows its own node's input of slot k−1.
+            let t0 = Instant::now();
+            let applied: Vec<[f64; 2]> = if k == 1 {
+                launch.clone()
+            } else {
+                (0..n).map(|i| fleets[0].nodes[i].inputs()[i]).collect()
+            };
+            // Nodes are told the applied inputs when they are not their own:
+            // shadow fleets always, the driving fleet after a `Reference` launch.
+            let tell = |f: usize| f > 0 || (k == 1 && cfg.initial.launch == Launch::Reference);
+            for (i, v) in vehicles.iter_mut().enumerate() {
+                v.step(applied[i], dt, &mut truth_rng).map_err(|source| {
+                    ScenarioError::Vehicle {
+                        vehicle: i + 1,
+                        k,
+                        source,
+                    }
+                })?;
+            }
+            let now: Vec<[f64; 2]> = vehicles.iter().map(|v| v.position()).collect();
+            timing.vehicles += t0.elapsed().as_secs_f64();
+
+            // 2. Measurements, drawn once for all fleets.
+            let s = broadcaster(k, n);
+            let mut inputs: Vec<SlotInput> = Vec::with_capacity(n);
+            for i in 0..n {
+                let mut measurements = Vec::new();
+                let rel = [now[i][0] - now[s][0], now[i][1] - now[s][1]];
+                if i != s && sensors.usbl {
+                    let y = measure_range_bearing(rel, &noise, &mut noise_rng);
+                    measurements.push(Measurement::RangeBearingTo { other: s, y });
+                }
+                if i != s && sensors.relative_position {
+                    let y = measure_position(rel, bounds.relative_radius, &mut noise_rng);
+                    measurements.push(Measurement::RelativePosition { other: s, y });
+                }
+                if sensors.camera {
+                    let y = measure_range_bearing(now[i], &noise, &mut noise_rng);
+                    measurements.push(Measurement::RangeBearingOwn { y });
+                }
+                if gps.contains(&i) {
+                    let y = measure_position(now[i], bounds.gps_radius, &mut noise_rng);
+                    measurements.push(Measurement::Position { y });
+                }
+                inputs.push(SlotInput {
+                    k,
+                    received: None,
+                    measurements,
+                    applied_inputs: None,
+                });
+            }
+
+            // 3. Observers: broadcasters first, then every receiver.
+            let t1 = Instant::now();
+            let n_fleets = fleets.len();
+            let mut jobs: Vec<StepJob<'_>> = Vec::new();
+            for (f, fleet) in fleets.iter_mut().enumerate() {
+                let mut input = inputs[s].clone();
+                if tell(f) {
+                    input.applied_inputs = Some(applied.clone());
+                }
+                jobs.push(StepJob {
+                    fleet: f,
+                    node_index: s,
+                    node: &mut fleet.nodes[s],
+                    input: Some(input),
+                    out: None,
+                });
+            }
+            par_for_each(&mut jobs, threads, |job| {
+                if let Some(input) = job.input.take() {
+                    job.out = Some(job.node.step(input));
+                }
+            });
+            let mut received = Vec::with_capacity(n_fleets);
+            let mut outputs = Vec::with_capacity(n_fleets * n);
+            for job in jobs {
+                let variant = options.variants[job.fleet];
+                let out = job
+                    .out
+                    .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
+                    .map_err(node_error(variant, job.node_index, k))?;
+                received.push(
+                    out.broadcast
+                        .as_deref()
+                        .and_then(|b| message::decode(b).ok()),
+                );
+                outputs.push((job.fleet, job.node_index, out));
+            }
+            let mut jobs: Vec<StepJob<'_>> = Vec::new();
+            for (f, fleet) in fleets.iter_mut().enumerate() {
+                for (i, node) in fleet.nodes.iter_mut().enumerate() {
+                    if i == s {
+                        continue;
+                    }
+                    let mut input = inputs[i].clone();
+                    input.received = received[f].clone();
+                    if tell(f) {
+                        input.applied_inputs = Some(applied.clone());
+                    }
+                    jobs.push(StepJob {
+                        fleet: f,
+                        node_index: i,
+                        node,
+                        input: Some(input),
+                        out: None,
+                    });
+                }
+            }
+            par_for_each(&mut jobs, threads, |job| {
+                if let Some(input) = job.input.take() {
+                    job.out = Some(job.node.step(input));
+                }
+            });
+            for job in jobs {
+                let variant = options.variants[job.fleet];
+                let out = job
+                    .out
+                    .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
+                    .map_err(node_error(variant, job.node_index, k))?;
+                outputs.push((job.fleet, job.node_index, out));
+            }
+            for (f, i, out) in &outputs {
+                record_events(&mut fleets[*f].record, *i, out);
+            }
+            timing.observers += t1.elapsed().as_secs_f64();
+
+            for fleet in &mut fleets {
+                if fleet.record.synchronized && !synchronized(&fleet.nodes) {
+                    fleet.record.synchronized = false;
+                    fleet.record.first_desync = Some(k);
+                }
+            }
+            applied_log.push(applied);
+            truth.push(now);
+        }
+        for fleet in &mut fleets {
+            for node in &fleet.nodes {
+                let set = node.fleet_set();
+                fleet.record.max_generators = fleet.record.max_generators.max(set.n_generators());
+                fleet.record.max_constraints =
+                    fleet.record.max_constraints.max(set.n_constraints());
+            }
+        }
+
+        // 4. Containment, areas, polygons.
+        let t2 = Instant::now();
+        let current = truth.last().cloned().unwrap_or_default();
+        let state: Vec<f64> = current.iter().flatten().copied().collect();
+        let want_area = k % cfg.area.stride == 0 || k == options.steps;
+        let want_polygon = options.set_step == Some(k);
+        let settings = QuerySettings {
+            state: &state,
+            truth: &current,
+            rel_gap: settings_base.0,
+            max_directions: settings_base.1,
+            polygon_directions: settings_base.2,
+        };
+        let mut jobs: Vec<QueryJob<'_>> = Vec::new();
+        for (f, fleet) in fleets.iter().enumerate() {
+            for (i, node) in fleet.nodes.iter().enumerate() {
+                jobs.push(QueryJob {
+                    fleet: f,
+                    i,
+                    node,
+                    area: want_area,
+                    polygon: want_polygon,
+                    out: None,
+                });
+            }
+        }
+        par_for_each(&mut jobs, threads, |job| {
+            job.out = Some(query(job, &settings));
+        });
+        let mut results: Vec<(usize, usize, QueryOut)> = Vec::with_capacity(jobs.len());
+        for job in jobs {
+            let out = job
+                .out
+                .unwrap_or_else(|| Err(ScenarioError::config("threads", "query was not run")))?;
+            results.push((job.fleet, job.i, out));
+        }
+        let mut areas: Vec<Vec<Option<AreaSample>>> = vec![vec![None; n]; fleets.len()];
+        let mut polygons: Vec<Vec<Vec<[f64; 2]>>> = vec![vec![Vec::new(); n]; fleets.len()];
+        for (f, i, out) in results {
+            let rec = &mut fleets[f].record;
+            for (inside, own_position) in [(out.fleet_inside, false), (out.own_inside, true)] {
+                rec.checks += 1;
+                match inside {
+                    Containment::Outside => rec.failures.push(ContainmentFailure {
+                        k,
+                        node: i + 1,
+                        own_position,
+                    }),
+                    Containment::Undecided { .. } => rec.undecided += 1,
+                    _ => {}
+                }
+            }
+            areas[f][i] = out.area;
+            if let Some(p) = out.polygon {
+                polygons[f][i] = p;
+            }
+        }
+        for (f, fleet) in fleets.iter_mut().enumerate() {
+            let row: Option<Vec<AreaSample>> = areas[f].iter().copied().collect();
+            fleet.record.areas.push(row);
+            if want_polygon {
+                fleet.record.sets = Some(RecordedSets {
+                    k,
+                    polygons: std::mem::take(&mut polygons[f]),
+                });
+            }
+        }
+        timing.queries += t2.elapsed().as_secs_f64();
+
+        progress(&Progress {
+            k,
+            steps: options.steps,
+            elapsed: start.elapsed(),
+            mean_areas: fleets
+                .iter()
+                .map(|fl| {
+                    let mean =
+                        fl.record.areas.last().and_then(|a| a.as_ref()).map(|a| {
+                            a.iter().map(|s| s.outer).sum::<f64>() / a.len().max(1) as f64
+                        });
+                    (fl.record.variant.label(), mean)
+                })
+                .collect(),
+            faults: fleets.iter().map(|fl| fl.record.faults.len()).sum(),
+            generators: fleets
+                .iter()
+                .map(|fl| fl.record.max_generators)
+                .max()
+                .unwrap_or(0),
+        });
+    }
+
+    // Tracking error of every vehicle against the single-integrator model.
+    let mut tracking = Vec::with_capacity(n);
+    for i in 0..n {
+        let positions: Vec<[f64; 2]> = truth.iter().map(|row| row[i]).collect();
+        let inputs: Vec<[f64; 2]> = applied_log.iter().map(|row| row[i]).collect();
+        let stats = vehicles::tracking_error(&positions, &inputs, dt).map_err(|source| {
+            ScenarioError::Vehicle {
+                vehicle: i + 1,
+                k: options.steps,
+                source,
+            }
+        })?;
+        tracking.push(TrackingSummary {
+            max: stats.max,
+            mean: stats.mean,
+            argmax: stats.argmax,
+        });
+    }
+    timing.total = start.elapsed().as_secs_f64();
+    Ok(RunResult {
+        kind: cfg.kind,
+        name: cfg.name.clone(),
+        seed: options.seed,
+        steps: options.steps,
+        dt,
+        n_vehicles: n,
+        w_max: cfg.w_max(),
+        truth,
+        inputs: applied_log,
+        variants: fleets.into_iter().map(|f| f.record).collect(),
+        tracking,
+        timing,
+    })
+}

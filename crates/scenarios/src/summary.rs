@@ -1,0 +1,346 @@
+//! The `summary.md` report: per experiment, the areas of each agent's own
+//! set per observer, the CCG/CZ ratio, the cooperative gain, containment,
+//! synchronization, faults, tracking error, message size and wall time.
+//!
+//! Means are taken over the slots `k = N+1 … K`, i.e. after the first full
+//! TDMA round (before it, the followers' sets still carry the prior: the
+//! "before 2.5 s" of [RS, Sec. 3.1]); all areas are certified **outer**
+//! bounds.
+//!
+//! Every containment line starts with `Containment:` and reads `100%` only
+//! when no check failed (the `cargo xtask reproduce-figures` gate).
+
+use std::fmt::Write as _;
+
+use coopnav::Variant;
+
+use crate::run::{RunResult, VariantRun};
+
+/// Mean and final outer own-set area of one agent under one variant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentAreas {
+    /// Mean over `k = N+1 … K` (or all slots of a shorter run) `[m²]`.
+    pub mean: f64,
+    /// At the last slot `[m²]`.
+    pub last: f64,
+}
+
+/// Mean and final outer area of vehicle `i` in `run` (`None` without areas).
+pub fn agent_areas(run: &VariantRun, i: usize, n_vehicles: usize) -> Option<AgentAreas> {
+    let samples: Vec<(usize, f64)> = run
+        .areas
+        .iter()
+        .enumerate()
+        .filter_map(|(k, a)| Some((k, a.as_ref()?.get(i)?.outer)))
+        .collect();
+    let last = samples.last()?.1;
+    let after: Vec<f64> = samples
+        .iter()
+        .filter(|(k, _)| *k > n_vehicles)
+        .map(|(_, a)| *a)
+        .collect();
+    let pool: Vec<f64> = if after.is_empty() {
+        samples.iter().map(|(_, a)| *a).collect()
+    } else {
+        after
+    };
+    let mean = pool.iter().sum::<f64>() / pool.len() as f64;
+    Some(AgentAreas { mean, last })
+}
+
+/// The containment percentage as printed: `100%` only if every check passed,
+/// otherwise rounded *down* to 0.1 % (so 99.96 % never prints as 100 %).
+pub fn containment_percent(run: &VariantRun) -> String {
+    if run.failures.is_empty() {
+        "100%".into()
+    } else {
+        let p = (run.containment_rate() * 1000.0).floor() / 10.0;
+        format!("{:.1}%", p.min(99.9))
+    }
+}
+
+/// A variant's display name.
+pub fn variant_title(v: Variant) -> &'static str {
+    match v {
+        Variant::Ccg => "CCG",
+        Variant::ConstrainedZonotope => "CZ",
+        Variant::NonCooperative => "non-coop.",
+    }
+}
+
+fn fmt_area(a: f64) -> String {
+    if a >= 100.0 {
+        format!("{a:.1}")
+    } else if a >= 1.0 {
+        format!("{a:.3}")
+    } else {
+        format!("{a:.4}")
+    }
+}
+
+fn ratio(num: Option<AgentAreas>, den: Option<AgentAreas>) -> String {
+    match (num, den) {
+        (Some(a), Some(b)) if b.mean > 0.0 => format!("{:.2}", a.mean / b.mean),
+        _ => "–".into(),
+    }
+}
+
+/// Extra facts about how a run was made, printed under its heading.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunContext {
+    /// The configuration file (or built-in name).
+    pub config: String,
+    /// Whether this was a `--quick` run.
+    pub quick: bool,
+}
+
+/// The markdown section of one run.
+pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
+    let n = run.n_vehicles;
+    let mut s = String::new();
+    let _ = writeln!(s, "## {}\n", run.name);
+    let drivers: Vec<String> = run
+        .variants
+        .iter()
+        .map(|v| {
+            format!(
+                "{}{}",
+                v.variant.label(),
+                if v.drives {
+                    " (drives the vehicles)"
+                } else {
+                    " (shadow)"
+                }
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "Config `{}`{}, seed {}, {} slots ({} s), observers: {}. \
+         Areas are certified outer bounds of each agent's own-position set on its own node, \
+         in m²; means over k = {}…{} (after the first TDMA round).\n",
+        ctx.config,
+        if ctx.quick { " (--quick)" } else { "" },
+        run.seed,
+        run.steps,
+        run.steps as f64 * run.dt,
+        drivers.join(", "),
+        (n + 1).min(run.steps as usize),
+        run.steps
+    );
+
+    // Area table.
+    let ccg = run.variant(Variant::Ccg);
+    let cz = run.variant(Variant::ConstrainedZonotope);
+    let nc = run.variant(Variant::NonCooperative);
+    let mut header = String::from("| agent |");
+    let mut rule = String::from("|---|");
+    for v in &run.variants {
+        let t = variant_title(v.variant);
+        let _ = write!(header, " {t} mean | {t} final |");
+        rule.push_str("---:|---:|");
+    }
+    if ccg.is_some() && cz.is_some() {
+        header.push_str(" CCG/CZ |");
+        rule.push_str("---:|");
+    }
+    if nc.is_some() && ccg.is_some() {
+        header.push_str(" gain non-coop./CCG |");
+        rule.push_str("---:|");
+    }
+    if nc.is_some() && cz.is_some() {
+        header.push_str(" gain non-coop./CZ |");
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(s, "{header}\n{rule}");
+    let mut sums: Vec<(f64, usize)> = vec![(0.0, 0); 3];
+    for i in 0..n {
+        let mut row = format!("| {} |", i + 1);
+        for v in &run.variants {
+            match agent_areas(v, i, n) {
+                Some(a) => {
+                    let _ = write!(row, " {} | {} |", fmt_area(a.mean), fmt_area(a.last));
+                }
+                None => row.push_str(" – | – |"),
+            }
+        }
+        let get = |v: Option<&VariantRun>| v.and_then(|v| agent_areas(v, i, n));
+        let mut push_ratio = |slot: usize, text: String| {
+            if let Ok(x) = text.parse::<f64>() {
+                sums[slot].0 += x;
+                sums[slot].1 += 1;
+            }
+            let _ = write!(row, " {text} |");
+        };
+        if ccg.is_some() && cz.is_some() {
+            push_ratio(0, ratio(get(ccg), get(cz)));
+        }
+        if nc.is_some() && ccg.is_some() {
+            push_ratio(1, ratio(get(nc), get(ccg)));
+        }
+        if nc.is_some() && cz.is_some() {
+            push_ratio(2, ratio(get(nc), get(cz)));
+        }
+        let _ = writeln!(s, "{row}");
+    }
+    s.push('\n');
+    let avg = |slot: usize| {
+        let (t, c) = sums[slot];
+        if c > 0 { Some(t / c as f64) } else { None }
+    };
+    if let Some(r) = avg(0) {
+        let _ = writeln!(
+            s,
+            "CCG/CZ mean-area ratio, averaged over the agents: {r:.2} (below 1: the CCG sets are smaller).\n"
+        );
+    }
+    if let Some(g) = avg(1) {
+        let _ = writeln!(
+            s,
+            "Cooperative gain (non-cooperative / cooperative mean area), averaged over the agents: \
+             {g:.2} with CCG{}.\n",
+            avg(2)
+                .map(|g2| format!(", {g2:.2} with CZ"))
+                .unwrap_or_default()
+        );
+    }
+
+    // Containment, one line per variant.
+    for v in &run.variants {
+        let _ = writeln!(
+            s,
+            "Containment: {} ({}/{} checks: true fleet state in every node's set and own position in \
+             its own set, every slot; {} on the boundary) — {}, {}\n",
+            containment_percent(v),
+            v.checks - v.failures.len(),
+            v.checks,
+            v.undecided,
+            run.name,
+            variant_title(v.variant)
+        );
+        if let Some(f) = v.failures.first() {
+            let _ = writeln!(
+                s,
+                "  first failure: k = {}, node {}, {}\n",
+                f.k,
+                f.node,
+                if f.own_position {
+                    "own position"
+                } else {
+                    "fleet state"
+                }
+            );
+        }
+    }
+
+    let sync: Vec<String> = run
+        .variants
+        .iter()
+        .map(|v| {
+            format!(
+                "{} {}",
+                variant_title(v.variant),
+                match v.first_desync {
+                    None => "yes".to_string(),
+                    Some(k) => format!("NO (first at k = {k})"),
+                }
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "Synchronization (x̂ and inputs bit-identical on all nodes at every slot): {}.\n",
+        sync.join(", ")
+    );
+
+    let faults: Vec<String> = run
+        .variants
+        .iter()
+        .map(|v| {
+            let count = |src: &str| v.faults.iter().filter(|f| f.source == src).count();
+            format!(
+                "{} {} (message {}, range–bearing {}, position {})",
+                variant_title(v.variant),
+                v.faults.len(),
+                count("message"),
+                count("range_bearing"),
+                count("position")
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "Faults (updates skipped because an intersection came out empty): {}.\n",
+        faults.join("; ")
+    );
+
+    let (worst, which) = run
+        .tracking
+        .iter()
+        .enumerate()
+        .fold((0.0, None), |(m, w), (i, t)| {
+            if t.max > m {
+                (t.max, Some((i, t.argmax)))
+            } else {
+                (m, w)
+            }
+        });
+    let per_vehicle: Vec<String> = run
+        .tracking
+        .iter()
+        .enumerate()
+        .map(|(i, t)| format!("{}: {:.4}", i + 1, t.max))
+        .collect();
+    let _ = writeln!(
+        s,
+        "Tracking error of the real vehicles against the observer's model, max_k ‖p_(k+1) − p_k − Δt u_k‖∞: \
+         {:.4} m{} vs w_max = {} m: {} (per vehicle: {}).\n",
+        worst,
+        which
+            .map(|(i, k)| format!(
+                " (vehicle {}, k = {})",
+                i + 1,
+                k.map(|k| k.to_string()).unwrap_or_default()
+            ))
+            .unwrap_or_default(),
+        run.w_max,
+        if worst <= run.w_max {
+            "within the bound"
+        } else {
+            "BOUND EXCEEDED"
+        },
+        per_vehicle.join(", ")
+    );
+
+    if let Some(bytes) = run.variants.iter().find_map(|v| v.message_bytes) {
+        let _ = writeln!(
+            s,
+            "Messages: {} bytes = {} bits per broadcast ({:.0} bit/s at one broadcast per {} s slot).\n",
+            bytes,
+            8 * bytes,
+            8.0 * bytes as f64 / run.dt,
+            run.dt
+        );
+    }
+    let sizes: Vec<String> = run
+        .variants
+        .iter()
+        .map(|v| {
+            format!(
+                "{} n_g ≤ {}, n_c ≤ {}, {} reductions",
+                variant_title(v.variant),
+                v.max_generators,
+                v.max_constraints,
+                v.reductions
+            )
+        })
+        .collect();
+    let _ = writeln!(s, "Fleet-set size (any node): {}.\n", sizes.join("; "));
+    let t = &run.timing;
+    let _ = writeln!(
+        s,
+        "Wall time: {:.1} s (observers {:.1} s, areas and checks {:.1} s, vehicles {:.2} s; {} threads).\n",
+        t.total, t.observers, t.queries, t.vehicles, t.threads
+    );
+    s
+}

@@ -22,6 +22,31 @@ fn check_radius(op: &'static str, r: f64) -> Result<()> {
     Ok(())
 }
 
+/// `(lo + hi) / 2` without overflow.
+fn midpoint(lo: f64, hi: f64) -> f64 {
+    if lo == hi { lo } else { 0.5 * lo + 0.5 * hi }
+}
+
+/// The smallest float `r ≥ 0` with `[c − r, c + r] ⊇ [lo, hi]` in exact
+/// arithmetic (the rounded half-width `(hi − lo)/2` can fall one ulp short).
+fn covering_radius(lo: f64, c: f64, hi: f64) -> f64 {
+    let mut r = (hi - c).max(c - lo).max(0.0);
+    // `c + r ≥ hi` and `c − r ≤ lo` exactly, checked with error-free sums.
+    let covers = |r: f64| exact_ge(c, r, hi) && exact_ge(-c, r, -lo);
+    while !covers(r) && r.is_finite() {
+        r = r.next_up();
+    }
+    r
+}
+
+/// Whether `a + b ≥ t` holds exactly (TwoSum: `a + b = s + e` exactly).
+fn exact_ge(a: f64, b: f64, t: f64) -> bool {
+    let s = a + b;
+    let bb = s - a;
+    let e = (a - (s - bb)) + (b - bb);
+    s > t || (s == t && e >= 0.0)
+}
+
 impl Ccg {
     /// The single point `{c}` (no generators).
     ///
@@ -62,14 +87,14 @@ impl Ccg {
         }
         let n = lo.len();
         let widths: Vec<usize> = (0..n).filter(|&i| hi[i] > lo[i]).collect();
+        let c: Vec<f64> = (0..n).map(|i| midpoint(lo[i], hi[i])).collect();
         let g = Mat::from_fn(n, widths.len(), |i, j| {
             if widths[j] == i {
-                0.5 * (hi[i] - lo[i])
+                covering_radius(lo[i], c[i], hi[i])
             } else {
                 0.0
             }
         });
-        let c = (0..n).map(|i| 0.5 * (lo[i] + hi[i])).collect();
         Ok(Ccg::from_parts_unchecked(
             g,
             c,
@@ -160,9 +185,13 @@ impl Ccg {
     /// Negative or non-finite radius, non-finite centre.
     pub fn ball_linf(c: &[f64], r: f64) -> Result<Ccg> {
         check_radius("ball_linf", r)?;
-        let lo: Vec<f64> = c.iter().map(|x| x - r).collect();
-        let hi: Vec<f64> = c.iter().map(|x| x + r).collect();
-        Ccg::interval(&lo, &hi)
+        if r == 0.0 {
+            return Ccg::point(c);
+        }
+        // `(rI, c)` directly: going through `c ± r` would round the corners.
+        let n = c.len();
+        let g = Mat::<f64>::identity(n, n).as_ref() * faer::Scale(r);
+        Ccg::zonotope(g.as_ref(), c)
     }
 
     /// The H-polytope `{x : Hx ≤ k}` intersected with a box `B` as a constrained
@@ -170,9 +199,12 @@ impl Ccg {
     ///
     /// $$ \big([\operatorname{diag}(h_B)\ 0],\ c_B,\ [H\operatorname{diag}(h_B)\ \ \operatorname{diag}(\tfrac{k-\sigma}{2})],\ \tfrac{k+\sigma}{2} - Hc_B,\ B_\infty\big) $$
     ///
-    /// with `c_B`, `h_B` the box centre and half-widths and `σ = Hc_B − |H|h_B`
-    /// the minimum of each row over the box. The result is exactly `P ∩ B`, so `P`
-    /// may be unbounded when a box is given. Rows with `σ_i = k_i` get no slack.
+    /// with `c_B`, `h_B` the box centre and half-widths (rounded so that the box
+    /// covers `B`) and `σ ≤ Hc_B − |H|h_B` a lower bound of each row's minimum
+    /// over the box (the floating-point value lowered by its rounding-error
+    /// bound; the theorem holds for any lower bound). The result is exactly
+    /// `P ∩ B`, so `P` may be unbounded when a box is given. Rows with
+    /// `σ_i = k_i` get no slack.
     ///
     /// Without a box, the interval hull of `P` is computed by `2n` linear
     /// programs and padded outward by `1e-7·(1 + width)` (the LP optimum is
@@ -221,23 +253,36 @@ impl Ccg {
             }
         };
         let m = h.nrows();
-        let cb: Vec<f64> = (0..n).map(|i| 0.5 * (bbox.lo[i] + bbox.hi[i])).collect();
-        let hb: Vec<f64> = (0..n).map(|i| 0.5 * (bbox.hi[i] - bbox.lo[i])).collect();
-        if let Some(i) = (0..n).find(|&i| hb[i] < 0.0) {
+        if let Some(i) = (0..n).find(|&i| bbox.lo[i] > bbox.hi[i]) {
             return Err(CcgError::InvalidArgument {
                 op: "from_halfspaces",
                 reason: format!("box has lo > hi in coordinate {i}"),
             });
         }
+        let cb: Vec<f64> = (0..n).map(|i| midpoint(bbox.lo[i], bbox.hi[i])).collect();
+        let hb: Vec<f64> = (0..n)
+            .map(|i| covering_radius(bbox.lo[i], cb[i], bbox.hi[i]))
+            .collect();
         let mut sigma = vec![0.0; m];
+        let gam = 2.0 * (n + 3) as f64 * f64::EPSILON;
         for i in 0..m {
             let mut hc = 0.0;
             let mut spread = 0.0;
+            let mut mag = 0.0;
             for j in 0..n {
                 hc += h[(i, j)] * cb[j];
                 spread += h[(i, j)].abs() * hb[j];
+                mag += (h[(i, j)] * cb[j]).abs();
             }
-            sigma[i] = hc - spread;
+            // A rigorous lower bound of min_B H_i x (Scott's theorem needs any
+            // σ ≤ min, not the exact one), so that `EmptySet` is a proof.
+            let row_zero = (0..n).all(|j| h[(i, j)] == 0.0);
+            let err = if row_zero {
+                0.0
+            } else {
+                gam * (mag + spread) + (2 * n + 1) as f64 * f64::MIN_POSITIVE
+            };
+            sigma[i] = (hc - spread) - err;
             if sigma[i] > k[i] {
                 return Err(CcgError::EmptySet {
                     op: "from_halfspaces",

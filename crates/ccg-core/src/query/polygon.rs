@@ -65,6 +65,10 @@ pub fn polygon_area(vertices: &[[f64; 2]]) -> f64 {
     0.5 * s.abs()
 }
 
+/// Smallest angular gap (radians) that [`Ccg::area_bounds`] still bisects;
+/// closer support lines give ill-conditioned outer vertices.
+const MIN_BISECT_ANGLE: f64 = 1e-6;
+
 fn dir(angle: f64) -> [f64; 2] {
     [angle.cos(), angle.sin()]
 }
@@ -247,8 +251,8 @@ impl Ccg {
             let budget = (max_directions.saturating_sub(n)).min(n.div_ceil(4)).max(1);
             let target = (outer - inner) / n as f64;
             let mut new = Vec::new();
-            for &(g, k) in gaps.iter().take(budget) {
-                if g < 0.25 * target && !new.is_empty() {
+            for &(g, k) in gaps.iter() {
+                if new.len() >= budget || (g < 0.25 * target && !new.is_empty()) {
                     break;
                 }
                 let a = samples[k].angle;
@@ -256,7 +260,16 @@ impl Ccg {
                 if b <= a {
                     b += 2.0 * PI;
                 }
+                // Thin sets concentrate the gap at their tips; bisecting there
+                // forever makes consecutive angles coincide (the outer vertex
+                // becomes NaN). Stop at a minimum angular width.
+                if b - a < MIN_BISECT_ANGLE {
+                    continue;
+                }
                 new.push(sampler.sample(0.5 * (a + b))?);
+            }
+            if new.is_empty() {
+                return Ok(bounds);
             }
             for mut s in new {
                 s.angle = s.angle.rem_euclid(2.0 * PI);

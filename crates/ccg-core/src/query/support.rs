@@ -3,7 +3,9 @@
 use crate::block::Block;
 use crate::ccg::{Ccg, dot, mat_t_vec, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
-use crate::solve::{ConicProblem, Mode, SolveStatus, dual_bound};
+use crate::solve::{
+    ConicProblem, Mode, SolveStatus, dot_error_bounds, dual_bound, dual_bound_inexact,
+};
 
 /// How a [`SupportBound::upper`] value was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,6 +96,8 @@ impl<'a> SupportSolver<'a> {
         let set = self.set;
         let dc = dot(d, set.c());
         let g = mat_t_vec(set.g(), d);
+        // `g = Gᵀd` is rounded; its error enters every bound below.
+        let g_err = dot_error_bounds(set.g(), d);
         let dc_err = d
             .iter()
             .zip(set.c())
@@ -102,15 +106,15 @@ impl<'a> SupportSolver<'a> {
             * (set.dim() + 2) as f64
             * f64::EPSILON;
         let Some(problem) = self.problem.as_mut() else {
-            return closed_form(set, d, &g, dc, dc_err);
+            return closed_form(set, d, &g, &g_err, dc, dc_err);
         };
         let no_lambda = vec![0.0; set.n_constraints()];
-        let bound_zero = dual_bound(set, &g, &no_lambda).value;
+        let bound_zero = dual_bound_inexact(set, &g, Some(&g_err), &no_lambda).value;
         let q: Vec<f64> = g.iter().map(|v| -v).collect();
         let raw = problem.solve(Some(&q))?;
         match raw.status {
             SolveStatus::Solved | SolveStatus::Failed(_) => {
-                let at_solver = dual_bound(set, &g, &raw.lambda).value;
+                let at_solver = dual_bound_inexact(set, &g, Some(&g_err), &raw.lambda).value;
                 let inner = at_solver.min(bound_zero);
                 let solved = raw.status == SolveStatus::Solved;
                 let point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
@@ -171,8 +175,16 @@ fn point_of(set: &Ccg, xi: &[f64]) -> Vec<f64> {
 }
 
 /// Closed form for sets without equality constraints: each block maximised on
-/// its own.
-fn closed_form(set: &Ccg, d: &[f64], g: &[f64], dc: f64, dc_err: f64) -> Result<SupportBound> {
+/// its own. `g_err` bounds the rounding error of `g = Gᵀd`; the block values
+/// are taken at the worst `g` in that range and summed with upward rounding.
+fn closed_form(
+    set: &Ccg,
+    d: &[f64],
+    g: &[f64],
+    g_err: &[f64],
+    dc: f64,
+    dc_err: f64,
+) -> Result<SupportBound> {
     if set.n_generators() == 0 && set.b().iter().any(|&v| v != 0.0) {
         // Rows `0 = b` with b ≠ 0: exactly empty.
         return Err(CcgError::EmptySet { op: "support" });
@@ -180,13 +192,33 @@ fn closed_form(set: &Ccg, d: &[f64], g: &[f64], dc: f64, dc_err: f64) -> Result<
     let mut upper = dc + dc_err;
     let mut xi = vec![0.0; set.n_generators()];
     let mut bounded = true;
+    let mut worst = Vec::new();
     for (blk, range) in set.block_ranges() {
         let y = &g[range.clone()];
-        let s = blk.support(y);
+        // The worst case of the exact `y` within its error bounds: larger
+        // magnitudes for the balls and the cone tail, larger values for the
+        // orthant and the cone head (all σ's are monotone in these).
+        worst.clear();
+        worst.extend(
+            y.iter()
+                .zip(&g_err[range.clone()])
+                .enumerate()
+                .map(|(k, (&v, &e))| {
+                    let signed = matches!(blk, Block::NonNegative(_))
+                        || (matches!(blk, Block::SecondOrderCone(_)) && k == 0);
+                    match (e > 0.0, signed) {
+                        (false, _) => v,
+                        (true, true) => (v + e).next_up(),
+                        (true, false) => (v.abs() + e).next_up(),
+                    }
+                }),
+        );
+        let s = blk.support(&worst);
         if s.is_infinite() {
             bounded = false;
         }
-        upper += s;
+        // Round each partial sum upward (`next_up` of a rounded-to-nearest sum).
+        upper = (upper + s).next_up();
         let x = &mut xi[range];
         match blk {
             Block::Linf(_) => {

@@ -32,6 +32,18 @@ fn gamma(m: usize) -> f64 {
 /// non-zero, `λ` is first repaired (shifted on that row) so that its residual
 /// is strictly non-positive — a different `λ` is as valid as any other.
 pub(crate) fn dual_bound(set: &Ccg, g: &[f64], lambda: &[f64]) -> DualBound {
+    dual_bound_inexact(set, g, None, lambda)
+}
+
+/// As [`dual_bound`] for a `g` known only up to `|g_j − ĝ_j| ≤ g_err_j`
+/// (e.g. `g = Gᵀd` computed in floating point, see [`dot_error_bounds`]): the
+/// bound holds for every `g` in that range.
+pub(crate) fn dual_bound_inexact(
+    set: &Ccg,
+    g: &[f64],
+    g_err: Option<&[f64]>,
+    lambda: &[f64],
+) -> DualBound {
     debug_assert_eq!(g.len(), set.n_generators());
     debug_assert_eq!(lambda.len(), set.n_constraints());
     if !lambda.iter().all(|v| v.is_finite()) {
@@ -40,7 +52,7 @@ pub(crate) fn dual_bound(set: &Ccg, g: &[f64], lambda: &[f64]) -> DualBound {
         };
     }
     let mut lambda = lambda.to_vec();
-    let mut best = evaluate(set, g, &lambda);
+    let mut best = evaluate(set, g, g_err, &lambda);
     for _ in 0..3 {
         if best.1.is_empty() {
             break;
@@ -50,7 +62,7 @@ pub(crate) fn dual_bound(set: &Ccg, g: &[f64], lambda: &[f64]) -> DualBound {
                 lambda[r] += needed / a;
             }
         }
-        let next = evaluate(set, g, &lambda);
+        let next = evaluate(set, g, g_err, &lambda);
         if next.0 < best.0 || best.0.is_infinite() {
             best = next;
         } else {
@@ -58,6 +70,32 @@ pub(crate) fn dual_bound(set: &Ccg, g: &[f64], lambda: &[f64]) -> DualBound {
         }
     }
     DualBound { value: best.0 }
+}
+
+/// Componentwise bounds on the rounding error of `mᵀx` as computed by
+/// `mat_t_vec`: `|fl((mᵀx)_j) − (mᵀx)_j| ≤ γ_{r+1} Σ_i |m_ij x_i|` (plus an
+/// underflow allowance when any product is non-zero). Zero for columns whose
+/// products all vanish, so exactly known entries stay exact.
+pub(crate) fn dot_error_bounds(m: faer::MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
+    let gam = gamma(m.nrows() + 1);
+    (0..m.ncols())
+        .map(|j| {
+            let mut mag = 0.0;
+            let mut any = false;
+            for (i, xi) in x.iter().enumerate() {
+                let v = m[(i, j)];
+                if v != 0.0 && *xi != 0.0 {
+                    any = true;
+                    mag += (v * xi).abs();
+                }
+            }
+            if any {
+                gam * mag + (m.nrows() + 1) as f64 * f64::MIN_POSITIVE
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 fn single_nonzero(set: &Ccg, j: usize) -> Option<(usize, f64)> {
@@ -77,7 +115,12 @@ fn single_nonzero(set: &Ccg, j: usize) -> Option<(usize, f64)> {
 
 /// Returns the bound and the non-negative columns whose residual is not
 /// provably `≤ 0`, with the decrease of `y_j` needed (`> 0`).
-fn evaluate(set: &Ccg, g: &[f64], lambda: &[f64]) -> (f64, Vec<(usize, f64)>) {
+fn evaluate(
+    set: &Ccg,
+    g: &[f64],
+    g_err: Option<&[f64]>,
+    lambda: &[f64],
+) -> (f64, Vec<(usize, f64)>) {
     let a = set.a();
     let nc = set.n_constraints();
     let gam = gamma(nc + 1);
@@ -102,7 +145,8 @@ fn evaluate(set: &Ccg, g: &[f64], lambda: &[f64]) -> (f64, Vec<(usize, f64)>) {
                 mj += p.abs();
             }
             y.push(yj);
-            e.push(gam * mj + f64::MIN_POSITIVE);
+            let input_err = g_err.map_or(0.0, |err| err[j]);
+            e.push(gam * mj + input_err + f64::MIN_POSITIVE);
         }
         let k = y.len();
         let sigma = match blk {

@@ -21,7 +21,7 @@
 
 mod certify;
 
-pub(crate) use certify::dual_bound;
+pub(crate) use certify::{dot_error_bounds, dual_bound, dual_bound_inexact};
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

@@ -172,7 +172,11 @@ pub struct NdReduceOptions {
     /// [`NdMethod::ScottGirard`] when no conic solve can be afforded).
     pub method: NdMethod,
     /// Share `f` of the generator budget left to constraints in the Scott
-    /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.4`.
+    /// methods: at most `⌊f (B − n)⌋` constraints are kept. Default `0.8`
+    /// (measured best of 0.2–1.0 on observer-like sets: smaller values
+    /// eliminate more constraints heuristically, which costs more than
+    /// absorbing generators into the lifted box; `1.0` leaves no room for
+    /// generators).
     pub constraint_fraction: f64,
     /// Order of the non-exact constraint eliminations. Default
     /// [`EliminationOrder::OldestFirst`].
@@ -191,7 +195,7 @@ impl Default for NdReduceOptions {
         NdReduceOptions {
             template_directions: Vec::new(),
             method: NdMethod::default(),
-            constraint_fraction: 0.4,
+            constraint_fraction: 0.8,
             elimination_order: EliminationOrder::default(),
             normalize_lifted_rows: true,
             combined_template_fraction: 0.25,

@@ -9,30 +9,47 @@
 //!
 //! # Algorithm ([`enclosing_polygon`])
 //! 1. **Certified support lines.** `K₀` uniformly spaced directions
-//!    `d_k = (cos θ_k, sin θ_k)` give certified values `h_k ≥ h_Z(d_k)`
-//!    ([`PlanarSampler`], one solver for all directions), hence the outer polygon
-//!    `Q = ⋂_k {x : d_kᵀx ≤ h_k} ⊇ Z`.
-//! 2. **Adaptive refinement.** While fewer than `K_max` directions are used, the
-//!    angular gaps whose *gap triangle* (the outer vertex of two consecutive
-//!    lines against the chord between their support points) is largest are
-//!    bisected. Thin slivers thus get their directions clustered near the normals
-//!    of their long sides, where a uniform template is blind.
-//! 3. **Selection.** Among the non-redundant lines of `Q`, choose `m` whose
-//!    intersection has the least area. Every `m`-subset with consecutive normals
-//!    less than `π` apart is a bounded polygon
-//!    `P_S = Q ∪ ⋃_{(a,b)} \mathrm{pocket}(a, b)`, where the pocket of two consecutive
-//!    chosen lines is the region between `Q` and their corner `v(a, b)`; so
+//!    `d_k = (cos θ_k, sin θ_k)` give certified values `h_k ≥ h_Z(d_k)` and
+//!    support points `x_k` ([`PlanarSampler`], one reused solver for all
+//!    directions), hence the outer polygon `Q = ⋂_k {x : d_kᵀx ≤ h_k} ⊇ Z` and
+//!    the inner polygon `conv{x_k} ⊆ Z` (up to the solver's tolerance).
+//! 2. **Adaptive refinement.** Until `K_max` directions are used or
+//!    `area(Q) − area(inner) ≤ tol·area(Q)`, the angular gaps with the largest
+//!    *gap triangle* (the corner of two consecutive lines against the chord of
+//!    their support points) are split at the outward normal of that chord (the
+//!    "sandwich" rule of Rote, 1992; the bisector when the normal falls outside
+//!    the gap). The chord normal finds a flat edge of the set in one step, and
+//!    thin slivers get their directions clustered near the normals of their
+//!    long sides, where a uniform template is blind.
+//! 3. **Selection.** Among the lines of `Q` (redundant ones dropped), choose
+//!    `m` whose intersection has the least area. For a choice `S` whose
+//!    consecutive normals are less than `π` apart, `P_S` is `Q` plus one
+//!    *pocket* per pair `(a, b)` of consecutive chosen lines, the region
+//!    between `Q` and their corner `v(a, b)`:
 //!
-//!    $$ \operatorname{area}(P_S) = \operatorname{area}(Q) + \sum_{(a,b)\ \text{consecutive in}\ S} \operatorname{pocket}(a, b), $$
+//!    $$ \operatorname{area}(P_S) = \operatorname{area}(Q) + \sum_{(a,b)\ \text{consecutive in}\ S} \operatorname{pocket}(a, b). $$
 //!
-//!    and a cyclic dynamic programme over the lines finds the **optimal** subset
-//!    in `O(K³ m)` (after `O(K²)` pocket areas from prefix sums). The greedy rule
-//!    of the math notes (remove the edge whose removal adds the smallest
-//!    triangle) is available as [`Selection::Greedy`].
-//! 4. **Polishing.** Directions halfway between each chosen line and its
-//!    neighbouring candidates are sampled, and the selection is repeated.
+//!    Pocket areas come from prefix sums of the shoelace terms of `Q`
+//!    (`O(K²)` in all), and a dynamic programme over the cyclic order, started
+//!    from every line of one half-open arc of length `π` (every bounded choice
+//!    has a line there), returns the **minimum-area choice among the candidate
+//!    lines** in `O(K³ m)` (cf. Aggarwal, Chang & Yap, 1985, for the exact
+//!    minimum-area circumscribed `m`-gon). The greedy rule of the math notes
+//!    (drop the line whose removal adds the smallest triangle) is
+//!    [`Selection::Greedy`]; a fixed template of `m` uniform directions is
+//!    [`Selection::Uniform`] (for comparison only).
+//! 4. **Polishing** (optional, [`PolygonOptions::polish_rounds`]): directions
+//!    halfway between each chosen line and its neighbouring candidates are
+//!    sampled, and the selection is repeated.
 //! 5. The centre is the area centroid of the chosen polygon, and the offsets are
 //!    taken relative to it, rounded up.
+//!
+//! With the defaults (`K₀ = 12`, `K_max = 32`, `tol = 1 %`, no polishing) a
+//! hexagon costs 18–30 support queries, and the selection itself well under a
+//! millisecond. Where the directions are matters more than how many there are:
+//! 256 *uniform* directions give a hexagon 7.1 % above the AUV sliver's area
+//! (bearing 100°), the 27 adaptive ones of the default 3.2 %, because the chord
+//! normals hit the sliver's flat side exactly.
 //!
 //! # Soundness
 //! Every side of the result lies on a certified support line `d_kᵀx ≤ h_k` with
@@ -501,27 +518,34 @@ impl Polygon {
         poly
     }
 
+    /// Vertices relative to the centre; a numerically degenerate (zero-width)
+    /// polygon is clipped with offsets relaxed by `10⁻¹²` of its size.
+    fn relative_vertices(&self) -> Vec<P2> {
+        let rel = self.clip(0.0);
+        if rel.is_empty() {
+            self.clip(1e-12 * (1.0 + self.radius))
+        } else {
+            rel
+        }
+    }
+
     /// The vertices, counter-clockwise (computed in floating point by clipping
     /// the bounding box; accurate to rounding, not certified).
     pub fn vertices(&self) -> Vec<[f64; 2]> {
-        let mut rel = self.clip(0.0);
-        if rel.is_empty() {
-            // A numerically degenerate (zero-width) polygon.
-            rel = self.clip(1e-12 * (1.0 + self.radius));
-        }
-        rel.iter()
+        self.relative_vertices()
+            .iter()
             .map(|v| [self.center[0] + v[0], self.center[1] + v[1]])
             .collect()
     }
 
-    /// The area (shoelace formula on [`Polygon::vertices`]).
+    /// The area (shoelace formula on the vertices).
     pub fn area(&self) -> f64 {
-        polygon_area(&self.clip(0.0))
+        polygon_area(&self.relative_vertices())
     }
 
     /// The area centroid of the polygon (vertex mean for a degenerate polygon).
     pub fn centroid(&self) -> [f64; 2] {
-        let c = centroid(&self.clip(0.0));
+        let c = centroid(&self.relative_vertices());
         [self.center[0] + c[0], self.center[1] + c[1]]
     }
 
@@ -631,17 +655,18 @@ pub enum Selection {
 #[non_exhaustive]
 pub struct PolygonOptions {
     /// Uniformly spaced initial directions `K₀` (rounded up to an even number,
-    /// at least 8 and at least `sides + 2`). Default 24.
+    /// at least 8 and at least `sides + 2`). Default 12.
     pub initial_directions: usize,
-    /// Total directions after adaptive refinement `K_max`. Default 48.
+    /// Total directions after adaptive refinement `K_max` (before polishing). Default 32.
     pub max_directions: usize,
     /// Refinement stops early once `area(Q) − area(inner) ≤ refine_tolerance · area(Q)`,
     /// `Q` being the outer polygon of all certified lines and `inner` the polygon
-    /// of their support points. Default `0.005`.
+    /// of their support points. Default `0.01`.
     pub refine_tolerance: f64,
     /// Rounds of polishing: each samples 2 new directions per chosen side,
-    /// halfway to its neighbouring candidates, and selects again. Default 0
-    /// (with the chord-normal refinement it gains < 0.1 % of area on the test sets).
+    /// halfway to its neighbouring candidates, and selects again. Default 0:
+    /// one round costs `2m` more queries (+40 % for a hexagon) and gains 0.1–0.3 %
+    /// of area on the range–bearing slivers, nothing on observer-like sets.
     pub polish_rounds: usize,
     /// How the sides are chosen. Default [`Selection::Optimal`].
     pub selection: Selection,
@@ -650,9 +675,9 @@ pub struct PolygonOptions {
 impl Default for PolygonOptions {
     fn default() -> Self {
         PolygonOptions {
-            initial_directions: 24,
-            max_directions: 48,
-            refine_tolerance: 0.005,
+            initial_directions: 12,
+            max_directions: 32,
+            refine_tolerance: 0.01,
             polish_rounds: 0,
             selection: Selection::Optimal,
         }
@@ -1032,8 +1057,8 @@ fn degeneracy_pad(lines: &[Line]) -> Result<f64> {
 
 /// Outer enclosing polygon of a planar set with exactly `sides ≥ 3` sides,
 /// adapted to the set; see the [module documentation](self) for the algorithm.
-/// Uses [`PolygonOptions::default`] (about 64 certified support queries on one
-/// reused solver).
+/// Uses [`PolygonOptions::default`] (typically 18–30 certified support
+/// queries on one reused solver).
 ///
 /// # Paper
 /// The polygon of `ord_red` [RS, Sec. 2.5.2] ("an enclosing polygon with

@@ -134,6 +134,45 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+
+    /// The Thm. 1 form of any polygon contains it: its certified support
+    /// reaches every vertex, and it has `2 + m` generators and `m` constraints.
+    #[test]
+    fn prop_polygon_to_ccg_contains_the_polygon(
+        m in 3usize..10,
+        seed in any::<u64>(),
+        cx in -1e3f64..1e3,
+        cy in -1e3f64..1e3,
+    ) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let poly = loop {
+            let mut angles: Vec<f64> =
+                (0..m).map(|_| rng.random_range(0.0..std::f64::consts::TAU)).collect();
+            angles.sort_by(f64::total_cmp);
+            let normals = angles.iter().map(|a| [a.cos(), a.sin()]).collect();
+            let offsets = (0..m).map(|_| rng.random_range(0.01..3.0)).collect();
+            if let Ok(p) = Polygon::new([cx, cy], normals, offsets) {
+                break p;
+            }
+        };
+        let cz = poly.to_ccg().unwrap();
+        prop_assert_eq!(cz.n_generators(), 2 + m);
+        prop_assert_eq!(cz.n_constraints(), m);
+        let verts = poly.vertices();
+        let mut s = SupportSolver::new(&cz).unwrap();
+        for k in 0..12 {
+            let a = 0.1 + k as f64 * std::f64::consts::TAU / 12.0;
+            let d = [a.cos(), a.sin()];
+            let h = verts.iter().map(|v| d[0] * v[0] + d[1] * v[1]).fold(f64::NEG_INFINITY, f64::max);
+            let up = s.support(&d).unwrap().upper;
+            prop_assert!(up >= h - 1e-9 * (1.0 + h.abs()), "{} < {}", up, h);
+            prop_assert!(poly.support(d) >= h - 1e-12 * (1.0 + h.abs()));
+        }
+    }
+}
+
 #[test]
 fn auv_sliver_adapted_hexagon_vs_uniform() {
     // ρ ∈ [7.06, 7.08] m, bearing 45° ± 10°: area 0.2250 m² (math notes §3.2).
@@ -257,24 +296,33 @@ fn disc_gives_near_regular_polygons() {
 #[test]
 fn triangle_around_a_rectangle() {
     // The least triangle around a parallelogram has twice its area (here 4),
-    // e.g. the bottom side and the lines through the top corners at ±45°; the
-    // dynamic programme finds one. Greedy removal drops the zero-cost corner
-    // lines first and is left with the rectangle, from which no side can be
-    // dropped: it then keeps two adjacent sides and adds the line opposite
-    // their corner (area 4.5).
+    // e.g. the bottom side and the lines through the top corners at ±45°. The
+    // candidates of a box are the 12 initial directions (the outer and inner
+    // polygons already agree), and the best triangle among them is within 1 %
+    // of 4. Greedy removal drops the zero-cost corner lines first and is left
+    // with the rectangle, from which no side can be dropped: it then keeps two
+    // adjacent sides and adds the line opposite their corner (area 4.5).
     let boxed = Ccg::interval(&[0.0, 0.0], &[2.0, 1.0]).unwrap();
-    for (selection, expected) in [(Selection::Optimal, 4.0), (Selection::Greedy, 4.5)] {
+    for (selection, lo, hi) in [
+        (Selection::Optimal, 4.0, 4.04),
+        (Selection::Greedy, 4.5, 4.5),
+    ] {
         let t = enclosing_polygon_with(&boxed, 3, &with_selection(selection)).unwrap();
         assert_eq!(t.sides(), 3);
         for v in [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]] {
             assert!(violation(&t, v) <= 1e-12);
         }
         assert!(
-            (t.area() - expected).abs() < 1e-9,
+            t.area() >= lo - 1e-9 && t.area() <= hi + 1e-9,
             "{selection:?}: {}",
             t.area()
         );
     }
+    // With the directions of the ideal triangle among the candidates, it is found.
+    let mut o = with_selection(Selection::Optimal);
+    o.initial_directions = 24;
+    let t = enclosing_polygon_with(&boxed, 3, &o).unwrap();
+    assert!((t.area() - 4.0).abs() < 1e-9, "{}", t.area());
 }
 
 #[test]
@@ -389,13 +437,20 @@ fn polygon_to_ccg_is_the_polygon() {
 #[test]
 #[ignore]
 fn report() {
-    let methods: [(&str, PolygonOptions); 4] = [
-        ("uniform", with_selection(Selection::Uniform)),
-        ("greedy", with_selection(Selection::Greedy)),
-        ("optimal (default)", PolygonOptions::default()),
-        ("optimal + polish", {
+    let methods: [(&str, PolygonOptions); 5] = [
+        ("uniform template", with_selection(Selection::Uniform)),
+        ("greedy removal", with_selection(Selection::Greedy)),
+        ("optimal, no polish", {
             let mut o = PolygonOptions::default();
-            o.polish_rounds = 2;
+            o.polish_rounds = 0;
+            o
+        }),
+        ("optimal (default)", PolygonOptions::default()),
+        ("optimal, 256 uniform", {
+            let mut o = PolygonOptions::default();
+            o.initial_directions = 256;
+            o.max_directions = 256;
+            o.polish_rounds = 0;
             o
         }),
     ];

@@ -9,6 +9,7 @@ mod fixtures;
 use std::hint::black_box;
 use std::time::Duration;
 
+use ccg_core::PlanarSampler;
 use ccg_reduce::message::{Precision, decode, encode};
 use ccg_reduce::planar::{
     PolygonOptions, Selection, enclosing_polygon, enclosing_polygon_with, reduce_planar,
@@ -45,6 +46,16 @@ fn observer_sets(c: &mut Criterion) {
         let set = ch.set;
         let id = format!("reduce_planar/chain_g{}_n4", set.n_generators());
         g.bench_function(id, |b| b.iter(|| reduce_planar(black_box(&set), 4)));
+        // One certified support query on the same set (the unit of cost of ord_red).
+        let mut sampler = PlanarSampler::new(&set).expect("planar");
+        let mut angle = 0.0_f64;
+        let id = format!("support_query/chain_g{}", set.n_generators());
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                angle += 0.7;
+                sampler.sample(black_box(angle % std::f64::consts::TAU))
+            })
+        });
     }
     g.finish();
 }

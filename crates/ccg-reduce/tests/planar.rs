@@ -440,12 +440,12 @@ fn report() {
     let methods: [(&str, PolygonOptions); 5] = [
         ("uniform template", with_selection(Selection::Uniform)),
         ("greedy removal", with_selection(Selection::Greedy)),
-        ("optimal, no polish", {
+        ("optimal (default)", PolygonOptions::default()),
+        ("optimal + 1 polish round", {
             let mut o = PolygonOptions::default();
-            o.polish_rounds = 0;
+            o.polish_rounds = 1;
             o
         }),
-        ("optimal (default)", PolygonOptions::default()),
         ("optimal, 256 uniform", {
             let mut o = PolygonOptions::default();
             o.initial_directions = 256;

@@ -118,9 +118,9 @@ fn areas(set: &Ccg, n_vehicles: usize) -> Vec<f64> {
 /// Prints a markdown table of time, order and overestimation per method.
 fn report(cases: &[Case]) {
     println!(
-        "| set | method | time | n_g / n_c → n_g / n_c | order | support width ratio mean / max | per-vehicle area ratio mean / max | truth inside |"
+        "| set | method | time | n_g / n_c → n_g / n_c | order | support width ratio mean / max | per-vehicle area ratio mean / max | area ratio after 4 more updates mean / max | truth inside |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for c in cases {
         let x = &c.set;
         let mut rng = SplitMix::new(11);

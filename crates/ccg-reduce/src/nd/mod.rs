@@ -122,9 +122,10 @@ pub enum EliminationOrder {
     /// operations of `ccg-core` append new generators at the end). The bounds
     /// of old generators — the initial box, early disturbances — are the ones
     /// most likely inactive after many intersections have shrunk the set far
-    /// inside them, so dropping them loses least; measured 4–8× smaller
-    /// overestimation than [`EliminationOrder::ScottProxy`] on observer-like
-    /// sets (see `docs/performance.md`).
+    /// inside them, so dropping them loses least. Measured on observer-like
+    /// sets: mean support-width overestimation 1.25–1.45 against 4.6–11 for
+    /// [`EliminationOrder::ScottProxy`] at the same settings (see
+    /// `docs/performance.md`, "ccg-reduce (n-D)").
     #[default]
     OldestFirst,
     /// Increasing `H_j = r_j²(‖g_j‖² + 1)`, `r_j = max(0, max|R_j| − 1)` the

@@ -1,7 +1,7 @@
 //! The bandwidth-limited broadcast message of [RS, Sec. 2.5.2]: a polygon of
 //! `m = 2n_transmit − 2` sides as `6n_transmit − 4` numbers.
 //!
-//! [RS] lists the transmitted set as "matrices `G ∈ ℝ^{2×2n}`, `c ∈ ℝ²`,
+//! \[RS\] lists the transmitted set as "matrices `G ∈ ℝ^{2×2n}`, `c ∈ ℝ²`,
 //! `A ∈ ℝ^{2(n−1)×2}`, and `b ∈ ℝ^{2(n−1)}`", and counts `6n − 4` numbers. The
 //! four listed sizes add up to `10n − 4`, so the listing is not literal; the count
 //! is met exactly by the **H-representation** of the reduced polygon
@@ -41,7 +41,7 @@
 //! | 4 | 6 | 20 | f32 | 80 B | 90 B | 720 | 1440 |
 //!
 //! (payload alone: 1280 / 640 bits, i.e. 2560 / 1280 bit/s), within the
-//! 40–15 000 bit/s of the acoustic modems quoted in [RS]. See
+//! 40–15 000 bit/s of the acoustic modems quoted in \[RS\]. See
 //! [`message_bits`] and [`bits_per_second`].
 //!
 //! # Outward rounding in f32
@@ -78,7 +78,7 @@ pub const HEADER_BYTES: usize = 6;
 pub const CHECKSUM_BYTES: usize = 4;
 /// Header plus checksum.
 pub const FRAME_BYTES: usize = HEADER_BYTES + CHECKSUM_BYTES;
-/// The broadcast slot of the AUV scenario of [RS]: one message per 0.5 s.
+/// The broadcast slot of the AUV scenario of \[RS\]: one message per 0.5 s.
 pub const SLOT_SECONDS: f64 = 0.5;
 
 /// Number format of the payload.
@@ -135,7 +135,7 @@ pub fn message_bits(n_transmit: usize, precision: Precision) -> usize {
     8 * message_bytes(n_transmit, precision)
 }
 
-/// Bit rate of one message per slot of `slot_seconds` ([`SLOT_SECONDS`] = 0.5 s in [RS]).
+/// Bit rate of one message per slot of `slot_seconds` ([`SLOT_SECONDS`] = 0.5 s in \[RS\]).
 ///
 /// # Examples
 /// ```

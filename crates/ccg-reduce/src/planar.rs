@@ -1,8 +1,8 @@
 //! `ord_red` in the plane [RS, Sec. 2.5.2, Alg. 1]: adaptive enclosing polygons
 //! from certified support lines, and their constrained-zonotope form.
 //!
-//! [RS] reduces a planar CCG to order `n_max` by "find[ing] an enclosing polygon
-//! with `2n_max − 2` sides". A polygon `P = {x : Hx ≤ k}` with `m` sides becomes,
+//! [RS, Sec. 2.5.2] reduces a planar CCG to order `n_max`: "It amounts to find
+//! an enclosing polygon with `2n_max − 2` sides". A polygon `P = {x : Hx ≤ k}` with `m` sides becomes,
 //! by [Scott16, Thm. 1] with a box `B ⊇ P`, a constrained zonotope with
 //! `G ∈ ℝ^{2×(2+m)}` and `A ∈ ℝ^{m×(2+m)}`; for `m = 2n_max − 2` its order is
 //! `⌈(2 + m)/2⌉ = n_max` ([`Ccg::order`]).
@@ -87,6 +87,9 @@ const TAU: f64 = 2.0 * PI;
 /// Normals whose Euclidean norm is within this of 1 count as unit normals and
 /// are kept bit for bit (f32-rounded unit vectors are within `1e-7`).
 pub const NORMAL_TOL: f64 = 1e-6;
+
+/// The reason [`Polygon::build`] gives for an empty intersection.
+const EMPTY_POLYGON: &str = "the polygon is empty";
 
 /// Largest number of sides a [`Polygon`] may have (the message header stores it in a `u16`).
 pub const MAX_SIDES: usize = u16::MAX as usize;
@@ -181,7 +184,7 @@ fn centroid(vertices: &[P2]) -> P2 {
 /// A convex polygon `{x : n_kᵀ(x − c) ≤ o_k, k = 1..m}`: unit normals `n_k`
 /// sorted by angle (counter-clockwise), offsets `o_k` relative to the centre `c`.
 ///
-/// This is the set [RS] transmits (Sec. 2.5.2: `6n − 4` numbers for
+/// This is the set \[RS\] transmits (Sec. 2.5.2: `6n − 4` numbers for
 /// `m = 2n − 2` sides, see [`crate::message`]) and the output of `ord_red` in the
 /// plane before its conversion to a constrained zonotope ([`Polygon::to_ccg`]).
 /// The centre is the synchronized point estimate `p̂ = centre(X^send)` of
@@ -331,12 +334,12 @@ impl Polygon {
             return Err("too large for f64 geometry".into());
         }
         if b[0] > b[1] || b[2] > b[3] {
-            return Err("the polygon is empty".into());
+            return Err(EMPTY_POLYGON.into());
         }
         let slack = 1e-12 * (1.0 + poly.radius);
         let vertices = poly.clip(slack);
         if vertices.is_empty() {
-            return Err("the polygon is empty".into());
+            return Err(EMPTY_POLYGON.into());
         }
         poly.restrict_to_active(&vertices);
         Ok(poly)
@@ -657,7 +660,8 @@ pub struct PolygonOptions {
     /// Uniformly spaced initial directions `K₀` (rounded up to an even number,
     /// at least 8 and at least `sides + 2`). Default 12.
     pub initial_directions: usize,
-    /// Total directions after adaptive refinement `K_max` (before polishing). Default 32.
+    /// Total directions after adaptive refinement `K_max` (before polishing; at
+    /// least `K₀ + sides`). Default 32.
     pub max_directions: usize,
     /// Refinement stops early once `area(Q) − area(inner) ≤ refine_tolerance · area(Q)`,
     /// `Q` being the outer polygon of all certified lines and `inner` the polygon
@@ -1063,7 +1067,8 @@ fn degeneracy_pad(lines: &[Line]) -> Result<f64> {
 /// # Paper
 /// The polygon of `ord_red` [RS, Sec. 2.5.2] ("an enclosing polygon with
 /// `2n_max − 2` sides") and the transmitted set `X^send`; the reduction of
-/// [Silvestre (2023)] is not published in detail, this is our construction.
+/// Silvestre (2023) (`[Silvestre23]` in `docs/references.md`) is not published
+/// in detail; this construction is ours.
 ///
 /// # Soundness
 /// Outer bound, whatever the solver's accuracy: every side lies on a certified
@@ -1215,7 +1220,7 @@ pub fn enclosing_polygon_report(
         .iter()
         .fold((0.0, 0.0), |(x, y), l| (x + l.point[0], y + l.point[1]));
     cands.origin = [sx / npts, sy / npts];
-    cands.refine(opts.max_directions.max(k0), opts.refine_tolerance)?;
+    cands.refine(opts.max_directions.max(k0 + sides), opts.refine_tolerance)?;
     let mut chosen = choose(&cands, sides, opts.selection);
     for _ in 0..opts.polish_rounds {
         let picked = chosen.clone();
@@ -1329,9 +1334,17 @@ fn polygon_from_lines(lines: &[Line], origin: Option<P2>) -> Result<Polygon> {
             })
             .collect();
         Polygon::build(c, normals, offsets, Normals::Strict).map_err(|reason| {
-            ReduceError::InvalidArgument {
-                op: "enclosing_polygon",
-                reason,
+            if reason == EMPTY_POLYGON {
+                // Certified support lines with an empty intersection: no
+                // non-empty set lies below all of them.
+                ReduceError::Core(CcgError::EmptySet {
+                    op: "enclosing_polygon",
+                })
+            } else {
+                ReduceError::InvalidArgument {
+                    op: "enclosing_polygon",
+                    reason,
+                }
             }
         })
     };

@@ -310,7 +310,8 @@ fn one() -> u64 {
 pub struct FigureSection {
     /// Slot `k` whose sets are drawn (clamped to the run length).
     pub set_step: u64,
-    /// Support directions of each drawn set's outer polygon.
+    /// Most support directions of each drawn set's outer polygon (refined
+    /// adaptively to a 1 % area gap).
     #[serde(default = "default_polygon_directions")]
     pub polygon_directions: usize,
 }

@@ -230,7 +230,7 @@ pub fn measurement_figures(out: &Path, m: &MeasurementFigureConfig) -> Result<Ve
         "fig01_measurement_region",
         |p| fig.write_svg_png(p),
         &[
-            "layer (0 = annular sector, 1 = points 1-5)",
+            "layer (0 = annular sector; 1 = points 1-5)",
             "vertex",
             "x [m]",
             "y [m]",
@@ -263,9 +263,9 @@ pub fn measurement_figures(out: &Path, m: &MeasurementFigureConfig) -> Result<Ve
         let mut rows: Vec<Vec<f64>> = polygon_rows(0.0, &sector).collect();
         rows.extend(polygon_rows(1.0, poly));
         let layer = if colour == style::CZ {
-            "layer (0 = annular sector, 1 = CZ enclosure)"
+            "layer (0 = annular sector; 1 = CZ enclosure)"
         } else {
-            "layer (0 = annular sector, 1 = CCG enclosure)"
+            "layer (0 = annular sector; 1 = CCG enclosure)"
         };
         files.extend(write_figure_files(
             out,
@@ -374,9 +374,9 @@ pub fn set_figure(out: &Path, stem: &str, title: &str, run: &RunResult) -> Resul
         stem,
         |p| fig.write_svg_png(p),
         &[
-            "layer (0 = true trajectory, 1 = CCG set, 2 = CZ set, 3 = non-cooperative set)",
+            "layer (0 = true trajectory; 1 = CCG set; 2 = CZ set; 3 = non-cooperative set)",
             noun,
-            "index (slot k for trajectories, vertex for sets)",
+            "index (slot k for trajectories; vertex for sets)",
             "x [m]",
             "y [m]",
         ],

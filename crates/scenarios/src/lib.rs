@@ -18,6 +18,7 @@
 //! [--quick]` (what `cargo xtask reproduce-figures` runs) and `scenarios run
 //! --config FILE [--seed N] [--variant V] [--steps K]`.
 
+pub mod area;
 pub mod config;
 pub mod error;
 pub mod figures;

@@ -165,8 +165,13 @@ pub fn reproduce(options: &ReproduceOptions, log: &mut dyn FnMut(&str)) -> Resul
             &cfg.to_toml_string()?,
         )?);
         log(&format!(
-            "[{tag:<5}] done in {:.1} s (observers {:.1} s, areas and checks {:.1} s); containment {}",
+            "[{tag:<5}] done in {:.1} s{} (observers {:.1} s, areas and checks {:.1} s); containment {}",
             result.timing.total,
+            result
+                .timing
+                .cpu
+                .map(|c| format!(", CPU {c:.1} s"))
+                .unwrap_or_default(),
             result.timing.observers,
             result.timing.queries,
             result

@@ -44,8 +44,12 @@ use rand::rngs::StdRng;
 use serde::Serialize;
 use vehicles::{Drone, Medusa, MedusaState, Vehicle};
 
+use crate::area::area_with_samples;
 use crate::config::{Kind, Launch, ScenarioConfig, VehicleSection, map_node_error};
 use crate::error::{Result, ScenarioError};
+
+/// Relative area gap of the polygons drawn in the set figures.
+const POLYGON_REL_GAP: f64 = 0.01;
 
 /// How to run a scenario (what may differ from its file).
 #[derive(Debug, Clone, PartialEq)]
@@ -222,6 +226,24 @@ pub struct Timing {
     pub vehicles: f64,
     /// Worker threads used.
     pub threads: usize,
+    /// CPU time of the process over the run, all threads `[s]` (Linux
+    /// `/proc/self/stat`; `None` elsewhere). On a busy machine it is the
+    /// better measure of the work done.
+    pub cpu: Option<f64>,
+}
+
+/// CPU time (user + system) of this process so far `[s]`, from
+/// `/proc/self/stat` (Linux; clock ticks assumed to be 100 Hz, the kernel's
+/// `USER_HZ` on every mainstream architecture). `None` where unavailable.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) may contain spaces: skip past its `)`.
+    let rest = stat.get(stat.rfind(')')? + 1..)?;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // After the name: state is field 3, utime field 14, stime field 15.
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 /// The outcome of one run.
@@ -375,25 +397,25 @@ fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
             .contains_point(&s.truth[i])
             .map_err(|e| ScenarioError::set(what("own containment"), e))?,
     };
-    let area = if job.area {
-        let a = own
-            .area_bounds(s.rel_gap, s.max_directions)
-            .map_err(|e| ScenarioError::set(what("area"), e))?;
-        Some(AreaSample {
-            inner: a.inner,
-            outer: a.outer,
-            directions: a.directions,
-        })
-    } else {
-        None
-    };
-    let polygon = if job.polygon {
-        Some(
-            own.outer_polygon(s.polygon_directions)
-                .map_err(|e| ScenarioError::set(what("outer polygon"), e))?,
+    let (area, polygon) = if job.area || job.polygon {
+        // The figure's slot refines further and reuses the samples as the
+        // drawn outer polygon.
+        let (gap, dirs) = if job.polygon {
+            (
+                s.rel_gap.min(POLYGON_REL_GAP),
+                s.max_directions.max(s.polygon_directions),
+            )
+        } else {
+            (s.rel_gap, s.max_directions)
+        };
+        let (a, samples) =
+            area_with_samples(&own, gap, dirs).map_err(|e| ScenarioError::set(what("area"), e))?;
+        (
+            job.area.then_some(a),
+            job.polygon.then(|| ccg_core::outer_vertices(&samples)),
         )
     } else {
-        None
+        (None, None)
     };
     Ok(QueryOut {
         fleet_inside,
@@ -527,6 +549,7 @@ pub fn run(
         ));
     }
     let start = Instant::now();
+    let cpu0 = process_cpu_seconds();
     let n = cfg.fleet.n_vehicles;
     let dt = cfg.fleet.dt;
     let threads = options.threads.max(1);
@@ -843,6 +866,10 @@ pub fn run(
         });
     }
     timing.total = start.elapsed().as_secs_f64();
+    timing.cpu = match (cpu0, process_cpu_seconds()) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
     Ok(RunResult {
         kind: cfg.kind,
         name: cfg.name.clone(),

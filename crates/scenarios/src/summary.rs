@@ -339,8 +339,15 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
     let t = &run.timing;
     let _ = writeln!(
         s,
-        "Wall time: {:.1} s (observers {:.1} s, areas and checks {:.1} s, vehicles {:.2} s; {} threads).\n",
-        t.total, t.observers, t.queries, t.vehicles, t.threads
+        "Wall time: {:.1} s (observers {:.1} s, areas and checks {:.1} s, vehicles {:.2} s; {} threads{}).\n",
+        t.total,
+        t.observers,
+        t.queries,
+        t.vehicles,
+        t.threads,
+        t.cpu
+            .map(|c| format!("; CPU time {c:.1} s"))
+            .unwrap_or_default()
     );
     s
 }

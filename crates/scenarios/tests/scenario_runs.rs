@@ -1,0 +1,105 @@
+//! Shortened runs of both experiments meet the soundness and
+//! synchronization checks.
+
+mod common;
+
+use coopnav::Variant;
+use scenarios::config::Kind;
+use scenarios::summary::{agent_areas, containment_percent};
+
+#[test]
+fn auv_short_run_is_sound_synchronized_and_tracks_within_w_max() {
+    let cfg = common::short(Kind::Auv, 8);
+    let r = common::run_with(&cfg, 2);
+    assert_eq!(r.variants.len(), 2);
+    assert_eq!(r.truth.len(), 9);
+    for v in &r.variants {
+        let label = v.variant.label();
+        assert!(v.failures.is_empty(), "{label}: {:?}", v.failures);
+        assert_eq!(containment_percent(v), "100%");
+        // Two checks per node and slot, k = 0..=8.
+        assert_eq!(v.checks, 2 * 4 * 9, "{label}");
+        assert!(v.synchronized, "{label}: x̂ differs at {:?}", v.first_desync);
+        assert!(v.faults.is_empty(), "{label}: {:?}", v.faults);
+        assert_eq!(v.areas.len(), 9);
+        // Vehicle 1's first useful broadcast (after its GPS fix) is at k = 5:
+        // the followers' own sets shrink sharply there (Sec. 3.1, "2.5 s").
+        for i in 1..4 {
+            let a4 = v.areas[4].as_ref().unwrap()[i].outer;
+            let a5 = v.areas[5].as_ref().unwrap()[i].outer;
+            assert!(a5 < 0.5 * a4, "{label} agent {}: {a4} -> {a5}", i + 1);
+        }
+        assert!(
+            v.sets
+                .as_ref()
+                .is_some_and(|s| s.k == 8 && s.polygons.len() == 4)
+        );
+    }
+    // The Medusa tracks its references within the observer's w_max.
+    assert!(r.max_tracking_error() <= r.w_max, "{:?}", r.tracking);
+    assert!(r.max_tracking_error() > 0.0);
+    // The CCG observer is never worse than the CZ one on the followers.
+    let ccg = r.variant(Variant::Ccg).unwrap();
+    let cz = r.variant(Variant::ConstrainedZonotope).unwrap();
+    for i in 1..4 {
+        let a = agent_areas(ccg, i, 4).unwrap();
+        let b = agent_areas(cz, i, 4).unwrap();
+        assert!(
+            a.mean <= b.mean * 1.02,
+            "agent {}: {} vs {}",
+            i + 1,
+            a.mean,
+            b.mean
+        );
+    }
+}
+
+#[test]
+fn drone_short_run_is_sound_and_cooperation_pays() {
+    let cfg = common::short(Kind::Drone, 6);
+    let r = common::run_with(&cfg, 2);
+    assert_eq!(r.variants.len(), 3);
+    for v in &r.variants {
+        let label = v.variant.label();
+        assert_eq!(containment_percent(v), "100%", "{label}: {:?}", v.failures);
+        assert!(v.synchronized, "{label}");
+        assert!(v.faults.is_empty(), "{label}: {:?}", v.faults);
+    }
+    assert!(r.max_tracking_error() <= r.w_max + 1e-12);
+    let ccg = r.variant(Variant::Ccg).unwrap();
+    let nc = r.variant(Variant::NonCooperative).unwrap();
+    assert_eq!(
+        nc.message_bytes, None,
+        "the non-cooperative fleet never broadcasts"
+    );
+    assert!(ccg.message_bytes.is_some());
+    for i in 0..3 {
+        let a = agent_areas(ccg, i, 3).unwrap();
+        let b = agent_areas(nc, i, 3).unwrap();
+        assert!(
+            b.mean > a.mean,
+            "agent {}: coop {} vs non-coop {}",
+            i + 1,
+            a.mean,
+            b.mean
+        );
+    }
+}
+
+#[test]
+fn runs_are_reproducible_and_independent_of_the_thread_count() {
+    let cfg = common::short(Kind::Drone, 3);
+    let a = common::run_with(&cfg, 1);
+    let b = common::run_with(&cfg, 3);
+    assert_eq!(a.truth, b.truth);
+    assert_eq!(a.inputs, b.inputs);
+    for (va, vb) in a.variants.iter().zip(&b.variants) {
+        assert_eq!(va.areas, vb.areas);
+        assert_eq!(va.sets, vb.sets);
+    }
+    // A different seed gives a different trajectory.
+    let mut other = cfg.clone();
+    other.seed += 1;
+    let c = common::run_with(&other, 2);
+    assert_ne!(a.truth, c.truth);
+}

@@ -4,7 +4,7 @@ use ccg_core::faer::Mat;
 use ccg_core::measure::{RangeBearing, position_set, range_bearing_set};
 use ccg_core::{Ccg, Emptiness};
 use ccg_reduce::message;
-use ccg_reduce::nd::{NdReduceOptions, reduce_outer};
+use ccg_reduce::nd::{NdReduceOptions, fleet_directions, reduce_outer};
 use ccg_reduce::planar::{Polygon, enclosing_polygon};
 
 use crate::config::FleetConfig;
@@ -195,35 +195,6 @@ pub fn relative_selector(i: usize, j: usize, n: usize) -> Mat<f64> {
     })
 }
 
-/// Template directions for the n-D reduction: per-vehicle directions
-/// `C^{iᵀ} u(θ)` and pairwise-relative directions `(C^i − C^j)ᵀ u(θ)` for
-/// `θ` in multiples of `π/4`.
-fn template_directions(n: usize) -> Vec<Vec<f64>> {
-    let mut out = Vec::new();
-    let angles: Vec<f64> = (0..8)
-        .map(|k| k as f64 * std::f64::consts::FRAC_PI_4)
-        .collect();
-    for i in 0..n {
-        for &t in &angles {
-            let mut d = vec![0.0; 2 * n];
-            d[2 * i] = t.cos();
-            d[2 * i + 1] = t.sin();
-            out.push(d);
-        }
-        for j in i + 1..n {
-            for &t in &angles {
-                let mut d = vec![0.0; 2 * n];
-                d[2 * i] = t.cos();
-                d[2 * i + 1] = t.sin();
-                d[2 * j] = -t.cos();
-                d[2 * j + 1] = -t.sin();
-                out.push(d);
-            }
-        }
-    }
-    out
-}
-
 impl Node {
     /// A node for vehicle `id` (0-based) with the fleet-wide `config`.
     /// `X_0` is the product of the boxes `initial_guess ± initial_radius`.
@@ -252,7 +223,9 @@ impl Node {
         let zero = vec![[0.0; 2]; n];
         let inputs = formation_inputs(&config, 0, &x_hat, &zero);
         let reduce_options = NdReduceOptions {
-            template_directions: template_directions(n),
+            // Per-vehicle and pairwise-relative template directions, 4 each (used with
+            // both signs): the measured recommendation of `ccg_reduce::nd`.
+            template_directions: fleet_directions(n, 4, 4),
             ..NdReduceOptions::default()
         };
         Ok(Node {

@@ -423,13 +423,15 @@ impl ScenarioConfig {
     /// # Errors
     /// [`ScenarioError::Parse`] for invalid TOML, unknown fields or wrong
     /// types (the message names the key and line);
-    /// [`ScenarioError::Config`] from [`ScenarioConfig::validate`].
+    /// [`ScenarioError::InvalidField`] (naming the file and the field) from
+    /// [`ScenarioConfig::validate`].
     pub fn from_toml_str(text: &str, origin: impl AsRef<Path>) -> Result<ScenarioConfig> {
         let cfg: ScenarioConfig = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             path: origin.as_ref().to_path_buf(),
             message: e.to_string(),
         })?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| e.in_file(origin.as_ref().to_path_buf()))?;
         Ok(cfg)
     }
 

@@ -29,6 +29,17 @@ pub enum ScenarioError {
         /// Why the value is rejected.
         reason: String,
     },
+    /// A field of a configuration file has a value the scenario cannot run
+    /// with ([`ScenarioError::Config`] with the file it came from).
+    #[error("{}: invalid field `{field}`: {reason}", path.display())]
+    InvalidField {
+        /// The configuration file.
+        path: PathBuf,
+        /// The field, as a dotted TOML path.
+        field: String,
+        /// Why the value is rejected.
+        reason: String,
+    },
     /// A command-line argument is invalid.
     #[error("{0}")]
     Usage(String),
@@ -87,6 +98,29 @@ impl ScenarioError {
         ScenarioError::Config {
             field: field.into(),
             reason: reason.into(),
+        }
+    }
+
+    /// Attaches the configuration file to a [`ScenarioError::Config`]
+    /// (other errors are returned unchanged).
+    pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
+        match self {
+            ScenarioError::Config { field, reason } => ScenarioError::InvalidField {
+                path: path.into(),
+                field,
+                reason,
+            },
+            other => other,
+        }
+    }
+
+    /// The offending configuration field, if this error names one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            ScenarioError::Config { field, .. } | ScenarioError::InvalidField { field, .. } => {
+                Some(field)
+            }
+            _ => None,
         }
     }
 

@@ -52,7 +52,8 @@ impl MeasurementFigureConfig {
             path: origin.as_ref().to_path_buf(),
             message: e.to_string(),
         })?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| e.in_file(origin.as_ref().to_path_buf()))?;
         Ok(cfg)
     }
 
@@ -333,7 +334,20 @@ pub fn set_figure(out: &Path, stem: &str, title: &str, run: &RunResult) -> Resul
             if poly.len() < 3 {
                 continue;
             }
-            fig.polygon(poly.clone(), variant_colour(v.variant), Some(&label));
+            // The CCG sets sit inside the larger ones: a denser fill keeps
+            // them red rather than purple where they overlap.
+            let alpha = if v.variant == Variant::Ccg {
+                0.45
+            } else {
+                style::FILL_ALPHA
+            };
+            fig.polygon_styled(
+                poly.clone(),
+                variant_colour(v.variant),
+                alpha,
+                style::OUTLINE_WIDTH,
+                Some(&label),
+            );
             rows.extend(poly.iter().enumerate().map(|(j, p)| {
                 vec![
                     variant_code(v.variant),

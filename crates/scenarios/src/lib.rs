@@ -9,6 +9,10 @@
 //! * [`run`]: the scenario loop — real vehicle models (the Medusa AUV with
 //!   its velocity tracker, or drones) driven by the synchronized observers of
 //!   `coopnav`, with shadow observers on the same trajectory;
+//! * [`area`]: certified inner/outer area bounds that keep their support
+//!   samples (reused as the drawn polygons);
+//! * [`reproduce`]: the whole `reproduce` command (figures, summary,
+//!   manifest);
 //! * [`summary`]: the `summary.md` tables (areas, ratios, containment,
 //!   faults, tracking error, message size, wall time);
 //! * [`figures`]: Figs. 1–3, 5–12 of the paper as SVG + PNG + CSV;

@@ -100,8 +100,14 @@ fn bad_values_name_their_field() {
         ("variants", "variants = []", "variants"),
         ("variants", "variants = [\"ccg\", \"ccg\"]", "variants"),
     ] {
-        let e = err(&auv_with(key, line));
-        assert!(e.contains(field), "{line}: {e}");
+        let text = auv_with(key, line);
+        let e = ScenarioConfig::from_toml_str(&text, "test.toml").unwrap_err();
+        assert_eq!(e.field(), Some(field), "{line}: {e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains(field) && msg.contains("test.toml"),
+            "{line}: {msg}"
+        );
     }
 }
 

@@ -221,6 +221,21 @@ impl Ccg {
     /// assert!(a.relative_gap() <= 1e-3);
     /// ```
     pub fn area_bounds(&self, rel_gap: f64, max_directions: usize) -> Result<AreaBounds> {
+        Ok(self.area_bounds_with_samples(rel_gap, max_directions)?.0)
+    }
+
+    /// As [`Ccg::area_bounds`], also returning the certified support samples
+    /// (sorted by angle) behind the bounds: [`outer_vertices`] of them is the
+    /// outer polygon and their points the inner one, so a caller that also
+    /// draws the set needs no second round of support queries.
+    ///
+    /// # Errors
+    /// As [`Ccg::area_bounds`].
+    pub fn area_bounds_with_samples(
+        &self,
+        rel_gap: f64,
+        max_directions: usize,
+    ) -> Result<(AreaBounds, Vec<SupportSample>)> {
         if !(rel_gap.is_finite() && rel_gap > 0.0) {
             return Err(CcgError::InvalidArgument {
                 op: "area_bounds",
@@ -240,7 +255,7 @@ impl Ccg {
             if bounds.outer - bounds.inner <= rel_gap * bounds.outer
                 || samples.len() >= max_directions.max(8)
             {
-                return Ok(bounds);
+                return Ok((bounds, samples));
             }
             // Bisect the largest gaps (up to a quarter of the edges per round).
             let n = samples.len();
@@ -269,7 +284,7 @@ impl Ccg {
                 new.push(sampler.sample(0.5 * (a + b))?);
             }
             if new.is_empty() {
-                return Ok(bounds);
+                return Ok((bounds, samples));
             }
             for mut s in new {
                 s.angle = s.angle.rem_euclid(2.0 * PI);

@@ -194,14 +194,16 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             "CCG/CZ mean-area ratio, averaged over the agents: {r:.2} (below 1: the CCG sets are smaller).\n"
         );
     }
-    if let Some(g) = avg(1) {
+    let gains: Vec<String> = [(avg(1), "CCG"), (avg(2), "CZ")]
+        .iter()
+        .filter_map(|(g, name)| g.map(|g| format!("{g:.2} with {name}")))
+        .collect();
+    if !gains.is_empty() {
         let _ = writeln!(
             s,
             "Cooperative gain (non-cooperative / cooperative mean area), averaged over the agents: \
-             {g:.2} with CCG{}.\n",
-            avg(2)
-                .map(|g2| format!(", {g2:.2} with CZ"))
-                .unwrap_or_default()
+             {}.\n",
+            gains.join(", ")
         );
     }
 

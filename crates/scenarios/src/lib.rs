@@ -9,8 +9,6 @@
 //! * [`run`]: the scenario loop — real vehicle models (the Medusa AUV with
 //!   its velocity tracker, or drones) driven by the synchronized observers of
 //!   `coopnav`, with shadow observers on the same trajectory;
-//! * [`area`]: certified inner/outer area bounds that keep their support
-//!   samples (reused as the drawn polygons);
 //! * [`reproduce`]: the whole `reproduce` command (figures, summary,
 //!   manifest);
 //! * [`summary`]: the `summary.md` tables (areas, ratios, containment,
@@ -22,7 +20,6 @@
 //! [--quick]` (what `cargo xtask reproduce-figures` runs) and `scenarios run
 //! --config FILE [--seed N] [--variant V] [--steps K]`.
 
-pub mod area;
 pub mod config;
 pub mod error;
 pub mod figures;

@@ -44,7 +44,6 @@ use rand::rngs::StdRng;
 use serde::Serialize;
 use vehicles::{Drone, Medusa, MedusaState, Vehicle};
 
-use crate::area::area_with_samples;
 use crate::config::{Kind, Launch, ScenarioConfig, VehicleSection, map_node_error};
 use crate::error::{Result, ScenarioError};
 
@@ -408,8 +407,14 @@ fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
         } else {
             (s.rel_gap, s.max_directions)
         };
-        let (a, samples) =
-            area_with_samples(&own, gap, dirs).map_err(|e| ScenarioError::set(what("area"), e))?;
+        let (a, samples) = own
+            .area_bounds_with_samples(gap, dirs)
+            .map_err(|e| ScenarioError::set(what("area"), e))?;
+        let a = AreaSample {
+            inner: a.inner,
+            outer: a.outer,
+            directions: a.directions,
+        };
         (
             job.area.then_some(a),
             job.polygon.then(|| ccg_core::outer_vertices(&samples)),

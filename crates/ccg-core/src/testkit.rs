@@ -47,11 +47,15 @@ use crate::{Block, Ccg, Containment, SupportBound};
 /// `h_{Z⊕W} = h_Z + h_W`, …) between two certified values, relative to
 /// [`support_scale`]. Both sides are upper bounds within their certified
 /// duality gaps of the same exact value.
-pub const SUPPORT_REL_TOL: f64 = 1e-6;
+pub const SUPPORT_REL_TOL: f64 = 1e-5;
 
 /// Largest accepted `upper − estimate` of a [`crate::Certificate::Dual`]
-/// support value, relative to [`support_scale`].
-pub const DUAL_GAP_REL_TOL: f64 = 1e-6;
+/// support value, relative to [`support_scale`]: how *tight* a certified
+/// bound must be (soundness is [`SOUNDNESS_REL_TOL`]'s business). The solver
+/// runs without iterative refinement (see `solve::settings`); the widest gap
+/// the suites have produced since is `2.6e-6` of the scale, so `1e-5` keeps a
+/// margin of about 4 and still catches a certificate that is loose by design.
+pub const DUAL_GAP_REL_TOL: f64 = 1e-5;
 
 /// Rounding slack, relative to [`support_scale`], when a certified upper bound
 /// is compared with a value that lies below the exact support in exact

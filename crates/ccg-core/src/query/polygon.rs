@@ -169,6 +169,36 @@ impl<'a> PlanarSampler<'a> {
     }
 }
 
+/// The next direction between samples `s` (angle `a`) and `t` (angle `b > a`):
+/// the outward normal of the inner chord `x_s x_t` (the sandwich rule). Its
+/// support line touches the set where it is farthest beyond the chord, so
+/// one query either finds a new boundary point there or proves the chord an
+/// edge; on polygons the refinement ends once every vertex is found. Falls
+/// back to the bisector when the chord is degenerate or its normal is not
+/// strictly inside `(a, b)` (rounding, or points off the boundary).
+fn refinement_angle(s: &SupportSample, t: &SupportSample, a: f64, b: f64) -> f64 {
+    let (p, q) = (s.point, t.point);
+    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+    let mid = 0.5 * (a + b);
+    if !(dx.is_finite() && dy.is_finite()) || dx.hypot(dy) == 0.0 {
+        return mid;
+    }
+    // Outward normal of a counter-clockwise chord: the chord rotated by −90°.
+    let mut th = dy.atan2(dx) - 0.5 * PI;
+    while th < a {
+        th += 2.0 * PI;
+    }
+    while th >= a + 2.0 * PI {
+        th -= 2.0 * PI;
+    }
+    let margin = 0.05 * (b - a);
+    if th > a + margin && th < b - margin {
+        th
+    } else {
+        mid
+    }
+}
+
 /// Area of the "gap triangle" between samples `s` and `t`: the outer vertex and
 /// the inner chord `x_s x_t`.
 fn gap(s: &SupportSample, t: &SupportSample) -> f64 {
@@ -281,7 +311,12 @@ impl Ccg {
                 if b - a < MIN_BISECT_ANGLE {
                     continue;
                 }
-                new.push(sampler.sample(0.5 * (a + b))?);
+                new.push(sampler.sample(refinement_angle(
+                    &samples[k],
+                    &samples[(k + 1) % n],
+                    a,
+                    b,
+                ))?);
             }
             if new.is_empty() {
                 return Ok((bounds, samples));

@@ -93,8 +93,20 @@ pub(crate) struct ConicProblem {
     t_index: Option<usize>,
 }
 
-/// Solver settings used everywhere: quiet, default accuracy, no presolve and no
-/// zero dropping (so data updates are allowed).
+/// Solver settings used everywhere: quiet, no presolve and no zero dropping
+/// (so data updates are allowed), Clarabel's default tolerances (`1e-8`),
+/// and **no iterative refinement** of the KKT solves.
+///
+/// Refinement was two thirds of the triangular solves in the scenarios'
+/// profile; without it the AUV scenario ran 30–40 % faster (even one
+/// refinement step cost +55 %) with certified areas identical to 4 digits.
+/// Soundness does not depend on it: every bound is re-derived from the
+/// returned multipliers (see `certify`), and a solve that fails for lack of
+/// accuracy falls back like any other failed solve. What it costs is
+/// tightness: certified supports now sit up to about `3e-6` of the support
+/// scale above the optimum instead of `1e-7` (the testkit's
+/// `DUAL_GAP_REL_TOL` is `1e-5`). The default tolerances stay, because the
+/// certificate pays for the dual residual in full.
 pub(crate) fn settings() -> DefaultSettings<f64> {
     let mut s = DefaultSettingsBuilder::default()
         .verbose(false)
@@ -106,6 +118,7 @@ pub(crate) fn settings() -> DefaultSettings<f64> {
     s.verbose = false;
     s.presolve_enable = false;
     s.input_sparse_dropzeros = false;
+    s.iterative_refinement_enable = false;
     s
 }
 

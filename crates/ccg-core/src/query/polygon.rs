@@ -4,11 +4,13 @@
 //! * the **outer polygon** `⋂_k {x : d_kᵀx ≤ h_k}` contains the set; its
 //!   vertices are the intersections of consecutive support lines;
 //! * the **inner polygon** `conv{x_k}` of the support points lies in the set (up
-//!   to the solver's feasibility tolerance).
+//!   to the solver's feasibility tolerance); a direction whose solve returned
+//!   no primal point adds a support line but no inner vertex.
 //!
 //! Hence `area(inner) ≤ area(Z) ≤ area(outer)`. [`Ccg::area_bounds`] refines
-//! adaptively: it bisects the angular gap whose outer vertex lies farthest
-//! outside the inner chord (largest gap triangle) until the relative gap is met.
+//! adaptively where the gap triangles (outer vertex beyond an inner chord) are
+//! largest, querying along the chord's outward normal (the sandwich rule)
+//! until the relative gap is met.
 
 use std::f64::consts::PI;
 
@@ -23,8 +25,22 @@ pub struct SupportSample {
     pub angle: f64,
     /// Certified upper bound of `h(d(θ))`.
     pub upper: f64,
-    /// Support point (approximately in the set).
+    /// Support point: the solver's primal point (in the set up to its
+    /// tolerance) when `in_set`, otherwise only the foot of the support line
+    /// nearest the centre (the solve returned no usable point).
     pub point: [f64; 2],
+    /// Whether `point` came from a solve, i.e. may stand for the set in an
+    /// inner bound.
+    pub in_set: bool,
+}
+
+/// The points of the samples that came from solves (the inner polygon).
+fn inner_points(samples: &[SupportSample]) -> Vec<[f64; 2]> {
+    samples
+        .iter()
+        .filter(|s| s.in_set)
+        .map(|s| s.point)
+        .collect()
 }
 
 /// Area bounds `inner ≤ area ≤ outer` of a planar set.
@@ -137,18 +153,19 @@ impl<'a> PlanarSampler<'a> {
         }
         // Without a primal point, use the foot of the support line nearest the
         // centre: only the outer bound is then meaningful.
-        let point = match s.point {
-            Some(p) => [p[0], p[1]],
+        let (point, in_set) = match s.point {
+            Some(p) => ([p[0], p[1]], true),
             None => {
                 let c = self.solver.set().c();
                 let off = s.upper - (d[0] * c[0] + d[1] * c[1]);
-                [c[0] + off * d[0], c[1] + off * d[1]]
+                ([c[0] + off * d[0], c[1] + off * d[1]], false)
             }
         };
         Ok(SupportSample {
             angle,
             upper: s.upper,
             point,
+            in_set,
         })
     }
 
@@ -222,13 +239,14 @@ impl Ccg {
     }
 
     /// Inner polygon: the support points of `k` uniformly spaced directions
-    /// (counter-clockwise). Lies in the set up to solver tolerance.
+    /// (counter-clockwise). Lies in the set up to solver tolerance; directions
+    /// whose solve returned no primal point contribute no vertex.
     ///
     /// # Errors
     /// As [`Ccg::outer_polygon`].
     pub fn inner_polygon(&self, k: usize) -> Result<Vec<[f64; 2]>> {
         let samples = PlanarSampler::new(self)?.uniform(k, 0.0)?;
-        Ok(samples.iter().map(|s| s.point).collect())
+        Ok(inner_points(&samples))
     }
 
     /// Area bounds `inner ≤ area ≤ outer`, refined adaptively until
@@ -275,7 +293,7 @@ impl Ccg {
         let mut sampler = PlanarSampler::new(self)?;
         let mut samples = sampler.uniform(8, 0.0)?;
         loop {
-            let inner = polygon_area(&samples.iter().map(|s| s.point).collect::<Vec<_>>());
+            let inner = polygon_area(&inner_points(&samples));
             let outer = polygon_area(&outer_vertices(&samples));
             let bounds = AreaBounds {
                 inner,
@@ -338,6 +356,26 @@ mod tests {
     fn shoelace_unit_square() {
         let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
         assert!((polygon_area(&sq) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn samples_without_a_primal_point_add_no_inner_vertex() {
+        let s = |angle: f64, point: [f64; 2], in_set: bool| SupportSample {
+            angle,
+            upper: 1.0,
+            point,
+            in_set,
+        };
+        // The fourth "point" is a support-line foot far outside the set.
+        let samples = [
+            s(0.0, [1.0, 0.0], true),
+            s(0.5 * PI, [0.0, 1.0], true),
+            s(PI, [-1.0, 0.0], true),
+            s(1.5 * PI, [0.0, -5.0], false),
+        ];
+        let pts = inner_points(&samples);
+        assert_eq!(pts.len(), 3);
+        assert!((polygon_area(&pts) - 1.0).abs() < 1e-15);
     }
 
     #[test]

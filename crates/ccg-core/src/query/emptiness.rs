@@ -16,6 +16,10 @@ use crate::solve::{ConicProblem, Mode, SolveStatus, dual_bound};
 /// Everything in between is [`Emptiness::Undecided`].
 pub const EMPTINESS_TOL: f64 = 1e-6;
 
+/// The margin `1 − t` a non-empty verdict needs when even the refined solve
+/// met only Clarabel's reduced tolerances (feasibility `1e-4`).
+const REDUCED_ACCURACY_MARGIN: f64 = 1e-3;
+
 /// Answer of [`Ccg::emptiness`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
@@ -84,7 +88,13 @@ fn scaled_test(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Result<(Emptiness, Optio
         ));
     }
     let mut problem = ConicProblem::new(set, extra, Mode::Scaled)?;
-    let raw = problem.solve(None)?;
+    let mut raw = problem.solve(None)?;
+    if raw.reduced_accuracy {
+        // Only the reduced tolerances were met: `t` may be off by far more
+        // than EMPTINESS_TOL. Solve again with iterative refinement.
+        problem.set_refinement(true)?;
+        raw = problem.solve(None)?;
+    }
     // Certificate check uses the set with the extra rows folded in.
     let augmented = with_rows(set, extra);
     let zero = vec![0.0; set.n_generators()];
@@ -97,8 +107,14 @@ fn scaled_test(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Result<(Emptiness, Optio
         }
     }
     let t = raw.t.unwrap_or(f64::NAN);
+    // At reduced accuracy (feasibility 1e-4) a margin must exceed that.
+    let margin_needed = if raw.reduced_accuracy {
+        REDUCED_ACCURACY_MARGIN
+    } else {
+        EMPTINESS_TOL
+    };
     let verdict = match raw.status {
-        SolveStatus::Solved if t.is_finite() && t <= 1.0 - EMPTINESS_TOL => {
+        SolveStatus::Solved if t.is_finite() && t <= 1.0 - margin_needed => {
             Emptiness::NonEmpty { margin: 1.0 - t }
         }
         SolveStatus::Solved => Emptiness::Undecided { margin: t - 1.0 },

@@ -58,6 +58,10 @@ pub struct SupportSolver<'a> {
     problem: Option<ConicProblem>,
 }
 
+/// Relative certified gap (`upper − estimate` over `1 + |dᵀc| + ‖Gᵀd‖₁`)
+/// above which a support query is re-solved with iterative refinement.
+const POLISH_GAP_REL: f64 = 1e-6;
+
 impl<'a> SupportSolver<'a> {
     /// Prepares support queries on `set`. Sets without equality constraints
     /// use the closed form and never call the solver.
@@ -111,14 +115,46 @@ impl<'a> SupportSolver<'a> {
         let no_lambda = vec![0.0; set.n_constraints()];
         let bound_zero = dual_bound_inexact(set, &g, Some(&g_err), &no_lambda).value;
         let q: Vec<f64> = g.iter().map(|v| -v).collect();
-        let raw = problem.solve(Some(&q))?;
+        let mut raw = problem.solve(Some(&q))?;
+        let mut at_solver = dual_bound_inexact(set, &g, Some(&g_err), &raw.lambda).value;
+        if raw.status == SolveStatus::Solved && finite_vec(&raw.xi) {
+            // Without iterative refinement (see `solve::settings`) a solve
+            // now and then returns multipliers whose certificate is loose:
+            // polish those with refinement on and keep the better bound.
+            let scale = 1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>();
+            let estimate = dot(d, &point_of(set, &raw.xi));
+            let gap = dc + at_solver - estimate;
+            if raw.reduced_accuracy || gap.abs() > POLISH_GAP_REL * scale {
+                problem.set_refinement(true)?;
+                let polished = problem.solve(Some(&q));
+                problem.set_refinement(false)?;
+                if let Ok(p) = polished
+                    && p.status == SolveStatus::Solved
+                {
+                    let b = dual_bound_inexact(set, &g, Some(&g_err), &p.lambda).value;
+                    if b < at_solver && finite_vec(&p.xi) {
+                        at_solver = b;
+                        raw = p;
+                    }
+                }
+            }
+        }
         match raw.status {
             SolveStatus::Solved | SolveStatus::Failed(_) => {
-                let at_solver = dual_bound_inexact(set, &g, Some(&g_err), &raw.lambda).value;
                 let inner = at_solver.min(bound_zero);
                 let solved = raw.status == SolveStatus::Solved;
-                let point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
-                let estimate = point.as_ref().map_or(f64::NAN, |p| dot(d, p));
+                let mut point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
+                let mut estimate = point.as_ref().map_or(f64::NAN, |p| dot(d, p));
+                let upper = dc + dc_err + inner;
+                let slack =
+                    POLISH_GAP_REL * (1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>());
+                if estimate > upper + slack {
+                    // Far beyond a certified bound (the solver's feasibility
+                    // tolerance is 1e-8): the point is outside the set and
+                    // must not stand for it.
+                    point = None;
+                    estimate = f64::NAN;
+                }
                 let certificate = if solved && at_solver.is_finite() && at_solver <= bound_zero {
                     Certificate::Dual
                 } else {
@@ -134,7 +170,7 @@ impl<'a> SupportSolver<'a> {
                     });
                 }
                 Ok(SupportBound {
-                    upper: dc + dc_err + inner,
+                    upper,
                     estimate,
                     point,
                     certificate,

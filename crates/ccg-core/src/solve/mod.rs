@@ -72,6 +72,9 @@ pub(crate) struct RawSolution {
     pub lambda: Vec<f64>,
     /// The scale variable of the emptiness problem, if present.
     pub t: Option<f64>,
+    /// Whether Clarabel only reached its reduced accuracy (`AlmostSolved`,
+    /// feasibility `1e-4`): the point may then lie measurably outside the set.
+    pub reduced_accuracy: bool,
 }
 
 /// What the assembled problem is for.
@@ -102,11 +105,12 @@ pub(crate) struct ConicProblem {
 /// refinement step cost +55 %) with certified areas identical to 4 digits.
 /// Soundness does not depend on it: every bound is re-derived from the
 /// returned multipliers (see `certify`), and a solve that fails for lack of
-/// accuracy falls back like any other failed solve. What it costs is
-/// tightness: certified supports now sit up to about `3e-6` of the support
-/// scale above the optimum instead of `1e-7` (the testkit's
-/// `DUAL_GAP_REL_TOL` is `1e-5`). The default tolerances stay, because the
-/// certificate pays for the dual residual in full.
+/// accuracy falls back like any other failed solve. What it can cost is
+/// tightness: a certified support may then sit up to ≈ `1e-5` of the support
+/// scale above the optimum. Support queries therefore check their gap and
+/// re-solve with refinement when it exceeds `1e-6` of the scale
+/// ([`ConicProblem::set_refinement`]). The default tolerances stay, because
+/// the certificate pays for the dual residual in full.
 pub(crate) fn settings() -> DefaultSettings<f64> {
     let mut s = DefaultSettingsBuilder::default()
         .verbose(false)
@@ -287,6 +291,19 @@ impl ConicProblem {
         })
     }
 
+    /// Turns iterative refinement of the KKT solves on or off for the next
+    /// solves (off by default, see [`settings`]).
+    pub(crate) fn set_refinement(&mut self, on: bool) -> Result<()> {
+        let mut s = settings();
+        s.iterative_refinement_enable = on;
+        self.solver
+            .update_settings(s)
+            .map_err(|e| CcgError::SolveFailed {
+                query: "settings",
+                reason: e.to_string(),
+            })
+    }
+
     /// Solves `min qᵀx` where `q` is `q_xi` on the `ξ` variables (and `1` on
     /// `t` in scaled mode). Reuses the assembled KKT structure.
     pub(crate) fn solve(&mut self, q_xi: Option<&[f64]>) -> Result<RawSolution> {
@@ -309,6 +326,7 @@ impl ConicProblem {
         let xi = sol.x[..self.n_xi].to_vec();
         let lambda = sol.z[..self.n_eq].to_vec();
         let t = self.t_index.map(|t| sol.x[t]);
+        let reduced_accuracy = sol.status == SolverStatus::AlmostSolved;
         let mut status = map_status(sol.status);
         if status == SolveStatus::Solved && !(finite(&xi) && finite(&lambda)) {
             status = SolveStatus::Failed("non-finite solution");
@@ -318,6 +336,7 @@ impl ConicProblem {
             xi,
             lambda,
             t,
+            reduced_accuracy,
         })
     }
 }

@@ -110,6 +110,28 @@ pub fn outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// Area of the outer polygon, rounded outward. A vertex of two lines with
+/// `det = sin(θ_t − θ_s)` is computed with an error of at most about
+/// `8ε(|h_s| + |h_t|)/|det|` per coordinate (nearly parallel lines amplify
+/// rounding); the area is grown by the perimeter times the largest such
+/// error, plus `1e-12` relative for the shoelace sum.
+fn outer_area(samples: &[SupportSample]) -> f64 {
+    let v = outer_vertices(samples);
+    let n = samples.len();
+    let mut worst: f64 = 0.0;
+    let mut perimeter = 0.0;
+    for k in 0..n {
+        let (s, t) = (&samples[k], &samples[(k + 1) % n]);
+        let (da, db) = (dir(s.angle), dir(t.angle));
+        let det = (da[0] * db[1] - da[1] * db[0]).abs();
+        worst = worst.max(8.0 * f64::EPSILON * (s.upper.abs() + t.upper.abs()) / det);
+        let (p, q) = (v[k], v[(k + 1) % n]);
+        perimeter += (q[0] - p[0]).hypot(q[1] - p[1]);
+    }
+    let a = polygon_area(&v);
+    a + 1e-12 * a + 2.0 * perimeter * worst
+}
+
 fn check_planar(set: &Ccg, op: &'static str) -> Result<()> {
     if set.dim() != 2 {
         return Err(CcgError::DimensionMismatch {
@@ -294,7 +316,7 @@ impl Ccg {
         let mut samples = sampler.uniform(8, 0.0)?;
         loop {
             let inner = polygon_area(&inner_points(&samples));
-            let outer = polygon_area(&outer_vertices(&samples));
+            let outer = outer_area(&samples);
             let bounds = AreaBounds {
                 inner,
                 outer,

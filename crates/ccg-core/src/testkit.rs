@@ -52,9 +52,10 @@ pub const SUPPORT_REL_TOL: f64 = 1e-5;
 /// Largest accepted `upper − estimate` of a [`crate::Certificate::Dual`]
 /// support value, relative to [`support_scale`]: how *tight* a certified
 /// bound must be (soundness is [`SOUNDNESS_REL_TOL`]'s business). The solver
-/// runs without iterative refinement (see `solve::settings`); the widest gap
-/// the suites have produced since is `2.6e-6` of the scale, so `1e-5` keeps a
-/// margin of about 4 and still catches a certificate that is loose by design.
+/// runs without iterative refinement (see `solve::settings`) and polishes a
+/// query only when its gap exceeds `1e-6` of a slightly smaller scale, so
+/// gaps up to about that are normal; `1e-5` leaves a margin and still catches
+/// a certificate that is loose by design.
 pub const DUAL_GAP_REL_TOL: f64 = 1e-5;
 
 /// Rounding slack, relative to [`support_scale`], when a certified upper bound

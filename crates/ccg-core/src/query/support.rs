@@ -117,11 +117,11 @@ impl<'a> SupportSolver<'a> {
         let q: Vec<f64> = g.iter().map(|v| -v).collect();
         let mut raw = problem.solve(Some(&q))?;
         let mut at_solver = dual_bound_inexact(set, &g, Some(&g_err), &raw.lambda).value;
+        let scale = 1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>();
         if raw.status == SolveStatus::Solved && finite_vec(&raw.xi) {
             // Without iterative refinement (see `solve::settings`) a solve
             // now and then returns multipliers whose certificate is loose:
             // polish those with refinement on and keep the better bound.
-            let scale = 1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>();
             let estimate = dot(d, &point_of(set, &raw.xi));
             let gap = dc + at_solver - estimate;
             if raw.reduced_accuracy || gap.abs() > POLISH_GAP_REL * scale {
@@ -146,9 +146,7 @@ impl<'a> SupportSolver<'a> {
                 let mut point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
                 let mut estimate = point.as_ref().map_or(f64::NAN, |p| dot(d, p));
                 let upper = dc + dc_err + inner;
-                let slack =
-                    POLISH_GAP_REL * (1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>());
-                if estimate > upper + slack {
+                if estimate > upper + POLISH_GAP_REL * scale {
                     // Far beyond a certified bound (the solver's feasibility
                     // tolerance is 1e-8): the point is outside the set and
                     // must not stand for it.

@@ -466,3 +466,20 @@ fn regression_area_bounds_of_thin_ellipse_is_finite() {
         "{ab:?}"
     );
 }
+
+/// Outer areas stay outer bounds when many nearly parallel support lines
+/// meet at vertices far from the origin (their intersections amplify
+/// rounding).
+#[test]
+fn outer_area_of_a_far_square_is_an_upper_bound() {
+    for c in [[1e3, 0.0], [0.0, -2e4], [3e4, 3e4]] {
+        let sq = Ccg::interval(&[c[0], c[1]], &[c[0] + 1.0, c[1] + 1.0])
+            .unwrap()
+            .intersect_halfspace(&[1.0, 1.0], c[0] + c[1] + 1.5)
+            .unwrap();
+        // The unit square minus the corner triangle x + y > 1.5: area 0.875.
+        let ab = sq.area_bounds(1e-9, 1024).unwrap();
+        // Far from the origin the certificates are only tight relative to `|dᵀc|`.
+        assert!(ab.outer >= 0.875 && ab.outer < 1.0, "{c:?}: {ab:?}");
+    }
+}

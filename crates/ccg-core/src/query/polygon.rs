@@ -110,11 +110,13 @@ pub fn outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// Area of the outer polygon, rounded outward. A vertex of two lines with
+/// Area of the outer polygon, rounded outward. A vertex `v` of two lines with
 /// `det = sin(θ_t − θ_s)` is computed with an error of at most about
-/// `8ε(|h_s| + |h_t|)/|det|` per coordinate (nearly parallel lines amplify
-/// rounding); the area is grown by the perimeter times the largest such
-/// error, plus `1e-12` relative for the shoelace sum.
+/// `ε(|h_s| + |h_t| + 2‖v‖₁)/|det|` per coordinate (both the numerators and
+/// `det` cancel when the lines are nearly parallel; `det`'s error is absolute);
+/// we take 8 times that. The area is grown by twice the perimeter times the
+/// largest such error (covering both coordinates), plus `1e-12` relative for
+/// the shoelace sum.
 fn outer_area(samples: &[SupportSample]) -> f64 {
     let v = outer_vertices(samples);
     let n = samples.len();
@@ -124,8 +126,9 @@ fn outer_area(samples: &[SupportSample]) -> f64 {
         let (s, t) = (&samples[k], &samples[(k + 1) % n]);
         let (da, db) = (dir(s.angle), dir(t.angle));
         let det = (da[0] * db[1] - da[1] * db[0]).abs();
-        worst = worst.max(8.0 * f64::EPSILON * (s.upper.abs() + t.upper.abs()) / det);
         let (p, q) = (v[k], v[(k + 1) % n]);
+        let size = s.upper.abs() + t.upper.abs() + 2.0 * (p[0].abs() + p[1].abs());
+        worst = worst.max(8.0 * f64::EPSILON * size / det);
         perimeter += (q[0] - p[0]).hypot(q[1] - p[1]);
     }
     let a = polygon_area(&v);

@@ -9,7 +9,7 @@
 
 use crate::ccg::{Ccg, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
-use crate::solve::{ConicProblem, Mode, SolveStatus, dual_bound};
+use crate::solve::{Certifier, ConicProblem, Mode, SolveStatus};
 
 /// Tolerance of the scaled test: a set is reported non-empty when a point with
 /// scale `t ≤ 1 − EMPTINESS_TOL` was found, and empty only with a certificate.
@@ -100,8 +100,9 @@ fn scaled_test(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Result<(Emptiness, Optio
     let zero = vec![0.0; set.n_generators()];
     if raw.lambda.iter().all(|v| v.is_finite()) {
         let neg: Vec<f64> = raw.lambda.iter().map(|v| -v).collect();
-        let b1 = dual_bound(&augmented, &zero, &raw.lambda).value;
-        let b2 = dual_bound(&augmented, &zero, &neg).value;
+        let cert = Certifier::new(&augmented);
+        let b1 = cert.bound(&zero, None, &raw.lambda).value;
+        let b2 = cert.bound(&zero, None, &neg).value;
         if b1 < 0.0 || b2 < 0.0 {
             return Ok((Emptiness::Empty, None));
         }

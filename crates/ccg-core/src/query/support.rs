@@ -3,9 +3,7 @@
 use crate::block::Block;
 use crate::ccg::{Ccg, dot, mat_t_vec, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
-use crate::solve::{
-    ConicProblem, Mode, SolveStatus, dot_error_bounds, dual_bound, dual_bound_inexact,
-};
+use crate::solve::{Certifier, ConicProblem, Mode, SolveStatus, dot_error_bounds};
 
 /// How a [`SupportBound::upper`] value was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +54,9 @@ pub struct SupportBound {
 pub struct SupportSolver<'a> {
     set: &'a Ccg,
     problem: Option<ConicProblem>,
+    /// Weak-duality evaluation with the cone multiplier repair (its repair
+    /// direction depends on the set only and is cached across directions).
+    certifier: Certifier<'a>,
 }
 
 /// Relative certified gap (`upper − estimate` over `1 + |dᵀc| + ‖Gᵀd‖₁`)
@@ -74,7 +75,11 @@ impl<'a> SupportSolver<'a> {
         } else {
             None
         };
-        Ok(SupportSolver { set, problem })
+        Ok(SupportSolver {
+            set,
+            problem,
+            certifier: Certifier::new(set),
+        })
     }
 
     /// The set being queried.
@@ -113,10 +118,11 @@ impl<'a> SupportSolver<'a> {
             return closed_form(set, d, &g, &g_err, dc, dc_err);
         };
         let no_lambda = vec![0.0; set.n_constraints()];
-        let bound_zero = dual_bound_inexact(set, &g, Some(&g_err), &no_lambda).value;
+        let cert = &self.certifier;
+        let bound_zero = cert.bound(&g, Some(&g_err), &no_lambda).value;
         let q: Vec<f64> = g.iter().map(|v| -v).collect();
         let mut raw = problem.solve(Some(&q))?;
-        let mut at_solver = dual_bound_inexact(set, &g, Some(&g_err), &raw.lambda).value;
+        let mut at_solver = cert.bound(&g, Some(&g_err), &raw.lambda).value;
         let scale = 1.0 + dc.abs() + g.iter().map(|v| v.abs()).sum::<f64>();
         if raw.status == SolveStatus::Solved && finite_vec(&raw.xi) {
             // Without iterative refinement (see `solve::settings`) a solve
@@ -131,7 +137,7 @@ impl<'a> SupportSolver<'a> {
                 if let Ok(p) = polished
                     && p.status == SolveStatus::Solved
                 {
-                    let b = dual_bound_inexact(set, &g, Some(&g_err), &p.lambda).value;
+                    let b = cert.bound(&g, Some(&g_err), &p.lambda).value;
                     if b < at_solver && finite_vec(&p.xi) {
                         at_solver = b;
                         raw = p;
@@ -153,7 +159,10 @@ impl<'a> SupportSolver<'a> {
                     point = None;
                     estimate = f64::NAN;
                 }
-                let certificate = if solved && at_solver.is_finite() && at_solver <= bound_zero {
+                // `λ = 0` may tie with or beat the solver's multipliers (e.g.
+                // on a face of a box): the solve still certified its own
+                // finite bound, and `upper` is at most that.
+                let certificate = if solved && at_solver.is_finite() {
                     Certificate::Dual
                 } else {
                     Certificate::Fallback
@@ -176,7 +185,7 @@ impl<'a> SupportSolver<'a> {
             }
             SolveStatus::Infeasible => {
                 let zero = vec![0.0; set.n_generators()];
-                if dual_bound(set, &zero, &raw.lambda).value < 0.0 {
+                if cert.bound(&zero, None, &raw.lambda).value < 0.0 {
                     return Err(CcgError::EmptySet { op: "support" });
                 }
                 Ok(SupportBound {

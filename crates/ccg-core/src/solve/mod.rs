@@ -21,7 +21,7 @@
 
 mod certify;
 
-pub(crate) use certify::{dot_error_bounds, dual_bound, dual_bound_inexact};
+pub(crate) use certify::{Certifier, dot_error_bounds};
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -339,6 +339,99 @@ impl ConicProblem {
             reduced_accuracy,
         })
     }
+}
+
+/// A direction `δ ∈ ℝ^{n_c}` with `Aᵀδ` strictly inside the cone on every
+/// cone block of `set` whose `A` columns are not all zero, for the multiplier
+/// repair of [`certify::Certifier`]:
+///
+/// $$ \max_{\delta, m}\ m \quad\text{s.t.}\quad A_K^\top\delta - m\,\tau_K \in K,\ \ \|\delta\|_\infty \le 1,\ \ m \le 1, $$
+///
+/// with `τ` the centre direction of each cone (`1` on orthant columns,
+/// `(1, 0, …, 0)` on a second-order cone). `None` when the set has no such
+/// block or the solve returns nothing finite. The caller checks the margin of
+/// `Aᵀδ` itself (the solver's word is not trusted), and every bound built
+/// from `δ` is re-evaluated with outward rounding.
+pub(crate) fn interior_dual_direction(set: &Ccg) -> Option<Vec<f64>> {
+    let nc = set.n_constraints();
+    let a = set.a();
+    let involved: Vec<(Block, std::ops::Range<usize>)> = set
+        .block_ranges()
+        .filter(|(blk, range)| {
+            !blk.is_ball() && range.clone().any(|j| (0..nc).any(|i| a[(i, j)] != 0.0))
+        })
+        .collect();
+    if nc == 0 || involved.is_empty() {
+        return None;
+    }
+    let m_index = nc;
+    let n_vars = nc + 1;
+    let mut rows = Vec::new();
+    let mut cols = Vec::new();
+    let mut vals = Vec::new();
+    let mut rhs = Vec::new();
+    let mut cones = Vec::new();
+    let mut r = 0usize;
+    let mut nonneg_run = 0usize;
+    // Cone rows: slack = A_Jᵀδ − m τ_J ∈ K_J, i.e. −A_Jᵀδ + m τ_J + slack = 0.
+    for (blk, range) in &involved {
+        for (off, j) in range.clone().enumerate() {
+            for i in 0..nc {
+                let v = a[(i, j)];
+                if v != 0.0 {
+                    rows.push(r);
+                    cols.push(i);
+                    vals.push(-v);
+                }
+            }
+            let centre = matches!(blk, Block::NonNegative(_)) || off == 0;
+            if centre {
+                rows.push(r);
+                cols.push(m_index);
+                vals.push(1.0);
+            }
+            rhs.push(0.0);
+            r += 1;
+        }
+        match blk {
+            Block::NonNegative(k) => nonneg_run += k,
+            Block::SecondOrderCone(k) => {
+                if nonneg_run > 0 {
+                    cones.push(SupportedConeT::NonnegativeConeT(nonneg_run));
+                    nonneg_run = 0;
+                }
+                cones.push(SupportedConeT::SecondOrderConeT(*k));
+            }
+            _ => {}
+        }
+    }
+    // Box on δ and m ≤ 1.
+    for i in 0..nc {
+        for sign in [1.0, -1.0] {
+            rows.push(r);
+            cols.push(i);
+            vals.push(sign);
+            rhs.push(1.0);
+            r += 1;
+            nonneg_run += 1;
+        }
+    }
+    rows.push(r);
+    cols.push(m_index);
+    vals.push(1.0);
+    rhs.push(1.0);
+    r += 1;
+    nonneg_run += 1;
+    cones.push(SupportedConeT::NonnegativeConeT(nonneg_run));
+
+    let a_csc = CscMatrix::new_from_triplets(r, n_vars, rows, cols, vals);
+    let p = CscMatrix::<f64>::zeros((n_vars, n_vars));
+    let mut q = vec![0.0; n_vars];
+    q[m_index] = -1.0;
+    let mut solver = DefaultSolver::new(&p, &q, &a_csc, &rhs, &cones, settings()).ok()?;
+    solver.solve();
+    let delta = solver.solution.x[..nc].to_vec();
+    delta.iter().all(|v| v.is_finite()).then_some(delta)
 }
 
 /// Interval hull of `{x : Hx ≤ k}` by `2n` linear programs on one assembled

@@ -9,7 +9,7 @@
 
 use crate::ccg::{Ccg, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
-use crate::solve::{Certifier, ConicProblem, Mode, SolveStatus};
+use crate::solve::{Certifier, ConicProblem, Mode, RawSolution, SolveStatus, primal_margin};
 
 /// Tolerance of the scaled test: a set is reported non-empty when a point with
 /// scale `t ≤ 1 − EMPTINESS_TOL` was found, and empty only with a certificate.
@@ -88,44 +88,89 @@ fn scaled_test(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Result<(Emptiness, Optio
         ));
     }
     let mut problem = ConicProblem::new(set, extra, Mode::Scaled)?;
+    // Certificate checks use the set with the extra rows folded in.
+    let augmented = with_rows(set, extra);
+    let cert = Certifier::new(&augmented);
+    let zero = vec![0.0; set.n_generators()];
+    let farkas = |raw: &RawSolution| {
+        if !raw.lambda.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let neg: Vec<f64> = raw.lambda.iter().map(|v| -v).collect();
+        cert.bound(&zero, None, &raw.lambda).value < 0.0
+            || cert.bound(&zero, None, &neg).value < 0.0
+    };
+
     let mut raw = problem.solve(None)?;
+    let mut refined = false;
     if raw.reduced_accuracy {
         // Only the reduced tolerances were met: `t` may be off by far more
         // than EMPTINESS_TOL. Solve again with iterative refinement.
         problem.set_refinement(true)?;
+        refined = true;
         raw = problem.solve(None)?;
     }
-    // Certificate check uses the set with the extra rows folded in.
-    let augmented = with_rows(set, extra);
-    let zero = vec![0.0; set.n_generators()];
-    if raw.lambda.iter().all(|v| v.is_finite()) {
-        let neg: Vec<f64> = raw.lambda.iter().map(|v| -v).collect();
-        let cert = Certifier::new(&augmented);
-        let b1 = cert.bound(&zero, None, &raw.lambda).value;
-        let b2 = cert.bound(&zero, None, &neg).value;
-        if b1 < 0.0 || b2 < 0.0 {
+    if farkas(&raw) {
+        return Ok((Emptiness::Empty, None));
+    }
+    if let Some(v) = decide(&augmented, &raw) {
+        return Ok(v);
+    }
+    // Not decided on the first try: a failed solve (iteration limit, lack of
+    // progress) or an unchecked infeasibility claim near the boundary. A
+    // solver hiccup is not a marginal set: solve again with refinement, then
+    // with a longer iteration budget, keeping any checked answer.
+    let mut last = raw;
+    for attempt in 0..2 {
+        if attempt == 0 && refined {
+            continue;
+        }
+        problem.retune(true, if attempt == 0 { 200 } else { 1000 })?;
+        let again = problem.solve(None)?;
+        if farkas(&again) {
             return Ok((Emptiness::Empty, None));
         }
+        if let Some(v) = decide(&augmented, &again) {
+            return Ok(v);
+        }
+        if again.status == SolveStatus::Solved || last.status != SolveStatus::Solved {
+            last = again;
+        }
     }
+    let t = last.t.unwrap_or(f64::NAN);
+    let margin = if t.is_finite() { t - 1.0 } else { f64::NAN };
+    let xi = last.xi.iter().all(|v| v.is_finite()).then_some(last.xi);
+    Ok((Emptiness::Undecided { margin }, xi))
+}
+
+/// A `NonEmpty` verdict from one solve, or `None`.
+///
+/// * A solve that met Clarabel's full tolerances with `t ≤ 1 − EMPTINESS_TOL`
+///   (or `1 − 1e-3` at reduced accuracy) is accepted as before.
+/// * Otherwise, whatever the status, the returned `ξ` is checked: if an exact
+///   correction of it is proved feasible ([`primal_margin`]), the set is
+///   non-empty, with that certified margin.
+fn decide(augmented: &Ccg, raw: &RawSolution) -> Option<(Emptiness, Option<Vec<f64>>)> {
+    let xi_ok = raw.xi.iter().all(|v| v.is_finite());
     let t = raw.t.unwrap_or(f64::NAN);
-    // At reduced accuracy (feasibility 1e-4) a margin must exceed that.
     let margin_needed = if raw.reduced_accuracy {
         REDUCED_ACCURACY_MARGIN
     } else {
         EMPTINESS_TOL
     };
-    let verdict = match raw.status {
-        SolveStatus::Solved if t.is_finite() && t <= 1.0 - margin_needed => {
-            Emptiness::NonEmpty { margin: 1.0 - t }
-        }
-        SolveStatus::Solved => Emptiness::Undecided { margin: t - 1.0 },
-        SolveStatus::Infeasible => Emptiness::Undecided { margin: f64::NAN },
-        SolveStatus::Unbounded => Emptiness::Undecided { margin: f64::NAN },
-        SolveStatus::Failed(_) if t.is_finite() => Emptiness::Undecided { margin: t - 1.0 },
-        SolveStatus::Failed(_) => Emptiness::Undecided { margin: f64::NAN },
-    };
-    let xi = raw.xi.iter().all(|v| v.is_finite()).then_some(raw.xi);
-    Ok((verdict, xi))
+    if raw.status == SolveStatus::Solved && t.is_finite() && t <= 1.0 - margin_needed {
+        return Some((
+            Emptiness::NonEmpty { margin: 1.0 - t },
+            xi_ok.then(|| raw.xi.clone()),
+        ));
+    }
+    if xi_ok
+        && let Some(m) = primal_margin(augmented, &raw.xi)
+        && m >= EMPTINESS_TOL
+    {
+        return Some((Emptiness::NonEmpty { margin: m }, Some(raw.xi.clone())));
+    }
+    None
 }
 
 fn with_rows(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Ccg {
@@ -158,8 +203,14 @@ impl Ccg {
     /// # Soundness
     /// [`Emptiness::Empty`] is returned only with a checked certificate.
     /// [`Emptiness::NonEmpty`] means the solver found `ξ` with
-    /// `‖ξ_j‖ ≤ 1 − EMPTINESS_TOL` meeting `Aξ = b` to its tolerance (1e-8).
-    /// A failed solve yields [`Emptiness::Undecided`], never a guess.
+    /// `‖ξ_j‖ ≤ 1 − EMPTINESS_TOL` meeting `Aξ = b` to its tolerance (1e-8),
+    /// or — after a failed or inaccurate solve — that a returned `ξ` was
+    /// *checked*: an exact correction `ξ − δ` with `Aδ = Aξ − b`, bounded
+    /// through a verified right inverse of `A`, stays in the blocks (the
+    /// slack `1 − t` absorbs `δ`). A failed solve is first repeated with
+    /// iterative refinement and a longer iteration budget; only when no
+    /// attempt is decided is the answer [`Emptiness::Undecided`], never a
+    /// guess.
     ///
     /// # Errors
     /// [`CcgError::SolveFailed`] if the problem cannot be set up.

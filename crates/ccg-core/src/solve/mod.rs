@@ -20,8 +20,10 @@
 //! symbolic factorisation are reused; Clarabel has no warm start).
 
 mod certify;
+mod feasible;
 
 pub(crate) use certify::{Certifier, dot_error_bounds};
+pub(crate) use feasible::primal_margin;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -296,6 +298,20 @@ impl ConicProblem {
     pub(crate) fn set_refinement(&mut self, on: bool) -> Result<()> {
         let mut s = settings();
         s.iterative_refinement_enable = on;
+        self.solver
+            .update_settings(s)
+            .map_err(|e| CcgError::SolveFailed {
+                query: "settings",
+                reason: e.to_string(),
+            })
+    }
+
+    /// Sets iterative refinement and the iteration limit for the next solves
+    /// (the retry of an undecided emptiness test).
+    pub(crate) fn retune(&mut self, refinement: bool, max_iter: u32) -> Result<()> {
+        let mut s = settings();
+        s.iterative_refinement_enable = refinement;
+        s.max_iter = max_iter;
         self.solver
             .update_settings(s)
             .map_err(|e| CcgError::SolveFailed {

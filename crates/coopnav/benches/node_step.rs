@@ -16,7 +16,7 @@ fn warmed(setup: SimSetup, warm: usize) -> Vec<coopnav::Node> {
     for _ in 0..warm {
         fleet.step().expect("step");
     }
-    fleet.nodes().to_vec()
+    fleet.nodes().into_iter().cloned().collect()
 }
 
 fn bench_node_step(c: &mut Criterion) {
@@ -44,8 +44,7 @@ fn bench_node_step(c: &mut Criterion) {
                 ..Default::default()
             })
             .expect("broadcast");
-        let polygon =
-            ccg_reduce::message::decode(&out.broadcast.expect("a broadcast")).expect("decodes");
+        let frame = out.broadcast.expect("a broadcast");
         let receiver = (s + 1) % n;
         let truth_rel = {
             let a = nodes[receiver].x_hat()[receiver];
@@ -58,7 +57,7 @@ fn bench_node_step(c: &mut Criterion) {
                 let mut node = nodes[receiver].clone();
                 let out = node.step(coopnav::SlotInput {
                     k,
-                    received: Some(polygon.clone()),
+                    received: vec![frame.clone()],
                     measurements: vec![coopnav::Measurement::RangeBearingTo { other: s, y }],
                     applied_inputs: None,
                 });

@@ -2,7 +2,7 @@
 //! nodes for the observers to stay synchronized).
 
 use ccg_core::measure::{RangeBearingNoise, SetFamily};
-use ccg_reduce::message::Precision;
+use ccg_reduce::message::{self, Precision};
 
 use crate::error::{NodeError, Result};
 
@@ -80,6 +80,39 @@ impl ReferenceVelocity {
     }
 }
 
+/// How the nodes of a fleet keep their controllers synchronized.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SyncMode {
+    /// The paper's mode [RS, Sec. 2.3]: links are assumed lossless, so every
+    /// node computes every vehicle's input exactly. The assumption is
+    /// *checked*: frames carry a digest of the sender's controller state, and
+    /// a node that misses a frame or sees a different digest reports
+    /// [`crate::NodeEvent::Desynchronized`]. Its sets are then no longer
+    /// guaranteed.
+    #[default]
+    Lossless,
+    /// Sound under any loss pattern: a node predicts every other vehicle with
+    /// an interval of inputs bounded by the limiter (speed limit and
+    /// `max_speed_change`, which must be finite) until that vehicle's own
+    /// frame confirms the inputs it applied, then replays the slots since its
+    /// checkpoint with the exact inputs. Receivers adopt the controller state
+    /// a frame carries, so all receivers of a frame are synchronized with its
+    /// sender. See `docs/loss-tolerance.md`.
+    LossTolerant {
+        /// How many of its own past applied inputs a frame carries (`h ≥ N − 1`
+        /// confirms every slot between two broadcasts of a vehicle; `2N − 1`
+        /// also survives one lost frame of that vehicle).
+        input_history: usize,
+    },
+}
+
+/// The rate limit `[m/s per slot]` that [`FleetConfig::loss_tolerant`] sets
+/// when a configuration has none (`max_speed_change = ∞`, the drones of
+/// [RS, Sec. 3.2]): the bound on how fast another vehicle's unconfirmed input
+/// can drift, which the input intervals of the loss-tolerant mode grow by.
+/// Chosen from the trade-off measured in `docs/results.md`.
+pub const DEFAULT_RATE_LIMIT: f64 = 0.05;
+
 /// Noise and disturbance bounds the observer assumes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -128,6 +161,10 @@ pub struct FleetConfig {
     pub initial_guess: Vec<[f64; 2]>,
     /// Half-width of the initial box `X_0` around each guess `[m]`.
     pub initial_radius: Vec<f64>,
+    /// How the controllers stay synchronized (paper mode by default).
+    pub sync: SyncMode,
+    /// Identifies the fleet on a shared network; part of the frame fingerprint.
+    pub fleet_id: u64,
 }
 
 fn bad(field: &'static str, reason: impl Into<String>) -> NodeError {
@@ -237,7 +274,100 @@ impl FleetConfig {
         if !reference_finite {
             return Err(bad("reference", "contains NaN or an infinity"));
         }
+        if let SyncMode::LossTolerant { input_history } = self.sync {
+            if !self.max_speed_change.is_finite() {
+                return Err(bad(
+                    "max_speed_change",
+                    "the loss-tolerant mode needs a finite rate limit (see FleetConfig::loss_tolerant)",
+                ));
+            }
+            if input_history + 1 < n || input_history > 255 {
+                return Err(bad(
+                    "sync.input_history",
+                    format!(
+                        "must be between N − 1 = {} and 255, got {input_history}",
+                        n - 1
+                    ),
+                ));
+            }
+        }
+        if n > 255 {
+            return Err(bad("n_vehicles", "frames address at most 255 vehicles"));
+        }
         Ok(())
+    }
+
+    /// This configuration in the loss-tolerant mode, with an input history of
+    /// `2N − 1` slots and, where there was no rate limit, [`DEFAULT_RATE_LIMIT`].
+    pub fn loss_tolerant(mut self) -> FleetConfig {
+        self.sync = SyncMode::LossTolerant {
+            input_history: 2 * self.n_vehicles - 1,
+        };
+        if !self.max_speed_change.is_finite() {
+            self.max_speed_change = DEFAULT_RATE_LIMIT;
+        }
+        self
+    }
+
+    /// Every field as 64-bit words, in a fixed order: what the frame
+    /// fingerprint digests.
+    pub fn canonical_words(&self) -> Vec<u64> {
+        let mut w: Vec<u64> = vec![
+            self.n_vehicles as u64,
+            self.dt.to_bits(),
+            self.n_max as u64,
+            self.n_transmit as u64,
+            self.gain.to_bits(),
+            self.centroid_gain.to_bits(),
+            self.max_speed.to_bits(),
+            self.max_speed_change.to_bits(),
+        ];
+        w.extend(self.offsets.iter().flatten().map(|v| v.to_bits()));
+        match self.reference {
+            ReferenceVelocity::Zero => w.push(0),
+            ReferenceVelocity::Constant { velocity } => {
+                w.push(1);
+                w.extend(velocity.iter().map(|v| v.to_bits()));
+            }
+            ReferenceVelocity::Turning {
+                speed,
+                course,
+                turn_rate,
+            } => {
+                w.push(2);
+                w.extend([speed, course, turn_rate].iter().map(|v| v.to_bits()));
+            }
+        }
+        let b = &self.bounds;
+        w.extend(
+            [
+                b.disturbance,
+                b.range_bearing.range.0,
+                b.range_bearing.range.1,
+                b.range_bearing.bearing.0,
+                b.range_bearing.bearing.1,
+                b.gps_radius,
+                b.relative_radius,
+            ]
+            .iter()
+            .map(|v| v.to_bits()),
+        );
+        w.push(match self.variant {
+            Variant::Ccg => 0,
+            Variant::ConstrainedZonotope => 1,
+            Variant::NonCooperative => 2,
+        });
+        w.push(self.precision.bytes() as u64);
+        w.extend(self.initial_guess.iter().flatten().map(|v| v.to_bits()));
+        w.extend(self.initial_radius.iter().map(|v| v.to_bits()));
+        match self.sync {
+            SyncMode::Lossless => w.push(0),
+            SyncMode::LossTolerant { input_history } => {
+                w.push(1);
+                w.push(input_history as u64);
+            }
+        }
+        w
     }
 
     /// Dimension `2N` of the fleet state.
@@ -248,5 +378,79 @@ impl FleetConfig {
     /// Number of sides `2 n_transmit − 2` of the broadcast polygon.
     pub fn broadcast_sides(&self) -> usize {
         2 * self.n_transmit - 2
+    }
+}
+
+impl FleetConfig {
+    /// The AUV configuration of [RS, Sec. 3.1]: N = 4, offsets (31),
+    /// `n_max = 100`, `n_transmit = 4`, `K_p = 0.1`, `r = ±0.01`, `b = ±10°`,
+    /// `‖w‖_∞ ≤ 0.1`, `p_u = 0.1`; the initial guess 0.5 m off the nominal
+    /// formation, `X_0` boxes of half-width 2 m; a 0.3 m/s reference to the East.
+    pub fn auv_paper(variant: Variant) -> FleetConfig {
+        let offsets = vec![[0.0, 0.0], [5.0, 0.0], [-5.0, -5.0], [-5.0, 5.0]];
+        let guess: Vec<[f64; 2]> = offsets.iter().map(|d| [-d[0] + 0.5, -d[1] - 0.5]).collect();
+        FleetConfig {
+            n_vehicles: 4,
+            dt: 0.5,
+            n_max: 100,
+            n_transmit: 4,
+            gain: 0.1,
+            centroid_gain: 0.0,
+            offsets,
+            max_speed: 1.0,
+            max_speed_change: f64::INFINITY,
+            reference: ReferenceVelocity::Constant {
+                velocity: [0.3, 0.0],
+            },
+            bounds: Bounds {
+                disturbance: 0.1,
+                range_bearing: RangeBearingNoise::symmetric(0.01, 10f64.to_radians()),
+                gps_radius: 0.1,
+                relative_radius: 0.1,
+            },
+            variant,
+            precision: message::Precision::F64,
+            initial_guess: guess,
+            initial_radius: vec![2.0; 4],
+            sync: SyncMode::Lossless,
+            fleet_id: 0,
+        }
+    }
+
+    /// The drone configuration of [RS, Sec. 3.2] relative to the fire at the
+    /// origin: N = 3, offsets (32), `n_max = 20`, `b = ±30°`, relative-position
+    /// radius 0.1, a centroid gain 0.1 that keeps the fire at the formation's
+    /// centre; guesses 1 m off, `X_0` boxes of half-width 10 m.
+    pub fn drone_paper(variant: Variant) -> FleetConfig {
+        let offsets = vec![[0.0, 0.0], [10.0, 5.0], [10.0, -5.0]];
+        let p1 = [20.0 / 3.0, 0.0];
+        let guess: Vec<[f64; 2]> = offsets
+            .iter()
+            .map(|d| [p1[0] - d[0] + 1.0, p1[1] - d[1] + 1.0])
+            .collect();
+        FleetConfig {
+            n_vehicles: 3,
+            dt: 0.5,
+            n_max: 20,
+            n_transmit: 4,
+            gain: 0.1,
+            centroid_gain: 0.1,
+            offsets,
+            max_speed: 2.0,
+            max_speed_change: f64::INFINITY,
+            reference: ReferenceVelocity::Zero,
+            bounds: Bounds {
+                disturbance: 0.1,
+                range_bearing: RangeBearingNoise::symmetric(0.01, 30f64.to_radians()),
+                gps_radius: 0.1,
+                relative_radius: 0.1,
+            },
+            variant,
+            precision: message::Precision::F64,
+            initial_guess: guess,
+            initial_radius: vec![10.0; 3],
+            sync: SyncMode::Lossless,
+            fleet_id: 0,
+        }
     }
 }

@@ -32,15 +32,17 @@
 mod config;
 mod error;
 mod formation;
+pub mod frame;
 mod node;
 pub mod sim;
 mod tdma;
+mod tolerant;
 
-pub use config::{Bounds, FleetConfig, ReferenceVelocity, Variant};
+pub use config::{Bounds, DEFAULT_RATE_LIMIT, FleetConfig, ReferenceVelocity, SyncMode, Variant};
 pub use error::{NodeError, Result};
 pub use formation::formation_inputs;
 pub use node::{
-    FaultCounts, FaultSource, Measurement, Node, NodeEvent, SlotInput, SlotOutput, broadcast_bytes,
-    relative_selector, selector,
+    DesyncCause, FaultCounts, FaultSource, JoinPrior, Measurement, Node, NodeEvent, SlotInput,
+    SlotOutput, broadcast_bytes, relative_selector, selector,
 };
 pub use tdma::broadcaster;

@@ -5,12 +5,14 @@ use ccg_core::measure::{RangeBearing, position_set, range_bearing_set};
 use ccg_core::{Ccg, Emptiness};
 use ccg_reduce::message;
 use ccg_reduce::nd::{NdReduceOptions, fleet_directions, reduce_outer};
-use ccg_reduce::planar::{Polygon, enclosing_polygon};
+use ccg_reduce::planar::enclosing_polygon;
 
-use crate::config::FleetConfig;
+use crate::config::{FleetConfig, SyncMode};
 use crate::error::{NodeError, Result};
 use crate::formation::formation_inputs;
+use crate::frame::{self, Frame, RejectReason, SyncData};
 use crate::tdma::broadcaster;
+use crate::tolerant::{InputBook, ReplayLog, SlotRecord, predict_with_intervals};
 
 /// A local measurement taken in one slot. Vehicle indices are 0-based.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,16 +50,28 @@ pub enum Measurement {
 pub struct SlotInput {
     /// The slot index `k ≥ 1` (time `kΔt`); slots must come in order.
     pub k: u64,
-    /// The decoded message of this slot's broadcaster, if one arrived (decode
-    /// with [`ccg_reduce::message::decode`] at the boundary; a malformed message
-    /// is the caller's error to report, and arrives here as `None`).
-    pub received: Option<Polygon>,
+    /// Every frame that arrived in this slot, as bytes (empty: nothing
+    /// arrived). The node decodes and checks them itself ([`crate::frame`]):
+    /// at most one, the frame of this slot's broadcaster, is applied; any
+    /// other is rejected with a [`NodeEvent::FrameRejected`].
+    pub received: Vec<Vec<u8>>,
     /// Local measurements of this slot, applied in order.
     pub measurements: Vec<Measurement>,
     /// The inputs `u_{k−1}` actually applied in the previous slot, when the node
     /// follows another controller (a shadow observer on the same trajectory);
     /// `None` uses the node's own inputs of the previous slot, as in [RS].
     pub applied_inputs: Option<Vec<[f64; 2]>>,
+}
+
+/// Why a node considers its controller state out of step with the fleet's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DesyncCause {
+    /// The slot's frame did not arrive (or was rejected).
+    MissedFrame,
+    /// Paper mode: the frame's digest differs from this node's state.
+    DigestMismatch,
+    /// The node (re)joined mid-mission.
+    Joined,
 }
 
 /// Which update a fault was detected in.
@@ -69,6 +83,10 @@ pub enum FaultSource {
     RangeBearing,
     /// A GPS or relative-position measurement.
     Position,
+    /// Loss-tolerant mode: re-running the logged slots with confirmed inputs
+    /// gave a set that could not be shown non-empty (the logged data broke
+    /// its bounds). The provisional set was kept and became the checkpoint.
+    Replay,
 }
 
 /// Something a node reports from a slot.
@@ -96,6 +114,43 @@ pub enum NodeEvent {
         /// Order after.
         to: usize,
     },
+    /// No valid frame of this slot's broadcaster arrived.
+    MessageMissing {
+        /// The slot.
+        k: u64,
+        /// The broadcaster (0-based).
+        from: usize,
+    },
+    /// A received frame was rejected and nothing of it applied.
+    FrameRejected {
+        /// The slot.
+        k: u64,
+        /// Why.
+        reason: RejectReason,
+    },
+    /// The node's controller state may differ from the fleet's (paper mode:
+    /// the lossless assumption is broken and the sets are no longer
+    /// guaranteed; loss-tolerant mode: the sets stay sound, the inputs may
+    /// differ until the next adopted frame).
+    Desynchronized {
+        /// The slot.
+        k: u64,
+        /// Why.
+        cause: DesyncCause,
+    },
+    /// Loss-tolerant mode: the node adopted a frame's controller state and is
+    /// bit-identical with its sender again.
+    Resynchronized {
+        /// The slot.
+        k: u64,
+    },
+    /// Loss-tolerant mode: logged slots were re-run with confirmed inputs.
+    Replayed {
+        /// Slots re-run.
+        slots: usize,
+        /// The checkpoint slot after the replay.
+        checkpoint: u64,
+    },
 }
 
 /// What a node returns from slot `k`.
@@ -118,12 +173,14 @@ pub struct FaultCounts {
     pub range_bearing: usize,
     /// Skipped position updates.
     pub position: usize,
+    /// Replays whose result was not shown non-empty.
+    pub replay: usize,
 }
 
 impl FaultCounts {
     /// Total skipped updates.
     pub fn total(&self) -> usize {
-        self.message + self.range_bearing + self.position
+        self.message + self.range_bearing + self.position + self.replay
     }
 }
 
@@ -175,6 +232,37 @@ pub struct Node {
     k: u64,
     faults: FaultCounts,
     reduce_options: NdReduceOptions,
+    /// Whether the node believes its controller state equals the fleet's.
+    in_sync: bool,
+    /// Whether receivers adopt this node's controller state (a joiner's is
+    /// not, until it has adopted one itself or waited a full round).
+    authoritative: bool,
+    /// The slot the node joined at (0 for a founding node).
+    joined_at: u64,
+    /// Loss-tolerant mode only.
+    tolerant: Option<Tolerant>,
+}
+
+/// The state of the loss-tolerant mode.
+#[derive(Debug, Clone)]
+struct Tolerant {
+    book: InputBook,
+    log: ReplayLog,
+    history: usize,
+}
+
+/// A prior for a node that joins (or rejoins after a crash) mid-mission.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JoinPrior {
+    /// The last completed slot of the fleet: the node's first step is `k + 1`.
+    pub k: u64,
+    /// Per vehicle, a box `centre ± radius` (per axis) surely containing its
+    /// position at slot `k`. For other vehicles this is an assumption of the
+    /// caller (an operating area, a bound on the fleet's spread).
+    pub boxes: Vec<([f64; 2], f64)>,
+    /// The input the node's own vehicle applies over slot `k → k+1` (read
+    /// back from the vehicle: it is always known exactly).
+    pub own_input: [f64; 2],
 }
 
 /// `C^i = e^{iᵀ} ⊗ I₂`, a `2 × 2N` selector.
@@ -193,6 +281,14 @@ pub fn relative_selector(i: usize, j: usize, n: usize) -> Mat<f64> {
             0.0
         }
     })
+}
+
+/// Rounds every value to f32: the controller state a loss-tolerant frame carries.
+fn round_all(v: &mut [[f64; 2]]) {
+    for p in v {
+        p[0] = frame::round_f32(p[0]);
+        p[1] = frame::round_f32(p[1]);
+    }
 }
 
 impl Node {
@@ -219,9 +315,27 @@ impl Node {
             }
         }
         let set = Ccg::interval(&lo, &hi)?;
-        let x_hat = config.initial_guess.clone();
+        let mut x_hat = config.initial_guess.clone();
         let zero = vec![[0.0; 2]; n];
-        let inputs = formation_inputs(&config, 0, &x_hat, &zero);
+        let mut inputs = formation_inputs(&config, 0, &x_hat, &zero);
+        let tolerant = match config.sync {
+            SyncMode::Lossless => None,
+            SyncMode::LossTolerant { input_history } => {
+                round_all(&mut x_hat);
+                inputs = formation_inputs(&config, 0, &x_hat, &zero);
+                round_all(&mut inputs);
+                let mut book = InputBook::new(n, config.max_speed, config.max_speed_change);
+                // Every node starts from the same configuration: u_0 is common knowledge.
+                for (j, u) in inputs.iter().enumerate() {
+                    book.confirm(j, 0, *u);
+                }
+                Some(Tolerant {
+                    book,
+                    log: ReplayLog::new(0, set.clone()),
+                    history: input_history,
+                })
+            }
+        };
         let reduce_options = NdReduceOptions {
             // Per-vehicle and pairwise-relative template directions, 4 each (used with
             // both signs): the measured recommendation of `ccg_reduce::nd`.
@@ -237,7 +351,69 @@ impl Node {
             k: 0,
             faults: FaultCounts::default(),
             reduce_options,
+            in_sync: true,
+            authoritative: true,
+            joined_at: 0,
+            tolerant,
         })
+    }
+
+    /// A node that joins a running fleet, or restarts after a crash, from a
+    /// prior box around every vehicle. Only the loss-tolerant mode can do
+    /// this soundly: the node knows no other vehicle's inputs, so it predicts
+    /// them with the limiter's intervals until their frames confirm them, and
+    /// its controller state is not adopted by others until it has adopted a
+    /// frame itself (or heard none for a full TDMA round).
+    ///
+    /// # Errors
+    /// [`NodeError::Config`] for an invalid configuration, `id ≥ N` or the
+    /// paper mode; [`NodeError::Input`] for a prior of the wrong size or with
+    /// non-finite or negative values.
+    pub fn join(id: usize, config: FleetConfig, prior: &JoinPrior) -> Result<Node> {
+        let mut node = Node::new(id, config)?;
+        let n = node.config.n_vehicles;
+        let SyncMode::LossTolerant { input_history } = node.config.sync else {
+            return Err(NodeError::Config {
+                field: "sync",
+                reason: "joining mid-mission needs the loss-tolerant mode".into(),
+            });
+        };
+        let finite = prior
+            .boxes
+            .iter()
+            .all(|(c, r)| c.iter().all(|v| v.is_finite()) && r.is_finite() && *r >= 0.0)
+            && prior.own_input.iter().all(|v| v.is_finite());
+        if prior.boxes.len() != n || !finite {
+            return Err(NodeError::Input(format!(
+                "a join prior needs {n} finite boxes with non-negative radii and a finite input"
+            )));
+        }
+        let mut lo = Vec::with_capacity(2 * n);
+        let mut hi = Vec::with_capacity(2 * n);
+        for (c, r) in &prior.boxes {
+            for a in 0..2 {
+                lo.push((c[a] - r).next_down());
+                hi.push((c[a] + r).next_up());
+            }
+        }
+        node.set = Ccg::interval(&lo, &hi)?;
+        node.x_hat = prior.boxes.iter().map(|(c, _)| *c).collect();
+        round_all(&mut node.x_hat);
+        let mut inputs = vec![[0.0; 2]; n];
+        inputs[id] = prior.own_input;
+        node.inputs = inputs;
+        node.k = prior.k;
+        node.joined_at = prior.k;
+        node.in_sync = false;
+        node.authoritative = false;
+        let mut book = InputBook::new(n, node.config.max_speed, node.config.max_speed_change);
+        book.confirm(id, prior.k, prior.own_input);
+        node.tolerant = Some(Tolerant {
+            book,
+            log: ReplayLog::new(prior.k, node.set.clone()),
+            history: input_history,
+        });
+        Ok(node)
     }
 
     /// The vehicle this node runs on (0-based).
@@ -275,6 +451,18 @@ impl Node {
     /// Skipped updates so far.
     pub fn faults(&self) -> FaultCounts {
         self.faults
+    }
+    /// Whether the node believes its controller state is the fleet's (it has
+    /// missed no frame since it last adopted or checked one).
+    pub fn in_sync(&self) -> bool {
+        self.in_sync
+    }
+    /// Loss-tolerant mode: the checkpoint slot and the number of logged slots
+    /// after it (`None` in the paper mode).
+    pub fn replay_window(&self) -> Option<(u64, usize)> {
+        self.tolerant
+            .as_ref()
+            .map(|t| (t.log.base_k, t.log.slots.len()))
     }
 
     fn check_vehicle(&self, j: usize) -> Result<()> {
@@ -318,30 +506,33 @@ impl Node {
         Ok(())
     }
 
-    /// Applies the slot's intersections. The common case costs one emptiness
-    /// test: all updates at once. Only if that result is not shown non-empty
-    /// are they applied one by one, each guarded, to find and skip the faulty
-    /// ones.
+    /// Applies the slot's intersections and returns those accepted. The
+    /// common case costs one emptiness test: all updates at once. Only if
+    /// that result is not shown non-empty are they applied one by one, each
+    /// guarded, to find and skip the faulty ones.
     fn apply_updates(
         &mut self,
-        updates: &[(Mat<f64>, Ccg, FaultSource)],
+        updates: Vec<(Mat<f64>, Ccg, FaultSource)>,
         events: &mut Vec<NodeEvent>,
-    ) -> Result<()> {
+    ) -> Result<Vec<(Mat<f64>, Ccg)>> {
         if updates.is_empty() {
-            return Ok(());
+            return Ok(Vec::new());
         }
         let mut all = self.set.clone();
-        for (r, y, _) in updates {
+        for (r, y, _) in &updates {
             all = all.intersect_mapped(r.as_ref(), y)?;
         }
         if let Emptiness::NonEmpty { .. } = all.emptiness()? {
             self.set = all;
-            return Ok(());
+            return Ok(updates.into_iter().map(|(r, y, _)| (r, y)).collect());
         }
+        let mut accepted = Vec::new();
         for (r, y, source) in updates {
-            self.guarded_update(r, y, *source, events)?;
+            if self.guarded_update(&r, &y, source, events)? {
+                accepted.push((r, y));
+            }
         }
-        Ok(())
+        Ok(accepted)
     }
 
     /// Intersects with `y` through `r` unless the result is (possibly) empty,
@@ -352,28 +543,34 @@ impl Node {
         y: &Ccg,
         source: FaultSource,
         events: &mut Vec<NodeEvent>,
-    ) -> Result<()> {
+    ) -> Result<bool> {
         let candidate = self.set.intersect_mapped(r.as_ref(), y)?;
         let verdict = candidate.emptiness()?;
         match verdict {
             Emptiness::NonEmpty { .. } => {
                 self.set = candidate;
+                Ok(true)
             }
             _ => {
                 let certified = verdict.is_empty();
-                match source {
-                    FaultSource::Message => self.faults.message += 1,
-                    FaultSource::RangeBearing => self.faults.range_bearing += 1,
-                    FaultSource::Position => self.faults.position += 1,
-                }
+                self.count_fault(source);
                 events.push(NodeEvent::Fault {
                     k: self.k + 1,
                     source,
                     certified,
                 });
+                Ok(false)
             }
         }
-        Ok(())
+    }
+
+    fn count_fault(&mut self, source: FaultSource) {
+        match source {
+            FaultSource::Message => self.faults.message += 1,
+            FaultSource::RangeBearing => self.faults.range_bearing += 1,
+            FaultSource::Position => self.faults.position += 1,
+            FaultSource::Replay => self.faults.replay += 1,
+        }
     }
 
     /// Runs slot `k` (see the type docs for the order of steps).
@@ -385,49 +582,135 @@ impl Node {
     /// no sound fallback (the node is then unchanged as well).
     pub fn step(&mut self, input: SlotInput) -> Result<SlotOutput> {
         self.validate_input(&input)?;
-        let backup = (self.set.clone(), self.x_hat.clone(), self.faults);
+        let backup = self.clone();
         match self.step_inner(input) {
             Ok(out) => Ok(out),
             Err(e) => {
-                (self.set, self.x_hat, self.faults) = backup;
+                *self = backup;
                 Err(e)
             }
         }
     }
 
-    fn step_inner(&mut self, input: SlotInput) -> Result<SlotOutput> {
-        let cfg = &self.config;
-        let n = cfg.n_vehicles;
+    /// Decodes what arrived; returns the slot's frame if one passed every check.
+    fn accept_frame(
+        &self,
+        input: &SlotInput,
+        s: usize,
+        events: &mut Vec<NodeEvent>,
+    ) -> Option<Frame> {
         let k = input.k;
-        let dt = cfg.dt;
-        let family = cfg.variant.family();
-        let cooperative = cfg.variant.cooperative();
-        let mut events = Vec::new();
+        let mut accepted: Option<Frame> = None;
+        for bytes in &input.received {
+            let verdict = if s == self.id {
+                Err(RejectReason::WrongSender {
+                    expected: s,
+                    got: bytes.get(3).map_or(usize::MAX, |b| usize::from(*b)),
+                })
+            } else {
+                frame::decode(&self.config, k, bytes)
+            };
+            match verdict {
+                Ok(f) if accepted.is_none() => accepted = Some(f),
+                Ok(_) => events.push(NodeEvent::FrameRejected {
+                    k,
+                    reason: RejectReason::Malformed("a second frame of the same slot".into()),
+                }),
+                Err(reason) => events.push(NodeEvent::FrameRejected { k, reason }),
+            }
+        }
+        accepted
+    }
 
-        // 1. Predict: X ← X ⊕ W + Δt u_{k−1}.
+    fn step_inner(&mut self, input: SlotInput) -> Result<SlotOutput> {
+        let n = self.config.n_vehicles;
+        let k = input.k;
+        let dt = self.config.dt;
+        let family = self.config.variant.family();
+        let cooperative = self.config.variant.cooperative();
+        let w = self.config.bounds.disturbance;
+        let mut events = Vec::new();
+        let s = broadcaster(k, n);
+
+        let frame = if cooperative {
+            self.accept_frame(&input, s, &mut events)
+        } else {
+            None
+        };
+        if cooperative && s != self.id && frame.is_none() {
+            events.push(NodeEvent::MessageMissing { k, from: s });
+        }
         let u_prev = input
             .applied_inputs
             .clone()
             .unwrap_or_else(|| self.inputs.clone());
-        let shift: Vec<f64> = u_prev.iter().flat_map(|u| [dt * u[0], dt * u[1]]).collect();
-        let w = cfg.bounds.disturbance;
-        let mut predicted = self.set.translate(&shift)?;
-        if w > 0.0 {
-            let zeros = vec![0.0; 2 * n];
-            predicted = predicted.minkowski_sum(&Ccg::ball_linf(&zeros, w)?)?;
-        }
-        let mut x_hat = self.x_hat.clone();
-        for (p, u) in x_hat.iter_mut().zip(&u_prev) {
+
+        // 1. Predict: X ← X ⊕ W + Δt u_{k−1} (loss-tolerant: input intervals).
+        let replay_backup = match &mut self.tolerant {
+            None => {
+                let shift: Vec<f64> = u_prev.iter().flat_map(|u| [dt * u[0], dt * u[1]]).collect();
+                let mut predicted = self.set.translate(&shift)?;
+                if w > 0.0 {
+                    let zeros = vec![0.0; 2 * n];
+                    predicted = predicted.minkowski_sum(&Ccg::ball_linf(&zeros, w)?)?;
+                }
+                self.set = predicted;
+                None
+            }
+            Some(t) => {
+                if let Some(u) = &input.applied_inputs {
+                    for (j, uj) in u.iter().enumerate() {
+                        t.book.confirm(j, k - 1, *uj);
+                    }
+                }
+                if let Some(Frame {
+                    sync:
+                        SyncData::State {
+                            inputs, history, ..
+                        },
+                    ..
+                }) = &frame
+                {
+                    let h = history.len() as u64;
+                    for (idx, u) in history.iter().enumerate() {
+                        if let Some(t_slot) = (k + idx as u64).checked_sub(h) {
+                            t.book.confirm(s, t_slot, *u);
+                        }
+                    }
+                    t.book.confirm(s, k, inputs[s]);
+                }
+                // Inputs before `k − h` can never be confirmed by a later frame.
+                let final_before = k.saturating_sub(t.history as u64);
+                let provisional = self.set.clone();
+                let replayed = t.log.replay(&t.book, n, final_before, dt, w)?;
+                let mut replayed_any = false;
+                if let Some((set, stats)) = replayed {
+                    if let Some(set) = set {
+                        self.set = set;
+                        replayed_any = true;
+                    }
+                    events.push(NodeEvent::Replayed {
+                        slots: stats.slots,
+                        checkpoint: stats.base_k,
+                    });
+                }
+                t.book.prune_before(t.log.base_k.min(final_before));
+                let intervals: Vec<_> = (0..n).map(|j| t.book.interval(j, k - 1)).collect();
+                let predicted = predict_with_intervals(&self.set, &intervals, dt, w)?;
+                let record_intervals = intervals;
+                self.set = predicted;
+                Some((provisional, replayed_any, record_intervals))
+            }
+        };
+        for (p, u) in self.x_hat.iter_mut().zip(&u_prev) {
             p[0] += dt * u[0];
             p[1] += dt * u[1];
         }
-        self.set = predicted;
-        self.x_hat = x_hat;
 
         // 2./3. Broadcast or receive.
-        let s = broadcaster(k, n);
         let mut broadcast = None;
         let mut updates: Vec<(Mat<f64>, Ccg, FaultSource)> = Vec::new();
+        let mut next_inputs: Option<Vec<[f64; 2]>> = None;
         if cooperative && s == self.id {
             let own = self.set.project(&[2 * s, 2 * s + 1])?;
             let polygon = enclosing_polygon(&own, self.config.broadcast_sides())?;
@@ -435,11 +718,76 @@ impl Node {
             // Use exactly what the receivers will decode.
             let sent = message::decode(&bytes).map_err(ccg_reduce::ReduceError::from)?;
             self.x_hat[s] = sent.center();
+            let sync = match &self.tolerant {
+                None => SyncData::Digest(frame::state_digest(&self.x_hat, &u_prev)),
+                Some(t) => {
+                    round_all(&mut self.x_hat);
+                    let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
+                    round_all(&mut u);
+                    // The own applied inputs at k − h … k − 1, newest back to
+                    // the first gap (there is none after a join).
+                    let mut history: Vec<[f64; 2]> = (k.saturating_sub(t.history as u64)..k)
+                        .rev()
+                        .map_while(|slot| t.book.get(self.id, slot))
+                        .collect();
+                    history.reverse();
+                    let sync = SyncData::State {
+                        authoritative: self.authoritative,
+                        x_hat: self.x_hat.clone(),
+                        inputs: u.clone(),
+                        history,
+                    };
+                    next_inputs = Some(u);
+                    sync
+                }
+            };
+            let bytes = frame::encode(&self.config, self.id, k, &bytes, &sync);
             events.push(NodeEvent::Broadcast { bytes: bytes.len() });
             broadcast = Some(bytes);
-        } else if cooperative && let Some(polygon) = &input.received {
-            updates.push((selector(s, n), polygon.to_ccg()?, FaultSource::Message));
-            self.x_hat[s] = polygon.center();
+        } else if let Some(f) = &frame {
+            updates.push((selector(s, n), f.polygon.to_ccg()?, FaultSource::Message));
+            self.x_hat[s] = f.polygon.center();
+            match &f.sync {
+                SyncData::Digest(d) => {
+                    if *d != frame::state_digest(&self.x_hat, &u_prev) {
+                        if self.in_sync {
+                            events.push(NodeEvent::Desynchronized {
+                                k,
+                                cause: DesyncCause::DigestMismatch,
+                            });
+                        }
+                        self.in_sync = false;
+                    }
+                }
+                SyncData::State {
+                    authoritative,
+                    x_hat,
+                    inputs,
+                    ..
+                } => {
+                    // A joiner's state is not adopted until it is authoritative.
+                    if *authoritative {
+                        self.x_hat = x_hat.clone();
+                        next_inputs = Some(inputs.clone());
+                        if !self.in_sync {
+                            events.push(NodeEvent::Resynchronized { k });
+                        }
+                        self.in_sync = true;
+                        self.authoritative = true;
+                    }
+                }
+            }
+        } else if cooperative && self.in_sync {
+            events.push(NodeEvent::Desynchronized {
+                k,
+                cause: DesyncCause::MissedFrame,
+            });
+            self.in_sync = false;
+        }
+        // A joiner that heard no authoritative frame for a full round takes
+        // authority itself (so that a fleet of joiners still synchronizes).
+        if !self.authoritative && k >= self.joined_at + n as u64 {
+            self.authoritative = true;
         }
 
         // 4. Local measurements.
@@ -473,21 +821,73 @@ impl Node {
             }
         }
 
-        self.apply_updates(&updates, &mut events)?;
+        // A replay is checked by the slot's emptiness test: if the updates
+        // fail on the replayed set, the predicted set itself is tested, and a
+        // replay that cannot be shown non-empty is undone.
+        if let Some((provisional, true, intervals)) = &replay_backup
+            && !updates.is_empty()
+        {
+            let mut all = self.set.clone();
+            for (r, y, _) in &updates {
+                all = all.intersect_mapped(r.as_ref(), y)?;
+            }
+            if !matches!(all.emptiness()?, Emptiness::NonEmpty { .. })
+                && !matches!(self.set.emptiness()?, Emptiness::NonEmpty { .. })
+                && let Some(t) = &mut self.tolerant
+            {
+                self.faults.replay += 1;
+                events.push(NodeEvent::Fault {
+                    k,
+                    source: FaultSource::Replay,
+                    certified: false,
+                });
+                // The provisional set becomes the checkpoint: the logged
+                // updates are suspect, and nothing is re-run from them again.
+                t.log = ReplayLog::new(k - 1, provisional.clone());
+                self.set = predict_with_intervals(provisional, intervals, dt, w)?;
+            }
+        }
+        let accepted = self.apply_updates(updates, &mut events)?;
 
         // 5. Reduce.
         let order = self.set.order();
+        let mut reduced = false;
         if order >= 2 * self.config.n_max {
-            let reduced = reduce_outer(&self.set, self.config.n_max, &self.reduce_options)?;
+            let r = reduce_outer(&self.set, self.config.n_max, &self.reduce_options)?;
             events.push(NodeEvent::Reduced {
                 from: order,
-                to: reduced.order(),
+                to: r.order(),
             });
-            self.set = reduced;
+            self.set = r;
+            reduced = true;
+        }
+        if let (Some(t), Some((_, _, intervals))) = (&mut self.tolerant, replay_backup) {
+            if reduced {
+                // The reduced set mixes every generator: it is the new checkpoint.
+                t.log = ReplayLog::new(k, self.set.clone());
+            } else {
+                t.log.slots.push_back(SlotRecord {
+                    k,
+                    intervals,
+                    updates: accepted,
+                });
+            }
         }
 
         // 6. Control.
-        let inputs = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
+        let inputs = match next_inputs {
+            Some(u) => u,
+            None => {
+                let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
+                if self.tolerant.is_some() {
+                    round_all(&mut u);
+                }
+                u
+            }
+        };
+        if let Some(t) = &mut self.tolerant {
+            t.book.confirm(self.id, k, inputs[self.id]);
+        }
         self.inputs = inputs.clone();
         self.k = k;
         Ok(SlotOutput {
@@ -498,7 +898,11 @@ impl Node {
     }
 }
 
-/// Bytes of one broadcast for a configuration (header included).
+/// Bytes of one broadcast frame for a configuration (headers, polygon
+/// message, synchronization data and checksums).
 pub fn broadcast_bytes(config: &FleetConfig) -> usize {
-    message::message_bits(config.n_transmit, config.precision) / 8
+    frame::frame_bytes(
+        config,
+        message::message_bits(config.n_transmit, config.precision) / 8,
+    )
 }

@@ -660,7 +660,7 @@ impl ScenarioConfig {
     /// # Errors
     /// None today; reserved for fields that need conversion.
     pub fn fleet_config(&self, variant: Variant) -> Result<FleetConfig> {
-        let mut fc = coopnav::sim::SimSetup::auv_paper(variant, self.seed).config;
+        let mut fc = FleetConfig::auv_paper(variant);
         let f = &self.fleet;
         fc.n_vehicles = f.n_vehicles;
         fc.dt = f.dt;

@@ -33,7 +33,6 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use ccg_core::Containment;
-use ccg_reduce::message;
 use coopnav::sim::{measure_position, measure_range_bearing};
 use coopnav::{
     FaultSource, Measurement, Node, NodeError, NodeEvent, SlotInput, SlotOutput, Variant,
@@ -447,6 +446,7 @@ fn fault_source(s: FaultSource) -> &'static str {
         FaultSource::Message => "message",
         FaultSource::RangeBearing => "range_bearing",
         FaultSource::Position => "position",
+        FaultSource::Replay => "replay",
     }
 }
 
@@ -661,7 +661,7 @@ pub fn run(
                 }
                 inputs.push(SlotInput {
                     k,
-                    received: None,
+                    received: Vec::new(),
                     measurements,
                     applied_inputs: None,
                 });
@@ -697,11 +697,7 @@ pub fn run(
                     .out
                     .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
                     .map_err(node_error(variant, job.node_index, k))?;
-                received.push(
-                    out.broadcast
-                        .as_deref()
-                        .and_then(|b| message::decode(b).ok()),
-                );
+                received.push(out.broadcast.clone());
                 outputs.push((job.fleet, job.node_index, out));
             }
             let mut jobs: Vec<StepJob<'_>> = Vec::new();
@@ -711,7 +707,7 @@ pub fn run(
                         continue;
                     }
                     let mut input = inputs[i].clone();
-                    input.received = received[f].clone();
+                    input.received = received[f].iter().cloned().collect();
                     if tell(f) {
                         input.applied_inputs = Some(applied.clone());
                     }

@@ -1,0 +1,247 @@
+//! The bookkeeping of the loss-tolerant mode ([`crate::SyncMode::LossTolerant`]):
+//! what a node knows of every vehicle's applied inputs, the sound input
+//! intervals it predicts with, and the checkpoint and log it replays from
+//! once inputs are confirmed.
+//!
+//! # The argument (see also `docs/loss-tolerance.md`)
+//! Every vehicle `j` applies `u^j_t = round_f32(limit(ū, u^j_{t−1}))`, where
+//! `limit` clamps the change to `‖u − u_{t−1}‖₂ ≤ δ` and then the speed to
+//! `‖u‖₂ ≤ v̄` (`formation::limit`). Radial projection onto the speed disc
+//! does not increase the distance to a point inside it, so per axis
+//! `|u^j_{t,a} − u^j_{t−1,a}| ≤ δ'` and `|u^j_{t,a}| ≤ v̄'`, with `δ'` and `v̄'`
+//! covering the f32 rounding ([`InputBook::slack`]). Hence, if node `i`
+//! knows `u^j` exactly at slots `t₀ < t < t₁`,
+//!
+//! $$ u^j_{t,a} \in [u^j_{t_0,a} - (t-t_0)\delta',\ u^j_{t_0,a} + (t-t_0)\delta']
+//!    \cap [u^j_{t_1,a} - (t_1-t)\delta',\ u^j_{t_1,a} + (t_1-t)\delta']
+//!    \cap [-\bar v', \bar v'], $$
+//!
+//! whatever frames `j` received. The prediction
+//! `X_t = X_{t−1} ⊕ Δt·(I^1_{t−1} × … × I^N_{t−1}) ⊕ W` (one box, rounded
+//! outward, merged with `W`) therefore contains the truth whenever `X_{t−1}`
+//! does. The node's own inputs, those given in [`crate::SlotInput`], the
+//! initial ones, and those a vehicle's frame reports are exact.
+//!
+//! Replaying the log from the checkpoint with tighter intervals applies the
+//! same operations to the same (accepted) data with smaller input boxes:
+//! each step is monotone, so the result is a subset of the provisional set
+//! and contains the truth by the same argument.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use ccg_core::Ccg;
+use ccg_core::faer::Mat;
+
+use crate::error::Result;
+
+/// Per-axis interval `[lo, hi]` of one vehicle's input at one slot.
+pub(crate) type InputBox = [[f64; 2]; 2];
+
+/// What a node knows exactly of every vehicle's applied inputs, by slot.
+#[derive(Debug, Clone)]
+pub(crate) struct InputBook {
+    known: Vec<BTreeMap<u64, [f64; 2]>>,
+    /// `δ'`: the rate limit per slot and axis, rounding included.
+    rate: f64,
+    /// `v̄'`: the speed limit per axis, rounding included.
+    speed: f64,
+}
+
+impl InputBook {
+    pub(crate) fn new(n: usize, max_speed: f64, max_speed_change: f64) -> InputBook {
+        let slack = InputBook::slack(max_speed);
+        InputBook {
+            known: vec![BTreeMap::new(); n],
+            rate: max_speed_change * (1.0 + 1e-12) + slack,
+            speed: max_speed * (1.0 + 1e-12) + slack,
+        }
+    }
+
+    /// Covers the f32 rounding of an applied input (half an f32 ulp of a value
+    /// of magnitude at most `v̄`, twice over) and the float rounding inside the
+    /// limiter.
+    fn slack(max_speed: f64) -> f64 {
+        4.0 * f64::from(f32::EPSILON) * max_speed
+    }
+
+    /// Records that vehicle `j` applied `u` over slot `t → t+1`.
+    pub(crate) fn confirm(&mut self, j: usize, t: u64, u: [f64; 2]) {
+        if let Some(map) = self.known.get_mut(j) {
+            map.insert(t, u);
+        }
+    }
+
+    /// Vehicle `j`'s input at slot `t`, if known exactly.
+    pub(crate) fn get(&self, j: usize, t: u64) -> Option<[f64; 2]> {
+        self.known.get(j).and_then(|m| m.get(&t).copied())
+    }
+
+    /// Whether vehicle `j`'s input at slot `t` is known exactly.
+    pub(crate) fn is_known(&self, j: usize, t: u64) -> bool {
+        self.known.get(j).is_some_and(|m| m.contains_key(&t))
+    }
+
+    /// A sound interval of vehicle `j`'s input at slot `t` (a point if known).
+    pub(crate) fn interval(&self, j: usize, t: u64) -> InputBox {
+        let Some(map) = self.known.get(j) else {
+            return [[-self.speed, self.speed]; 2];
+        };
+        if let Some(u) = map.get(&t) {
+            return [[u[0], u[0]], [u[1], u[1]]];
+        }
+        let mut b = [[-self.speed, self.speed]; 2];
+        let before = map.range(..t).next_back();
+        let after = map.range(t + 1..).next();
+        for (t0, u0) in before.into_iter().chain(after) {
+            let steps = t.abs_diff(*t0) as f64;
+            // Rounded outward: the radius up, the ends away from the centre.
+            let r = (steps * self.rate).next_up();
+            for a in 0..2 {
+                b[a][0] = b[a][0].max((u0[a] - r).next_down());
+                b[a][1] = b[a][1].min((u0[a] + r).next_up());
+            }
+        }
+        b
+    }
+
+    /// Forgets what is older than slot `t` (keeping the newest entry before
+    /// it, which still bounds later intervals).
+    pub(crate) fn prune_before(&mut self, t: u64) {
+        for map in &mut self.known {
+            let keep = map.range(..t).next_back().map(|(k, _)| *k);
+            map.retain(|&k, _| k >= t || Some(k) == keep);
+        }
+    }
+}
+
+/// The prediction of eq. (5) with `A = I`, `B = Δt I` and input intervals:
+/// `X ⊕ box`, where the box `[Δt·lo − w̄, Δt·hi + w̄]` per coordinate (rounded
+/// outward) holds both the input's effect and the disturbance.
+pub(crate) fn predict_with_intervals(
+    set: &Ccg,
+    intervals: &[InputBox],
+    dt: f64,
+    w: f64,
+) -> Result<Ccg> {
+    let mut lo = Vec::with_capacity(2 * intervals.len());
+    let mut hi = Vec::with_capacity(2 * intervals.len());
+    for b in intervals {
+        for axis in b {
+            let l = dt * axis[0];
+            let h = dt * axis[1];
+            lo.push(if w > 0.0 || axis[0] != axis[1] {
+                (l.next_down() - w).next_down()
+            } else {
+                l
+            });
+            hi.push(if w > 0.0 || axis[0] != axis[1] {
+                (h.next_up() + w).next_up()
+            } else {
+                h
+            });
+        }
+    }
+    let shift = Ccg::interval(&lo, &hi)?;
+    Ok(set.minkowski_sum(&shift)?)
+}
+
+/// One slot of the log: the input intervals its prediction used (slot `k − 1`)
+/// and the updates that were accepted in it.
+#[derive(Debug, Clone)]
+pub(crate) struct SlotRecord {
+    pub(crate) k: u64,
+    pub(crate) intervals: Vec<InputBox>,
+    pub(crate) updates: Vec<(Mat<f64>, Ccg)>,
+}
+
+/// The checkpoint `(k_b, X_{k_b})` and the slots after it.
+#[derive(Debug, Clone)]
+pub(crate) struct ReplayLog {
+    pub(crate) base_k: u64,
+    pub(crate) base: Ccg,
+    pub(crate) slots: VecDeque<SlotRecord>,
+}
+
+/// What a replay did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct ReplayStats {
+    /// Slots re-run.
+    pub(crate) slots: usize,
+    /// The checkpoint after it.
+    pub(crate) base_k: u64,
+}
+
+impl ReplayLog {
+    pub(crate) fn new(base_k: u64, base: Ccg) -> ReplayLog {
+        ReplayLog {
+            base_k,
+            base,
+            slots: VecDeque::new(),
+        }
+    }
+
+    /// Re-runs the log with the intervals `book` gives now, if any is tighter
+    /// than when the slot ran, or if the checkpoint can move on. Inputs of
+    /// slots before `final_before` can no longer be confirmed; slots whose
+    /// prediction used only exact or final inputs become the new checkpoint.
+    /// Returns `None` if nothing was re-run, else the set at the last logged
+    /// slot if it changed, and what was done.
+    pub(crate) fn replay(
+        &mut self,
+        book: &InputBook,
+        n: usize,
+        final_before: u64,
+        dt: f64,
+        w: f64,
+    ) -> Result<Option<(Option<Ccg>, ReplayStats)>> {
+        let fresh: Vec<Vec<InputBox>> = self
+            .slots
+            .iter()
+            .map(|r| (0..n).map(|j| book.interval(j, r.k - 1)).collect())
+            .collect();
+        let changed = self
+            .slots
+            .iter()
+            .zip(&fresh)
+            .any(|(r, f)| r.intervals != *f);
+        // The new checkpoint: the longest prefix whose inputs are settled.
+        let settled = self
+            .slots
+            .iter()
+            .take_while(|r| {
+                let t = r.k - 1;
+                t < final_before || (0..n).all(|j| book.is_known(j, t))
+            })
+            .count();
+        if !changed && settled == 0 {
+            return Ok(None);
+        }
+        // Unchanged intervals reproduce the current chain bit for bit, so then
+        // only the settled prefix is re-run (to move the checkpoint).
+        let upto = if changed { self.slots.len() } else { settled };
+        let mut set = self.base.clone();
+        let mut new_base = None;
+        for (idx, (record, intervals)) in self.slots.iter_mut().zip(fresh).take(upto).enumerate() {
+            set = predict_with_intervals(&set, &intervals, dt, w)?;
+            for (r, y) in &record.updates {
+                set = set.intersect_mapped(r.as_ref(), y)?;
+            }
+            record.intervals = intervals;
+            if idx + 1 == settled {
+                new_base = Some((record.k, set.clone()));
+            }
+        }
+        if let Some((k, base)) = new_base {
+            self.base_k = k;
+            self.base = base;
+            self.slots.drain(..settled);
+        }
+        Ok(Some((
+            changed.then_some(set),
+            ReplayStats {
+                slots: upto,
+                base_k: self.base_k,
+            },
+        )))
+    }
+}

@@ -48,7 +48,7 @@ pub fn formation_inputs(
 }
 
 /// Clamps `‖u − prev‖₂ ≤ max_change`, then `‖u‖₂ ≤ max_speed`.
-fn limit(mut u: [f64; 2], prev: [f64; 2], max_speed: f64, max_change: f64) -> [f64; 2] {
+pub(crate) fn limit(mut u: [f64; 2], prev: [f64; 2], max_speed: f64, max_change: f64) -> [f64; 2] {
     let du = [u[0] - prev[0], u[1] - prev[1]];
     let n = du[0].hypot(du[1]);
     if n > max_change {

@@ -5,7 +5,7 @@ use ccg_core::measure::{RangeBearing, position_set, range_bearing_set};
 use ccg_core::{Ccg, Emptiness};
 use ccg_reduce::message;
 use ccg_reduce::nd::{NdReduceOptions, fleet_directions, reduce_outer};
-use ccg_reduce::planar::enclosing_polygon;
+use ccg_reduce::planar::{Polygon, enclosing_polygon};
 
 use crate::config::{FleetConfig, SyncMode};
 use crate::error::{NodeError, Result};
@@ -144,6 +144,17 @@ pub enum NodeEvent {
         /// The slot.
         k: u64,
     },
+    /// An operation failed and the node took a cruder sound step instead
+    /// (the interval hull for a failed reduction or broadcast polygon, or no
+    /// broadcast at all). The estimate stays sound.
+    Fallback {
+        /// The slot.
+        k: u64,
+        /// What failed.
+        operation: &'static str,
+        /// The failure.
+        reason: String,
+    },
     /// Loss-tolerant mode: logged slots were re-run with confirmed inputs.
     Replayed {
         /// Slots re-run.
@@ -281,6 +292,48 @@ pub fn relative_selector(i: usize, j: usize, n: usize) -> Mat<f64> {
             0.0
         }
     })
+}
+
+/// Whether the set is certified non-empty (a failed solve is "not shown").
+fn shown_non_empty(set: &Ccg) -> bool {
+    matches!(set.emptiness(), Ok(Emptiness::NonEmpty { .. }))
+}
+
+/// The certified interval hull of `set` as a box, if every face is finite.
+fn hull_box(set: &Ccg) -> Option<Ccg> {
+    let hull = set.interval_hull().ok()?;
+    if hull.lo.iter().chain(&hull.hi).any(|v| !v.is_finite()) {
+        return None;
+    }
+    Ccg::interval(&hull.lo, &hull.hi).ok()
+}
+
+/// The broadcast polygon when the adaptive enclosing polygon fails: the
+/// certified interval hull of the own set as a 4-gon (sound, looser).
+fn hull_polygon(own: &Ccg) -> Option<Polygon> {
+    let hull = own.interval_hull().ok()?;
+    let (lo, hi) = (&hull.lo, &hull.hi);
+    if lo.len() != 2 || lo.iter().chain(hi).any(|v| !v.is_finite()) {
+        return None;
+    }
+    let c = [0.5 * lo[0] + 0.5 * hi[0], 0.5 * lo[1] + 0.5 * hi[1]];
+    // Offsets rounded up so that the box is covered exactly.
+    let offsets = vec![
+        (hi[0] - c[0]).next_up(),
+        (hi[1] - c[1]).next_up(),
+        (c[0] - lo[0]).next_up(),
+        (c[1] - lo[1]).next_up(),
+    ];
+    let normals = vec![[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]];
+    Polygon::new(
+        c,
+        normals,
+        offsets
+            .into_iter()
+            .map(|o| o.max(f64::MIN_POSITIVE))
+            .collect(),
+    )
+    .ok()
 }
 
 /// Rounds every value to f32: the controller state a loss-tolerant frame carries.
@@ -492,6 +545,17 @@ impl Node {
             )));
         }
         for m in &input.measurements {
+            let values = match m {
+                Measurement::RangeBearingTo { y, .. } | Measurement::RangeBearingOwn { y } => {
+                    [y.range, y.bearing]
+                }
+                Measurement::Position { y } | Measurement::RelativePosition { y, .. } => *y,
+            };
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(NodeError::Input(
+                    "a measurement with NaN or an infinity".into(),
+                ));
+            }
             match m {
                 Measurement::RangeBearingTo { other, .. }
                 | Measurement::RelativePosition { other, .. } => {
@@ -522,7 +586,7 @@ impl Node {
         for (r, y, _) in &updates {
             all = all.intersect_mapped(r.as_ref(), y)?;
         }
-        if let Emptiness::NonEmpty { .. } = all.emptiness()? {
+        if shown_non_empty(&all) {
             self.set = all;
             return Ok(updates.into_iter().map(|(r, y, _)| (r, y)).collect());
         }
@@ -545,7 +609,10 @@ impl Node {
         events: &mut Vec<NodeEvent>,
     ) -> Result<bool> {
         let candidate = self.set.intersect_mapped(r.as_ref(), y)?;
-        let verdict = candidate.emptiness()?;
+        // A failed solve counts as "not shown non-empty": the update is skipped.
+        let verdict = candidate
+            .emptiness()
+            .unwrap_or(Emptiness::Undecided { margin: f64::NAN });
         match verdict {
             Emptiness::NonEmpty { .. } => {
                 self.set = candidate;
@@ -560,6 +627,28 @@ impl Node {
                     certified,
                 });
                 Ok(false)
+            }
+        }
+    }
+
+    /// A measurement set, or `None` and a fault if the data cannot form one
+    /// (a negative range after noise, say): the update is skipped.
+    fn measurement_set(
+        &mut self,
+        set: ccg_core::Result<Ccg>,
+        source: FaultSource,
+        events: &mut Vec<NodeEvent>,
+    ) -> Option<Ccg> {
+        match set {
+            Ok(set) => Some(set),
+            Err(_) => {
+                self.count_fault(source);
+                events.push(NodeEvent::Fault {
+                    k: self.k + 1,
+                    source,
+                    certified: true,
+                });
+                None
             }
         }
     }
@@ -713,37 +802,60 @@ impl Node {
         let mut next_inputs: Option<Vec<[f64; 2]>> = None;
         if cooperative && s == self.id {
             let own = self.set.project(&[2 * s, 2 * s + 1])?;
-            let polygon = enclosing_polygon(&own, self.config.broadcast_sides())?;
-            let bytes = message::encode(&polygon, self.config.precision);
-            // Use exactly what the receivers will decode.
-            let sent = message::decode(&bytes).map_err(ccg_reduce::ReduceError::from)?;
-            self.x_hat[s] = sent.center();
-            let sync = match &self.tolerant {
-                None => SyncData::Digest(frame::state_digest(&self.x_hat, &u_prev)),
-                Some(t) => {
-                    round_all(&mut self.x_hat);
-                    let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
-                    round_all(&mut u);
-                    // The own applied inputs at k − h … k − 1, newest back to
-                    // the first gap (there is none after a join).
-                    let mut history: Vec<[f64; 2]> = (k.saturating_sub(t.history as u64)..k)
-                        .rev()
-                        .map_while(|slot| t.book.get(self.id, slot))
-                        .collect();
-                    history.reverse();
-                    let sync = SyncData::State {
-                        authoritative: self.authoritative,
-                        x_hat: self.x_hat.clone(),
-                        inputs: u.clone(),
-                        history,
-                    };
-                    next_inputs = Some(u);
-                    sync
+            let polygon = match enclosing_polygon(&own, self.config.broadcast_sides()) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    events.push(NodeEvent::Fallback {
+                        k,
+                        operation: "broadcast polygon",
+                        reason: e.to_string(),
+                    });
+                    hull_polygon(&own)
                 }
             };
-            let bytes = frame::encode(&self.config, self.id, k, &bytes, &sync);
-            events.push(NodeEvent::Broadcast { bytes: bytes.len() });
-            broadcast = Some(bytes);
+            if let Some(polygon) = polygon {
+                let bytes = message::encode(&polygon, self.config.precision);
+                // Use exactly what the receivers will decode.
+                let sent = message::decode(&bytes).map_err(ccg_reduce::ReduceError::from)?;
+                self.x_hat[s] = sent.center();
+                let sync = match &self.tolerant {
+                    None => SyncData::Digest(frame::state_digest(&self.x_hat, &u_prev)),
+                    Some(t) => {
+                        round_all(&mut self.x_hat);
+                        let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
+                        round_all(&mut u);
+                        // The own applied inputs at k − h … k − 1, newest back to
+                        // the first gap (there is none after a join).
+                        let mut history: Vec<[f64; 2]> = (k.saturating_sub(t.history as u64)..k)
+                            .rev()
+                            .map_while(|slot| t.book.get(self.id, slot))
+                            .collect();
+                        history.reverse();
+                        let sync = SyncData::State {
+                            authoritative: self.authoritative,
+                            x_hat: self.x_hat.clone(),
+                            inputs: u.clone(),
+                            history,
+                        };
+                        next_inputs = Some(u);
+                        // Every receiver of this frame adopts this state.
+                        if self.authoritative && !self.in_sync {
+                            events.push(NodeEvent::Resynchronized { k });
+                            self.in_sync = true;
+                        }
+                        sync
+                    }
+                };
+                let bytes = frame::encode(&self.config, self.id, k, &bytes, &sync);
+                events.push(NodeEvent::Broadcast { bytes: bytes.len() });
+                broadcast = Some(bytes);
+            } else {
+                events.push(NodeEvent::Fallback {
+                    k,
+                    operation: "broadcast",
+                    reason: "no bounded polygon of the own set: nothing was sent".into(),
+                });
+            }
         } else if let Some(f) = &frame {
             updates.push((selector(s, n), f.polygon.to_ccg()?, FaultSource::Message));
             self.x_hat[s] = f.polygon.center();
@@ -798,23 +910,47 @@ impl Node {
                     if !cooperative {
                         continue;
                     }
-                    let set = range_bearing_set(&y, &bounds.range_bearing, family)?;
+                    let Some(set) = self.measurement_set(
+                        range_bearing_set(&y, &bounds.range_bearing, family),
+                        FaultSource::RangeBearing,
+                        &mut events,
+                    ) else {
+                        continue;
+                    };
                     let r = relative_selector(self.id, other, n);
                     updates.push((r, set, FaultSource::RangeBearing));
                 }
                 Measurement::RangeBearingOwn { y } => {
-                    let set = range_bearing_set(&y, &bounds.range_bearing, family)?;
+                    let Some(set) = self.measurement_set(
+                        range_bearing_set(&y, &bounds.range_bearing, family),
+                        FaultSource::RangeBearing,
+                        &mut events,
+                    ) else {
+                        continue;
+                    };
                     updates.push((selector(self.id, n), set, FaultSource::RangeBearing));
                 }
                 Measurement::Position { y } => {
-                    let set = position_set(&y, bounds.gps_radius, family)?;
+                    let Some(set) = self.measurement_set(
+                        position_set(&y, bounds.gps_radius, family),
+                        FaultSource::Position,
+                        &mut events,
+                    ) else {
+                        continue;
+                    };
                     updates.push((selector(self.id, n), set, FaultSource::Position));
                 }
                 Measurement::RelativePosition { other, y } => {
                     if !cooperative {
                         continue;
                     }
-                    let set = position_set(&y, bounds.relative_radius, family)?;
+                    let Some(set) = self.measurement_set(
+                        position_set(&y, bounds.relative_radius, family),
+                        FaultSource::Position,
+                        &mut events,
+                    ) else {
+                        continue;
+                    };
                     let r = relative_selector(self.id, other, n);
                     updates.push((r, set, FaultSource::Position));
                 }
@@ -831,8 +967,8 @@ impl Node {
             for (r, y, _) in &updates {
                 all = all.intersect_mapped(r.as_ref(), y)?;
             }
-            if !matches!(all.emptiness()?, Emptiness::NonEmpty { .. })
-                && !matches!(self.set.emptiness()?, Emptiness::NonEmpty { .. })
+            if !shown_non_empty(&all)
+                && !shown_non_empty(&self.set)
                 && let Some(t) = &mut self.tolerant
             {
                 self.faults.replay += 1;
@@ -853,13 +989,27 @@ impl Node {
         let order = self.set.order();
         let mut reduced = false;
         if order >= 2 * self.config.n_max {
-            let r = reduce_outer(&self.set, self.config.n_max, &self.reduce_options)?;
-            events.push(NodeEvent::Reduced {
-                from: order,
-                to: r.order(),
-            });
-            self.set = r;
-            reduced = true;
+            let r = match reduce_outer(&self.set, self.config.n_max, &self.reduce_options) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    // A cruder sound step: the certified interval hull (or,
+                    // failing that, the unreduced set).
+                    events.push(NodeEvent::Fallback {
+                        k,
+                        operation: "reduction",
+                        reason: e.to_string(),
+                    });
+                    hull_box(&self.set)
+                }
+            };
+            if let Some(r) = r {
+                events.push(NodeEvent::Reduced {
+                    from: order,
+                    to: r.order(),
+                });
+                self.set = r;
+                reduced = true;
+            }
         }
         if let (Some(t), Some((_, _, intervals))) = (&mut self.tolerant, replay_backup) {
             if reduced {

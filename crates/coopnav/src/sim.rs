@@ -629,6 +629,15 @@ impl<D: Dynamics> SimFleet<D> {
     pub fn slot(&self) -> u64 {
         self.k
     }
+    /// Changes the link of every receiver from the next slot on (a burst of
+    /// loss that ends, say).
+    pub fn set_link(&mut self, link: Link) {
+        self.setup.link = link;
+    }
+    /// The vehicles (the truth).
+    pub fn vehicles(&self) -> &[D] {
+        &self.vehicles
+    }
     /// Message counters.
     pub fn counters(&self) -> SimCounters {
         self.counters

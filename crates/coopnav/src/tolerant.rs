@@ -245,3 +245,55 @@ impl ReplayLog {
         )))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formation::limit;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// The intervals contain the true applied inputs of a limited, f32-rounded
+        /// input sequence, whichever slots are confirmed.
+        #[test]
+        fn intervals_contain_every_limited_input(
+            commands in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0), 2..40),
+            confirmed in proptest::collection::vec(any::<bool>(), 40),
+            max_speed in 0.1f64..3.0,
+            rate in 0.001f64..0.5,
+        ) {
+            let mut book = InputBook::new(1, max_speed, rate);
+            let mut applied = Vec::new();
+            let mut prev = [0.0, 0.0];
+            for (t, (x, y)) in commands.iter().enumerate() {
+                let mut u = limit([*x, *y], prev, max_speed, rate);
+                u = [f64::from(u[0] as f32), f64::from(u[1] as f32)];
+                if t == 0 || confirmed[t] {
+                    book.confirm(0, t as u64, u);
+                }
+                applied.push(u);
+                prev = u;
+            }
+            for (t, u) in applied.iter().enumerate() {
+                let b = book.interval(0, t as u64);
+                for a in 0..2 {
+                    prop_assert!(b[a][0] <= u[a] && u[a] <= b[a][1], "slot {t} axis {a}: {u:?} outside {b:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_prediction_box_covers_the_shifted_interval() {
+        let set = Ccg::point(&[0.1, -0.2]).unwrap();
+        let b = [[0.3, 0.3 + 1e-9], [-1.0 / 3.0, -1.0 / 3.0]];
+        let p = predict_with_intervals(&set, &[b], 0.5, 0.1).unwrap();
+        let hull = p.interval_hull().unwrap();
+        assert!(
+            hull.lo[0] <= 0.1 + 0.5 * 0.3 - 0.1 && hull.hi[0] >= 0.1 + 0.5 * (0.3 + 1e-9) + 0.1
+        );
+        assert!(hull.lo[1] <= -0.2 - 0.5 / 3.0 - 0.1 && hull.hi[1] >= -0.2 - 0.5 / 3.0 + 0.1);
+    }
+}

@@ -96,7 +96,7 @@ pub mod synthetic;
 mod template;
 mod work;
 
-use ccg_core::Ccg;
+use ccg_core::{Ccg, CcgError};
 
 pub use template::fleet_directions;
 
@@ -219,6 +219,10 @@ pub struct NdReduceReport {
     pub template_facets: usize,
     /// Certified support queries (conic solves) made.
     pub support_queries: usize,
+    /// The method failed (for instance a rounding residual met an unbounded
+    /// coordinate, or the budget could not be met) and the result is the
+    /// certified interval hull of the input instead.
+    pub fallback_box: bool,
 }
 
 /// Outer bound of `set` with order(result) ≤ target_order (order = ⌈n_g / n⌉).
@@ -285,26 +289,46 @@ pub fn reduce_outer_report(
         return Ok((set.clone(), report));
     }
     let budget = n * target_order;
-    let out = match options.method {
+    if matches!(
+        options.method,
+        NdMethod::TemplatePolytope | NdMethod::Combined
+    ) {
+        // Caller errors first, so that the fallback below never hides them.
+        template::signed_directions(n, &directions_or_default(n, options))?;
+    }
+    let primary = match options.method {
         NdMethod::ScottGirard => {
-            scott_reduce(set, budget, GeneratorSort::Girard, options, &mut report)?
+            scott_reduce(set, budget, GeneratorSort::Girard, options, &mut report)
         }
         NdMethod::ScottCombastel => {
-            scott_reduce(set, budget, GeneratorSort::Combastel, options, &mut report)?
+            scott_reduce(set, budget, GeneratorSort::Combastel, options, &mut report)
         }
-        NdMethod::TemplatePolytope => {
-            let simplified = simplify_exact(set)?;
-            let dirs = template::signed_directions(n, &directions_or_default(n, options))?;
-            let max_facets = budget - n;
-            report.support_queries = 2 * n + dirs.len();
-            let p = template::template_polytope(&simplified, &dirs, max_facets)?;
-            report.template_facets = p.n_constraints();
-            p
-        }
-        NdMethod::Combined => combined(set, budget, options, &mut report)?,
+        NdMethod::TemplatePolytope => template_method(set, budget, options, &mut report),
+        NdMethod::Combined => combined(set, budget, options, &mut report),
     };
-    debug_assert!(out.n_generators() <= budget);
-    Ok((out, report))
+    let primary = primary.and_then(|out| {
+        if out.n_generators() <= budget {
+            Ok(out)
+        } else {
+            Err(ReduceError::InvalidArgument {
+                op: "reduce_outer",
+                reason: "the generator budget could not be met".into(),
+            })
+        }
+    });
+    match primary {
+        Ok(out) => Ok((out, report)),
+        Err(e @ ReduceError::Core(CcgError::EmptySet { .. })) => Err(e),
+        Err(e) => {
+            // A cheaper sound reduction: the certified interval hull of the
+            // ORIGINAL set (`n ≤ budget` generators), computed without any
+            // substitution.
+            let (bx, _) = template::certified_facets(set, &[]).map_err(|_| e.clone())?;
+            report.support_queries += 2 * n;
+            report.fallback_box = true;
+            Ok((Ccg::interval(&bx.lo, &bx.hi)?, report))
+        }
+    }
 }
 
 /// Exact simplifications only (never enlarges the set): drop zero/redundant generators, eliminate free variables, remove constraints proven redundant by interval propagation, exact constraint elimination where interval propagation proves the eliminated variable's bound inactive.
@@ -313,8 +337,12 @@ pub fn reduce_outer_report(
 /// what makes more bounds provably inactive. See the module docs, step 1.
 ///
 /// # Soundness
-/// The result equals `set` up to the floating-point caveats of the module's
-/// *Soundness* section (a relative `1e-9` in the implied-bound test).
+/// The result contains `set` and equals it up to the floating-point caveats
+/// of the module's *Soundness* section (a relative `1e-9` in the
+/// implied-bound test, and the outward padding of the rigorously bounded
+/// rounding residuals of the substitutions). When that padding would need
+/// more generators than the simplification removed, `set` is returned as it
+/// is, so the representation never grows.
 ///
 /// # Errors
 /// `Core(EmptySet)` if interval propagation proves the set empty.
@@ -331,7 +359,29 @@ pub fn reduce_outer_report(
 pub fn simplify_exact(set: &Ccg) -> Result<Ccg> {
     let mut w = Work::from_ccg(set);
     simplify::exact_rounds(&mut w)?;
-    w.to_ccg()
+    let out = w.to_ccg()?;
+    if out.n_generators() > set.n_generators() || out.n_constraints() > set.n_constraints() {
+        // The outward padding of the rounding residuals needs more generators
+        // than the simplification saved: the input itself is the better
+        // exact answer.
+        return Ok(set.clone());
+    }
+    Ok(out)
+}
+
+fn template_method(
+    set: &Ccg,
+    budget: usize,
+    options: &NdReduceOptions,
+    report: &mut NdReduceReport,
+) -> Result<Ccg> {
+    let n = set.dim();
+    let simplified = simplify_exact(set)?;
+    let dirs = template::signed_directions(n, &directions_or_default(n, options))?;
+    report.support_queries = 2 * n + dirs.len();
+    let p = template::template_polytope(&simplified, &dirs, budget - n)?;
+    report.template_facets = p.n_constraints();
+    Ok(p)
 }
 
 fn directions_or_default(n: usize, options: &NdReduceOptions) -> Vec<Vec<f64>> {
@@ -365,10 +415,10 @@ fn scott_reduce(
     let mut stats = ScottStats::default();
     let mut w = Work::from_ccg(set);
     stats.exact_eliminations += simplify::exact_rounds(&mut w)?.eliminated;
+    let room = budget.saturating_sub(n);
+    let max_rows =
+        ((options.constraint_fraction * room as f64).floor() as usize).min(room.saturating_sub(1));
     if w.n_alive_cols() > budget {
-        let room = budget.saturating_sub(n);
-        let max_rows = ((options.constraint_fraction * room as f64).floor() as usize)
-            .min(room.saturating_sub(1));
         scott::eliminate_constraints(
             &mut w,
             max_rows,
@@ -377,7 +427,13 @@ fn scott_reduce(
             &mut stats,
         )?;
     }
-    let out = if w.n_alive_cols() > budget {
+    // The rounding padding of `to_ccg` may need generators of its own; the
+    // lifted reduction absorbs it into its box, which needs one generator
+    // per lifted row: eliminate down to the row target first if needed.
+    if w.n_padded_cols() > budget && n + w.n_alive_constraints() >= budget {
+        scott::eliminate_constraints(&mut w, max_rows, 0, options.elimination_order, &mut stats)?;
+    }
+    let out = if w.n_padded_cols() > budget {
         // Lifted reduction, then exact clean-up (rows relaxed by the absorbed
         // box often get inactive slacks). The clean-up frees generators, so
         // the internal budget is raised while the cleaned result still fits.
@@ -386,13 +442,20 @@ fn scott_reduce(
         for _ in 0..4 {
             let mut s = stats;
             let z = scott::lifted_reduce(&w, inner, sort, options.normalize_lifted_rows, &mut s)?;
+            let s_raw = s;
             let mut w2 = Work::from_ccg(&z);
             s.exact_eliminations += simplify::exact_rounds(&mut w2)?.eliminated;
-            let z = w2.to_ccg()?;
-            let ng = z.n_generators();
+            let cleaned = w2.to_ccg()?;
+            let ng = cleaned.n_generators();
             if ng > budget {
+                // The clean-up's own rounding padding did not fit: keep the
+                // lifted result as it is (it fits when `inner ≤ budget`).
+                if best.is_none() && z.n_generators() <= budget {
+                    best = Some((z, s_raw));
+                }
                 break;
             }
+            let z = cleaned;
             best = Some((z, s));
             let slack = budget - ng;
             if slack * 20 < budget || inner >= w.n_alive_cols() {

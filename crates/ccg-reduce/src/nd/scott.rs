@@ -218,7 +218,14 @@ pub(crate) fn lifted_reduce(
             room -= size;
         }
     }
-    let mut residual = vec![0.0_f64; rows.len()];
+    if (0..n).any(|k| !w.res[k].is_finite()) {
+        return Err(ReduceError::Core(ccg_core::CcgError::Unbounded {
+            op: "reduce_outer (rounding residual of an unbounded coordinate)",
+        }));
+    }
+    // The rounding residuals of the working rows (see `work`) are absorbed
+    // into the same lifted box: `|e_k| ≤ res_k` is one more summand.
+    let mut residual: Vec<f64> = rows.iter().map(|&k| w.res[k]).collect();
     for (u, v) in radii.iter().enumerate() {
         if !keep[u] {
             stats.absorbed_generators += units[u].cols.len();

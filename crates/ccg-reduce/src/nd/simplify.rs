@@ -39,6 +39,7 @@ pub(crate) fn exact_rounds_limited(
             break;
         }
         let (ilo, ihi) = w.propagate(sweeps)?;
+        w.record_implied(&ilo, &ihi);
         let rescaled = w.rescale(&ilo, &ihi);
         let eliminated = exact_eliminations(w);
         stats.rescaled += rescaled;

@@ -8,6 +8,32 @@
 //! uniform Gaussian pivot on the lifted system (see [`Work::eliminate`]).
 //!
 //! Deleted rows and columns are only flagged; [`Work::to_ccg`] compacts.
+//!
+//! ## Rounding residuals (issue 12, defect 1)
+//! Every substitution (Scott elimination, rescaling) is computed in floating
+//! point, and on nearly dependent rows its rounding error is amplified by the
+//! pivot growth: the computed rows are then *not* an outer description of the
+//! input. [`Work`] therefore carries a rigorous a-posteriori bound `res_k`
+//! per lifted row `k` with the invariant
+//!
+//! > for every point `x = Gξ + c` of the **original** set, written in the
+//! > current coordinates `η` (the original `ξ` after the exact column
+//! > changes of [`Work::rescale`] and with the eliminated coordinates
+//! > dropped), `|M_kᵀη + z_k − t_k| ≤ res_k`, with `t_k = x_k` for the rows of
+//! > `G` and `t_k = 0` for the rows of `A`,
+//!
+//! together with `|η_j| ≤ β_j = max(|lo_j|, |hi_j|)` for those points. Each
+//! elimination `M_k ← M_k − f M_i` with the *computed* multiplier `f` is an
+//! exact row operation up to the rounding of its own arithmetic, so
+//! `res_k ← res_k + |f| res_i + Σ_l err_kl β_l + err_kz` with the standard
+//! bound `|fl(a − fl(f p)) − (a − f p)| ≤ 2u(|fl(a − fl(f p))| + |fl(f p)|)`
+//! (`u = 2⁻⁵³`) per entry; the pivot column gets `u |M_kj| β_j` (the entry
+//! `M_kj − f M_ij` is set to zero). Interval propagation treats row `k` as
+//! `M_kᵀη + z_k ∈ [−res_k, res_k]`, and [`Work::to_ccg`] (like the lifted
+//! reduction) turns the residuals into outward padding: one box generator
+//! per row, or, when the row has a box column of its own, a widened
+//! coefficient of that column. Sums of the non-negative error terms are
+//! rounded up by a relative `1e-10` (valid for fewer than `10⁵` terms).
 
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg, CcgError};
@@ -45,6 +71,13 @@ pub(crate) const IMPLIED_TOL: f64 = 1e-9;
 /// Relative outward padding of every propagated bound (covers the rounding of
 /// the interval sums).
 const PROP_PAD: f64 = 1e-12;
+/// Twice the unit roundoff, `2u = 2⁻⁵²`: the error bound per rounded
+/// subtract-multiply, relative to `|result| + |product|`.
+const TWO_U: f64 = f64::EPSILON;
+/// Upward rounding of a float sum of non-negative error terms.
+fn round_up(x: f64) -> f64 {
+    x * (1.0 + 1e-10) + f64::MIN_POSITIVE
+}
 
 /// The working form.
 #[derive(Debug, Clone)]
@@ -63,6 +96,12 @@ pub(crate) struct Work {
     /// box after rescaling).
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
+    /// Rigorous rounding residual of each lifted row (see the module docs):
+    /// `0` for rows never touched by a rounding substitution.
+    pub res: Vec<f64>,
+    /// Bounds of `|η_j|` over the original set implied by the last interval
+    /// propagation ([`Work::record_implied`]); `∞` when unknown.
+    pub implied_abs: Vec<f64>,
 }
 
 impl Work {
@@ -109,7 +148,73 @@ impl Work {
             row_alive: vec![true; n + nc],
             lo,
             hi,
+            res: vec![0.0; n + nc],
+            implied_abs: vec![f64::INFINITY; ng],
         }
+    }
+
+    /// Records the ranges of [`Work::propagate`] (rigorous over the original
+    /// set, residuals included) as bounds of `|η_j|` for the rounding
+    /// analysis of later eliminations.
+    pub(crate) fn record_implied(&mut self, ilo: &[f64], ihi: &[f64]) {
+        for j in 0..self.ncols() {
+            let b = ilo[j].abs().max(ihi[j].abs());
+            if b < self.implied_abs[j] {
+                self.implied_abs[j] = b;
+            }
+        }
+    }
+
+    /// `β_j = max(|lo_j|, |hi_j|)` (or the propagated bound if smaller): a bound of `|η_j|` over the original set.
+    pub(crate) fn beta(&self, j: usize) -> f64 {
+        self.lo[j]
+            .abs()
+            .max(self.hi[j].abs())
+            .min(self.implied_abs[j])
+    }
+
+    /// Alive columns after [`Work::to_ccg`] (padding columns included).
+    pub(crate) fn n_padded_cols(&self) -> usize {
+        self.n_alive_cols() + self.padding_plan().iter().filter(|p| p.is_none()).count()
+    }
+
+    /// For each lifted row with a positive residual: `Some(j)` if the
+    /// alive box column `j` is non-zero in that row only (its coefficient can
+    /// absorb the residual), `None` if a new box generator is needed.
+    fn padding_plan(&self) -> Vec<Option<usize>> {
+        let nc = self.ncols();
+        let mut count = vec![0usize; nc];
+        let mut last = vec![usize::MAX; nc];
+        for k in 0..self.m.len() {
+            if !self.row_alive[k] {
+                continue;
+            }
+            for (j, &v) in self.m[k].iter().enumerate() {
+                if v != 0.0 {
+                    count[j] += 1;
+                    last[j] = k;
+                }
+            }
+        }
+        let mut used = vec![false; nc];
+        let mut plan = Vec::new();
+        for k in 0..self.m.len() {
+            if !self.row_alive[k] || self.res[k] == 0.0 {
+                continue;
+            }
+            let own = (0..nc).find(|&j| {
+                self.col_alive[j]
+                    && !used[j]
+                    && self.kind[j] == Kind::Box
+                    && count[j] == 1
+                    && last[j] == k
+            });
+            if let Some(j) = own {
+                used[j] = true;
+            }
+            plan.push(own);
+        }
+        plan
     }
 
     pub(crate) fn ncols(&self) -> usize {
@@ -132,11 +237,59 @@ impl Work {
 
     /// Back to a [`Ccg`] (alive rows and columns, in order; adjacent `Linf`
     /// columns are merged into one block by [`Ccg::new`]).
+    ///
+    /// # Soundness
+    /// The rounding residuals are padded outward: a row `k` with `res_k > 0`
+    /// reads `M_kᵀη + z_k + e_k = t_k` with some `|e_k| ≤ res_k`; if an alive
+    /// box column `j` appears in that row only, `{M_kj η_j + e_k : |η_j| ≤ 1}
+    /// = [−(|M_kj| + res_k), |M_kj| + res_k]`, so its coefficient is widened
+    /// (rounded up); otherwise a box generator `res_k e_k` is appended. The
+    /// result therefore contains the original set (see the module docs).
+    ///
+    /// # Errors
+    /// [`CcgError::Unbounded`] if a row of `G` has an infinite residual
+    /// (an unbounded coordinate met a rounding error); errors of [`Ccg::new`].
     pub(crate) fn to_ccg(&self) -> Result<Ccg> {
+        if (0..self.n).any(|k| !self.res[k].is_finite()) {
+            return Err(ReduceError::Core(CcgError::Unbounded {
+                op: "reduce_outer (rounding residual of an unbounded coordinate)",
+            }));
+        }
+        let mut widened = self.clone();
+        let mut extra: Vec<usize> = Vec::new();
+        let res_rows: Vec<usize> = (0..self.m.len())
+            .filter(|&k| self.row_alive[k] && self.res[k] != 0.0)
+            .collect();
+        for (&k, own) in res_rows.iter().zip(self.padding_plan()) {
+            match own {
+                Some(j) => {
+                    let v = widened.m[k][j];
+                    let wide = (v.abs() + self.res[k]) * (1.0 + TWO_U) + f64::MIN_POSITIVE;
+                    widened.m[k][j] = wide.copysign(v);
+                }
+                None => extra.push(k),
+            }
+        }
+        widened.finish_ccg(&extra)
+    }
+
+    /// [`Work::to_ccg`] without padding, plus one box generator `res_k e_k`
+    /// for every lifted row `k` in `extra`.
+    fn finish_ccg(&self, extra: &[usize]) -> Result<Ccg> {
         let cols: Vec<usize> = (0..self.ncols()).filter(|&j| self.col_alive[j]).collect();
         let rows = self.alive_constraint_rows();
-        let g = Mat::from_fn(self.n, cols.len(), |i, j| self.m[i][cols[j]]);
-        let a = Mat::from_fn(rows.len(), cols.len(), |i, j| self.m[rows[i]][cols[j]]);
+        let nb = cols.len();
+        let value = |k: usize, j: usize| -> f64 {
+            if j < nb {
+                self.m[k][cols[j]]
+            } else if extra[j - nb] == k {
+                round_up(self.res[k])
+            } else {
+                0.0
+            }
+        };
+        let g = Mat::from_fn(self.n, nb + extra.len(), value);
+        let a = Mat::from_fn(rows.len(), nb + extra.len(), |i, j| value(rows[i], j));
         let c: Vec<f64> = self.z[..self.n].to_vec();
         let b: Vec<f64> = rows.iter().map(|&k| -self.z[k]).collect();
         let mut blocks: Vec<Block> = Vec::new();
@@ -165,6 +318,9 @@ impl Work {
                 Kind::Soc { .. } => Block::SecondOrderCone(size),
             });
             idx = end;
+        }
+        if !extra.is_empty() {
+            blocks.push(Block::Linf(extra.len()));
         }
         Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?)
     }
@@ -238,7 +394,9 @@ impl Work {
             }
             // Row: Σ a_j ξ_j = b with b = −z_k.
             let b = -self.z[k];
-            let pad_abs = PROP_PAD * (mag + b.abs()) + f64::MIN_POSITIVE;
+            // The row holds up to its rounding residual: b ± res_k.
+            let pad_abs =
+                PROP_PAD * (mag + b.abs()) + self.res[k] * (1.0 + 1e-10) + f64::MIN_POSITIVE;
             for (t, &j) in nz.iter().enumerate() {
                 // rest = Σ_{l≠j} a_l ξ_l ∈ [rest_lo, rest_hi].
                 let rest_lo = if tlo[t].is_finite() {
@@ -368,11 +526,19 @@ impl Work {
                 continue;
             }
             let mid = 0.5 * (l + u);
-            let rad = 0.5 * (u - l);
+            // [mid − rad, mid + rad] ⊇ [l, u] rigorously (rounded up), so the
+            // new coordinate really ranges in [−1, 1].
+            let rad = if u == l {
+                0.0
+            } else {
+                (u - mid).max(mid - l) * (1.0 + TWO_U) + f64::MIN_POSITIVE
+            };
             scale.push((j, mid, rad));
             self.kind[j] = Kind::Box;
             self.lo[j] = -1.0;
             self.hi[j] = 1.0;
+            // New coordinate: the old implied bound no longer applies.
+            self.implied_abs[j] = f64::INFINITY;
             count += 1;
         }
         // One row-wise pass (the rows are contiguous).
@@ -382,14 +548,28 @@ impl Work {
             }
             let row = &mut self.m[k];
             let mut shift = 0.0;
+            // Rounding of the products v·rad (times |η| ≤ 1), of the products
+            // v·mid and of their sum into z_k: ≤ (terms + 2)·u·(Σ|v·mid| + |z|)
+            // + u·Σ|v·rad|.
+            let (mut abs_shift, mut abs_scaled, mut terms) = (0.0_f64, 0.0_f64, 0usize);
             for &(j, mid, rad) in &scale {
                 let v = row[j];
                 if v != 0.0 {
                     shift += v * mid;
                     row[j] = v * rad;
+                    abs_shift += (v * mid).abs();
+                    abs_scaled += row[j].abs();
+                    terms += 1;
                 }
             }
-            self.z[k] += shift;
+            if terms > 0 {
+                let z_old = self.z[k];
+                self.z[k] += shift;
+                let err =
+                    (terms as f64 + 2.0) * TWO_U * (abs_shift + z_old.abs() + self.z[k].abs())
+                        + TWO_U * abs_scaled;
+                self.res[k] = round_up(self.res[k] + err);
+            }
         }
         for &(j, _, rad) in &scale {
             if rad == 0.0 {
@@ -440,7 +620,22 @@ impl Work {
             .filter(|&l| l != j && self.col_alive[l] && self.m[i][l] != 0.0)
             .collect();
         let zi = self.z[i];
+        let res_i = self.res[i];
         let pivot_row: Vec<f64> = support.iter().map(|&l| self.m[i][l]).collect();
+        let betas: Vec<f64> = support.iter().map(|&l| self.beta(l)).collect();
+        // |η_j| over the original set, also from row i itself:
+        // |η_j| ≤ (|z_i| + Σ_l |M_il| β_l + res_i) / |piv|.
+        let from_row = round_up(
+            (zi.abs()
+                + pivot_row
+                    .iter()
+                    .zip(&betas)
+                    .map(|(p, b)| p.abs() * b)
+                    .sum::<f64>()
+                + res_i)
+                / piv.abs(),
+        );
+        let beta_j = self.beta(j).min(round_up(from_row));
         let mut touched = Vec::new();
         for k in 0..self.m.len() {
             if k == i || !self.row_alive[k] {
@@ -452,11 +647,29 @@ impl Work {
             }
             let f = v / piv;
             let row = &mut self.m[k];
-            for (&l, &p) in support.iter().zip(&pivot_row) {
-                row[l] -= f * p;
+            // Rounding of this row operation (module docs): Σ_l err_l β_l.
+            let mut err = 0.0_f64;
+            for ((&l, &p), &bl) in support.iter().zip(&pivot_row).zip(&betas) {
+                let t = f * p;
+                row[l] -= t;
+                let e = TWO_U * (row[l].abs() + t.abs());
+                if e != 0.0 {
+                    err += e * bl;
+                }
             }
+            // The pivot entry v − f·piv (set to 0) is at most u|v|.
+            err += 0.5 * TWO_U * v.abs() * beta_j;
             row[j] = 0.0;
-            self.z[k] -= f * zi;
+            let t = f * zi;
+            self.z[k] -= t;
+            err += TWO_U * (self.z[k].abs() + t.abs());
+            let prop = if res_i == 0.0 { 0.0 } else { f.abs() * res_i };
+            self.res[k] = round_up(self.res[k] + prop + err);
+            if !self.res[k].is_finite() && k >= self.n {
+                // No usable information left in this equality: dropping it
+                // is sound (it enlarges the set).
+                self.row_alive[k] = false;
+            }
             touched.push(k);
         }
         self.row_alive[i] = false;
@@ -504,8 +717,10 @@ impl Work {
                 }
             }
             if !any {
+                // 0 = b up to the row's rounding residual: empty only if
+                // |b| exceeds it (and the relative tolerance).
                 let scale = 1.0 + mag + self.z[k].abs();
-                if self.z[k].abs() > 1e-9 * scale {
+                if self.z[k].abs() > 1e-9 * scale + self.res[k] {
                     return Err(ReduceError::Core(CcgError::EmptySet {
                         op: "simplify (row 0 = b)",
                     }));

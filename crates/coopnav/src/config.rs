@@ -113,6 +113,26 @@ pub enum SyncMode {
 /// Chosen from the trade-off measured in `docs/results.md`.
 pub const DEFAULT_RATE_LIMIT: f64 = 0.05;
 
+/// What a node does after repeated faults on a vehicle: the data broke its
+/// assumed bounds, so the set may have lost the truth. The node re-acquires
+/// the vehicle: it forgets everything it knew about that vehicle's position
+/// (`X ← P_j X ⊕ B_j`, with `P_j` zeroing the vehicle's coordinates and `B_j`
+/// the operating area on them) and lets the following measurements shrink it
+/// again. From then on the set is sound with respect to the stated bounds
+/// (and the operating area). Reported as [`crate::NodeEvent::Reacquired`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recovery {
+    /// Consecutive slots with a fault involving the vehicle before it is
+    /// re-acquired (`≥ 1`).
+    pub after_faults: usize,
+    /// The operating area: every vehicle is in `centre ± half_width` per axis.
+    pub area: ([f64; 2], f64),
+    /// Re-acquire every vehicle, not only the one the faults concern: the
+    /// other vehicles' coordinates may have lost the truth without a fault
+    /// of their own (they are learnt through the faulty vehicle's data).
+    pub whole_fleet: bool,
+}
+
 /// Noise and disturbance bounds the observer assumes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -165,6 +185,9 @@ pub struct FleetConfig {
     pub sync: SyncMode,
     /// Identifies the fleet on a shared network; part of the frame fingerprint.
     pub fleet_id: u64,
+    /// Re-acquisition after repeated faults (`None`: keep skipping the
+    /// faulty updates, as in the paper).
+    pub recovery: Option<Recovery>,
 }
 
 fn bad(field: &'static str, reason: impl Into<String>) -> NodeError {
@@ -294,6 +317,16 @@ impl FleetConfig {
         if n > 255 {
             return Err(bad("n_vehicles", "frames address at most 255 vehicles"));
         }
+        if let Some(r) = self.recovery {
+            let (c, h) = r.area;
+            if r.after_faults == 0 || !c.iter().all(|v| v.is_finite()) || !h.is_finite() || h <= 0.0
+            {
+                return Err(bad(
+                    "recovery",
+                    "needs after_faults ≥ 1 and a finite area with a positive half-width",
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -360,6 +393,19 @@ impl FleetConfig {
         w.push(self.precision.bytes() as u64);
         w.extend(self.initial_guess.iter().flatten().map(|v| v.to_bits()));
         w.extend(self.initial_radius.iter().map(|v| v.to_bits()));
+        match self.recovery {
+            None => w.push(0),
+            Some(r) => {
+                w.push(1);
+                w.push(r.after_faults as u64);
+                w.push(u64::from(r.whole_fleet));
+                w.extend(
+                    [r.area.0[0], r.area.0[1], r.area.1]
+                        .iter()
+                        .map(|v| v.to_bits()),
+                );
+            }
+        }
         match self.sync {
             SyncMode::Lossless => w.push(0),
             SyncMode::LossTolerant { input_history } => {
@@ -414,6 +460,7 @@ impl FleetConfig {
             initial_radius: vec![2.0; 4],
             sync: SyncMode::Lossless,
             fleet_id: 0,
+            recovery: None,
         }
     }
 
@@ -451,6 +498,7 @@ impl FleetConfig {
             initial_radius: vec![10.0; 3],
             sync: SyncMode::Lossless,
             fleet_id: 0,
+            recovery: None,
         }
     }
 }

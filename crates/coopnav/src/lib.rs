@@ -38,7 +38,9 @@ pub mod sim;
 mod tdma;
 mod tolerant;
 
-pub use config::{Bounds, DEFAULT_RATE_LIMIT, FleetConfig, ReferenceVelocity, SyncMode, Variant};
+pub use config::{
+    Bounds, DEFAULT_RATE_LIMIT, FleetConfig, Recovery, ReferenceVelocity, SyncMode, Variant,
+};
 pub use error::{NodeError, Result};
 pub use formation::formation_inputs;
 pub use node::{

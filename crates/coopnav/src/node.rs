@@ -155,6 +155,15 @@ pub enum NodeEvent {
         /// The failure.
         reason: String,
     },
+    /// After repeated faults the node forgot what it knew of a vehicle's
+    /// position and re-acquires it from the operating area and the following
+    /// measurements ([`crate::Recovery`]).
+    Reacquired {
+        /// The slot.
+        k: u64,
+        /// The vehicle (0-based).
+        vehicle: usize,
+    },
     /// Loss-tolerant mode: logged slots were re-run with confirmed inputs.
     Replayed {
         /// Slots re-run.
@@ -252,6 +261,10 @@ pub struct Node {
     joined_at: u64,
     /// Loss-tolerant mode only.
     tolerant: Option<Tolerant>,
+    /// Consecutive slots with a fault involving each vehicle.
+    fault_streak: Vec<usize>,
+    /// The vehicles of each update skipped in the current slot.
+    failed_updates: Vec<Vec<usize>>,
 }
 
 /// The state of the loss-tolerant mode.
@@ -336,6 +349,36 @@ fn hull_polygon(own: &Ccg) -> Option<Polygon> {
     .ok()
 }
 
+/// The vehicles whose coordinates a `2 × 2N` update selector touches.
+fn vehicles_of(r: &Mat<f64>) -> Vec<usize> {
+    (0..r.ncols() / 2)
+        .filter(|&j| (0..r.nrows()).any(|i| r[(i, 2 * j)] != 0.0 || r[(i, 2 * j + 1)] != 0.0))
+        .collect()
+}
+
+/// `P_j X ⊕ B_j`: the set with vehicle `j`'s coordinates replaced by the
+/// operating area. It contains every state whose other coordinates are in
+/// the projection of `X` and whose vehicle `j` is in the area.
+fn reacquire(set: &Ccg, j: usize, area: ([f64; 2], f64)) -> Result<Ccg> {
+    let dim = set.dim();
+    let p = Mat::from_fn(
+        dim,
+        dim,
+        |r, c| {
+            if r == c && r / 2 != j { 1.0 } else { 0.0 }
+        },
+    );
+    let mut lo = vec![0.0; dim];
+    let mut hi = vec![0.0; dim];
+    for a in 0..2 {
+        lo[2 * j + a] = (area.0[a] - area.1).next_down();
+        hi[2 * j + a] = (area.0[a] + area.1).next_up();
+    }
+    Ok(set
+        .linear_map(p.as_ref())?
+        .minkowski_sum(&Ccg::interval(&lo, &hi)?)?)
+}
+
 /// Rounds every value to f32: the controller state a loss-tolerant frame carries.
 fn round_all(v: &mut [[f64; 2]]) {
     for p in v {
@@ -408,6 +451,8 @@ impl Node {
             authoritative: true,
             joined_at: 0,
             tolerant,
+            fault_streak: vec![0; n],
+            failed_updates: Vec::new(),
         })
     }
 
@@ -594,6 +639,8 @@ impl Node {
         for (r, y, source) in updates {
             if self.guarded_update(&r, &y, source, events)? {
                 accepted.push((r, y));
+            } else {
+                self.failed_updates.push(vehicles_of(&r));
             }
         }
         Ok(accepted)
@@ -629,6 +676,57 @@ impl Node {
                 Ok(false)
             }
         }
+    }
+
+    /// Updates the per-vehicle fault streaks from this slot's updates (the
+    /// vehicles each touched, and those of the skipped ones) and re-acquires any vehicle whose streak reached the
+    /// recovery policy's threshold. Returns whether the set was changed.
+    fn track_faults(
+        &mut self,
+        k: u64,
+        involved: &[Vec<usize>],
+        events: &mut Vec<NodeEvent>,
+    ) -> Result<bool> {
+        let failed = std::mem::take(&mut self.failed_updates);
+        let Some(policy) = self.config.recovery else {
+            return Ok(false);
+        };
+        let n = self.config.n_vehicles;
+        let mut hit = vec![false; n];
+        let mut touched = vec![false; n];
+        for vs in involved {
+            for &v in vs {
+                touched[v] = true;
+            }
+        }
+        for vs in failed {
+            for v in vs {
+                hit[v] = true;
+            }
+        }
+        let mut changed = false;
+        for j in 0..n {
+            if hit[j] {
+                self.fault_streak[j] += 1;
+            } else if touched[j] {
+                self.fault_streak[j] = 0;
+            }
+            if self.fault_streak[j] >= policy.after_faults {
+                self.fault_streak[j] = 0;
+                if policy.whole_fleet {
+                    for v in 0..n {
+                        self.set = reacquire(&self.set, v, policy.area)?;
+                        events.push(NodeEvent::Reacquired { k, vehicle: v });
+                    }
+                    self.fault_streak.iter_mut().for_each(|s| *s = 0);
+                    return Ok(true);
+                }
+                self.set = reacquire(&self.set, j, policy.area)?;
+                events.push(NodeEvent::Reacquired { k, vehicle: j });
+                changed = true;
+            }
+        }
+        Ok(changed)
     }
 
     /// A measurement set, or `None` and a fault if the data cannot form one
@@ -983,7 +1081,9 @@ impl Node {
                 self.set = predict_with_intervals(provisional, intervals, dt, w)?;
             }
         }
+        let involved: Vec<Vec<usize>> = updates.iter().map(|(r, _, _)| vehicles_of(r)).collect();
         let accepted = self.apply_updates(updates, &mut events)?;
+        let reacquired = self.track_faults(k, &involved, &mut events)?;
 
         // 5. Reduce.
         let order = self.set.order();
@@ -1012,8 +1112,9 @@ impl Node {
             }
         }
         if let (Some(t), Some((_, _, intervals))) = (&mut self.tolerant, replay_backup) {
-            if reduced {
-                // The reduced set mixes every generator: it is the new checkpoint.
+            if reduced || reacquired {
+                // The reduced (or re-acquired) set is not a replay of the log's
+                // operations: it is the new checkpoint.
                 t.log = ReplayLog::new(k, self.set.clone());
             } else {
                 t.log.slots.push_back(SlotRecord {

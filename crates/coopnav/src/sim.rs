@@ -638,6 +638,11 @@ impl<D: Dynamics> SimFleet<D> {
     pub fn vehicles(&self) -> &[D] {
         &self.vehicles
     }
+    /// The vehicles, to change their dynamics mid-run (data that breaks
+    /// its bounds for a while, say).
+    pub fn vehicles_mut(&mut self) -> &mut [D] {
+        &mut self.vehicles
+    }
     /// Message counters.
     pub fn counters(&self) -> SimCounters {
         self.counters

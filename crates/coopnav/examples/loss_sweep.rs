@@ -5,7 +5,8 @@
 //! against the lossless paper-mode run, the longest and mean stretch of
 //! unsynchronized slots, frames lost, and the frame size.
 //!
-//! `cargo run --release -p coopnav --example loss_sweep -- [seeds] [auv_steps] [drone_steps]`
+//! `cargo run --release -p coopnav --example loss_sweep -- [seeds] [auv_steps] [drone_steps] [paper]`
+//! (`paper`: only the paper-mode rows).
 
 use coopnav::sim::{GilbertElliott, Link, Loss, SimFleet, SimSetup};
 use coopnav::{Variant, broadcast_bytes};
@@ -35,14 +36,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         loss_good: 0.02,
         loss_bad: 0.8,
     });
-    let links: Vec<(&str, bool, Loss)> = vec![
+    let only_paper = args.get(4).is_some_and(|a| a == "paper");
+    let mut links: Vec<(&str, bool, Loss)> = vec![
         ("paper, p = 0", false, Loss::None),
+        ("paper, p = 0.1 (its assumption broken)", false, Loss::Independent(0.1)),
+        ("paper, p = 0.3 (its assumption broken)", false, Loss::Independent(0.3)),
         ("tolerant, p = 0", true, Loss::None),
         ("tolerant, p = 0.05", true, Loss::Independent(0.05)),
         ("tolerant, p = 0.2", true, Loss::Independent(0.2)),
         ("tolerant, p = 0.5", true, Loss::Independent(0.5)),
         ("tolerant, bursts", true, bursts),
     ];
+    if only_paper {
+        links.retain(|(_, tolerant, _)| !tolerant);
+    }
     println!(
         "| experiment | family | link | containment failures / checks | unreported desync | mean own area [m²] | vs paper p = 0 | longest unsynced stretch [slots] | mean stretch | frames lost / sent | bytes per frame |"
     );

@@ -4,7 +4,7 @@
 //! ```text
 //! scenarios reproduce [--out DIR] [--quick] [--auv FILE] [--drone FILE] [--threads N]
 //! scenarios run --config FILE|auv|drone [--seed N] [--variant ccg|cz|noncoop]...
-//!               [--steps K] [--quick] [--threads N] [--out DIR]
+//!               [--steps K] [--quick] [--loss P] [--threads N] [--out DIR]
 //! scenarios check --config FILE
 //! scenarios print-config auv|drone|measurement
 //! ```
@@ -26,10 +26,11 @@ usage:
       Run both experiments of the paper (every observer variant) and write Figs. 1-3, 5-12
       (SVG, PNG, CSV), summary.md and manifest.txt into DIR (default: ./figures).
   scenarios run --config FILE|auv|drone [--seed N] [--variant ccg|cz|noncoop]...
-                [--steps K] [--quick] [--threads N] [--out DIR]
+                [--steps K] [--quick] [--loss P] [--threads N] [--out DIR]
       Run one scenario and print its summary. --variant may be repeated or comma separated;
-      the first drives the vehicles (default: the file's `variants`). --out also writes the
-      scenario's figures and per-slot CSV.
+      the first drives the vehicles (default: the file's `variants`). --loss P loses each
+      frame independently with probability P (replacing the file's [link] loss) and runs the
+      loss-tolerant mode when P > 0. --out also writes the scenario's figures and per-slot CSV.
   scenarios check --config FILE
       Parse and validate a configuration file.
   scenarios print-config auv|drone|measurement
@@ -147,6 +148,7 @@ fn cmd_run(args: &[String]) -> Result<(), BoxError> {
     let mut threads: Option<usize> = None;
     let mut variants: Vec<VariantName> = Vec::new();
     let mut out: Option<PathBuf> = None;
+    let mut loss: Option<f64> = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -161,6 +163,7 @@ fn cmd_run(args: &[String]) -> Result<(), BoxError> {
                 }
             }
             "--out" => out = Some(PathBuf::from(value(&mut it, "--out")?)),
+            "--loss" => loss = Some(parse_num(value(&mut it, "--loss")?, "--loss")?),
             other => return Err(usage(format!("run: unknown argument `{other}`"))),
         }
     }
@@ -171,6 +174,16 @@ fn cmd_run(args: &[String]) -> Result<(), BoxError> {
     }
     if !variants.is_empty() {
         cfg.variants = variants;
+    }
+    if let Some(p) = loss {
+        if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
+            return Err(usage(format!("--loss: {p} is not a probability in [0, 1]")));
+        }
+        cfg.link.loss = p;
+        cfg.link.bursts = None;
+        if p > 0.0 {
+            cfg.link.mode = Some(scenarios::config::LinkMode::Tolerant);
+        }
     }
     if let Some(k) = steps {
         if quick {

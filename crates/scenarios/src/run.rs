@@ -1,21 +1,28 @@
-//! The scenario loop: real vehicle models driven by the observers' inputs.
+//! The scenario loop: real vehicle models driven by the observers' inputs,
+//! through the fleet harness of `coopnav` ([`coopnav::sim::SimFleet`]).
 //!
 //! # What one slot `k` does
+//! The harness ([`SimFleet::step`]) owns the fleet loop, with the vehicle
+//! models plugged in through [`VehicleDynamics`]:
 //! 1. **Truth.** Every vehicle `i` is stepped with `u_{k−1}^i`, the input its
 //!    own node of the **driving** observer (the first variant of the run)
 //!    computed in the previous slot: `step(u, Δt, rng)` of the Medusa (AUVs)
 //!    or of the drone model.
 //! 2. **Measurements** are drawn once from the new truth, with noise uniform
-//!    within the bounds (as `coopnav::sim`): USBL range–bearing of the
-//!    broadcaster (AUV receivers), GPS (AUV vehicle 1), the camera's
-//!    range–bearing to the fire and the relative position of the broadcaster
-//!    (drones).
+//!    within the bounds: USBL range–bearing of the broadcaster (AUV
+//!    receivers), the relative position of the broadcaster (drones), the
+//!    camera's range–bearing to the fire (drones), GPS (AUV vehicle 1).
 //! 3. **Observers.** Each fleet runs the TDMA slot: the broadcaster
-//!    `s = mod(k−1, N)` steps first; its message, encoded and decoded, reaches
-//!    every other node of *the same fleet* in the same slot.
-//!    Shadow fleets (the other variants) get exactly the same measurements and
-//!    the driving fleet's applied inputs (`SlotInput::applied_inputs`), so
-//!    **the figures compare observers on one trajectory**.
+//!    `s = mod(k−1, N)` steps first; its frame goes through each receiver's
+//!    link (`[link]`: perfect by default; lost, corrupted or one slot late
+//!    otherwise), then every other node of *the same fleet* steps.
+//!    Shadow fleets (the other variants) get exactly the same measurements,
+//!    link outcomes and the driving fleet's applied inputs
+//!    (`SlotInput::applied_inputs`), so **the figures compare observers on
+//!    one trajectory**.
+//!
+//! What stays here is scenario-specific:
+//!
 //! 4. **Checks and areas** on every node of every fleet: containment of the
 //!    true fleet state in the node's set and of the node's own true position
 //!    in its own-position set (`contains_point ≠ Outside`; a certified
@@ -23,27 +30,28 @@
 //!    projection, so that second query is only solved when needed), certified
 //!    inner/outer area bounds of the own-position set, and (once) the
 //!    polygons drawn in Fig. 5 / Fig. 9. The point estimates `x̂` and inputs of
-//!    all nodes of a fleet are compared bit for bit (synchronization).
+//!    all nodes of a fleet are compared bit for bit (synchronization), and the
+//!    nodes' link events are counted ([`LinkStats`]).
 //!
+//! The generators are the harness's: truth `seed`, noise
+//! `seed ^ coopnav::sim::NOISE_SALT`, links `seed ^ coopnav::sim::LINK_SALT`.
 //! Independent node updates and queries run on a small pool of scoped
 //! threads; each computation is deterministic, so results do not depend on
 //! the thread count.
 
+use std::sync::Arc;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use ccg_core::Containment;
-use coopnav::sim::{measure_position, measure_range_bearing};
-use coopnav::{
-    FaultSource, Measurement, Node, NodeError, NodeEvent, SlotInput, SlotOutput, Variant,
-    broadcaster,
-};
-use rand::SeedableRng;
-use rand::rngs::StdRng;
+use coopnav::sim::{Dynamics, Sensors, SimCounters, SimError, SimFleet, SimSetup};
+use coopnav::{FaultSource, Node, NodeError, NodeEvent, SlotOutput, Variant, broadcaster};
+use rand::Rng;
 use serde::Serialize;
-use vehicles::{Drone, Medusa, MedusaState, Vehicle};
+use vehicles::{Drone, Medusa, MedusaState, Vehicle, VehicleError};
 
-use crate::config::{Kind, Launch, ScenarioConfig, VehicleSection, map_node_error};
+use crate::config::{Kind, Launch, LinkSection, ScenarioConfig, VehicleSection, map_node_error};
 use crate::error::{Result, ScenarioError};
 
 /// Relative area gap of the polygons drawn in the set figures.
@@ -129,6 +137,73 @@ pub struct FaultRecord {
     pub certified: bool,
 }
 
+/// What the link did to one fleet's frames, and how its nodes kept (or
+/// regained) synchronization; counted from the nodes' events and states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct LinkStats {
+    /// Receiver-slots in which the broadcaster's frame arrived and was applied.
+    pub delivered: usize,
+    /// Receiver-slots in which no valid frame of the broadcaster arrived
+    /// (lost, rejected or late: `MessageMissing`).
+    pub missing: usize,
+    /// Frames rejected (checksum, stale slot, …: `FrameRejected`).
+    pub rejected: usize,
+    /// Slots `k ≥ 1` after which all nodes held bit-identical `x̂` and inputs.
+    pub synchronized_slots: usize,
+    /// Slots in which the nodes' controller states differed while every node
+    /// claimed to be synchronized (must stay 0).
+    pub unreported_desync: usize,
+    /// `Desynchronized` events (a node noticed it may be out of step).
+    pub desync_events: usize,
+    /// `Resynchronized` events (loss-tolerant mode: a node adopted a frame's
+    /// state and is bit-identical with its sender again).
+    pub resync_events: usize,
+    /// `Replayed` events (loss-tolerant mode: logged slots re-run with
+    /// confirmed inputs).
+    pub replays: usize,
+    /// Slots re-run by those replays.
+    pub replayed_slots: usize,
+    /// Frames broadcast.
+    pub frames_sent: usize,
+    /// Bytes of all frames broadcast.
+    pub bytes_sent: usize,
+}
+
+impl LinkStats {
+    /// Mean bytes per frame broadcast (`None` without frames).
+    pub fn mean_frame_bytes(&self) -> Option<f64> {
+        (self.frames_sent > 0).then(|| self.bytes_sent as f64 / self.frames_sent as f64)
+    }
+}
+
+/// The harness's counters of the driving fleet ([`SimCounters`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct HarnessCounters {
+    /// Frames delivered intact and on time (receiver-slots).
+    pub delivered: usize,
+    /// Frames lost by the link.
+    pub lost: usize,
+    /// Frames a receiver rejected (corrupted, late, …).
+    pub rejected: usize,
+    /// Slots where every node of the driving fleet held the same state.
+    pub synchronized_slots: usize,
+    /// Slot-node pairs where the states differed while every node claimed to
+    /// be synchronized (must stay 0).
+    pub unreported_desync: usize,
+}
+
+impl From<SimCounters> for HarnessCounters {
+    fn from(c: SimCounters) -> Self {
+        HarnessCounters {
+            delivered: c.delivered_messages,
+            lost: c.lost_messages,
+            rejected: c.rejected_messages,
+            synchronized_slots: c.synchronized_slots,
+            unreported_desync: c.unreported_desync,
+        }
+    }
+}
+
 /// The own-position sets of every node at one slot, as outer polygons.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecordedSets {
@@ -157,6 +232,8 @@ pub struct VariantRun {
     pub undecided: usize,
     /// Whether `x̂` and the inputs were bit-identical on all nodes at every slot.
     pub synchronized: bool,
+    /// Frames, synchronization and replays of this fleet.
+    pub link: LinkStats,
     /// The first slot where they were not.
     pub first_desync: Option<u64>,
     /// Skipped updates.
@@ -167,7 +244,8 @@ pub struct VariantRun {
     pub max_generators: usize,
     /// Largest fleet-set size seen on any node: constraints.
     pub max_constraints: usize,
-    /// Bytes of one broadcast (`None` without communication).
+    /// Bytes of the largest frame broadcast (`None` without communication);
+    /// every frame has this size in the paper's mode.
     pub message_bytes: Option<usize>,
     /// The own-position polygons at the set figure's slot.
     pub sets: Option<RecordedSets>,
@@ -269,6 +347,14 @@ pub struct RunResult {
     pub variants: Vec<VariantRun>,
     /// Per vehicle.
     pub tracking: Vec<TrackingSummary>,
+    /// The link model of the run.
+    pub link: LinkSection,
+    /// Whether the nodes ran the loss-tolerant mode (else the paper's).
+    pub loss_tolerant: bool,
+    /// The rate limit the controllers applied `[m/s per slot]` (`inf`: none).
+    pub rate_limit: f64,
+    /// The harness's counters of the driving fleet.
+    pub counters: HarnessCounters,
     /// Timing.
     pub timing: Timing,
 }
@@ -303,10 +389,39 @@ pub struct Progress {
     pub generators: usize,
 }
 
-/// One observer fleet and its record.
+/// One observer fleet's record.
 struct Fleet {
-    nodes: Vec<Node>,
+    variant: Variant,
     record: VariantRun,
+}
+
+/// A `vehicles` model as the harness's truth ([`Dynamics`]). It adds the
+/// time spent in its steps to a shared clock (nanoseconds), for
+/// [`Timing::vehicles`].
+pub struct VehicleDynamics {
+    vehicle: Box<dyn Vehicle + Send>,
+    clock: Arc<AtomicU64>,
+}
+
+impl VehicleDynamics {
+    /// Wraps `vehicle`, timing its steps on `clock` (nanoseconds).
+    pub fn new(vehicle: Box<dyn Vehicle + Send>, clock: Arc<AtomicU64>) -> VehicleDynamics {
+        VehicleDynamics { vehicle, clock }
+    }
+}
+
+impl Dynamics for VehicleDynamics {
+    type Error = VehicleError;
+    fn position(&self) -> [f64; 2] {
+        self.vehicle.position()
+    }
+    fn step(&mut self, u: [f64; 2], dt: f64, rng: &mut dyn Rng) -> Result<(), VehicleError> {
+        let t0 = Instant::now();
+        let r = self.vehicle.step(u, dt, rng);
+        let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.clock.fetch_add(ns, Ordering::Relaxed);
+        r
+    }
 }
 
 /// Runs `work` on every item, on up to `threads` scoped threads.
@@ -333,14 +448,6 @@ fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut T) 
             });
         }
     });
-}
-
-struct StepJob<'a> {
-    fleet: usize,
-    node_index: usize,
-    node: &'a mut Node,
-    input: Option<SlotInput>,
-    out: Option<std::result::Result<SlotOutput, NodeError>>,
 }
 
 struct QueryJob<'a> {
@@ -429,15 +536,31 @@ fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
     })
 }
 
-fn node_error(variant: Variant, node: usize, k: u64) -> impl Fn(NodeError) -> ScenarioError {
-    move |source| match source {
-        NodeError::Config { .. } => map_node_error(source),
-        source => ScenarioError::Node {
-            variant: variant.label(),
-            node: node + 1,
+/// Maps a harness error to a scenario error naming the variant, node
+/// (1-based) or vehicle.
+fn sim_error(variants: &[Variant]) -> impl Fn(SimError<VehicleError>) -> ScenarioError + '_ {
+    move |e| match e {
+        SimError::Node {
+            fleet,
+            node,
+            k,
+            source,
+        } => match source {
+            NodeError::Config { .. } => map_node_error(source),
+            source => ScenarioError::Node {
+                variant: variants.get(fleet).map_or("?", Variant::label),
+                node: node + 1,
+                k,
+                source,
+            },
+        },
+        SimError::Dynamics { vehicle, k, source } => ScenarioError::Vehicle {
+            vehicle: vehicle + 1,
             k,
             source,
         },
+        SimError::Setup(reason) => ScenarioError::config("(run)", reason),
+        other => ScenarioError::config("(run)", other.to_string()),
     }
 }
 
@@ -450,26 +573,43 @@ fn fault_source(s: FaultSource) -> &'static str {
     }
 }
 
-fn record_events(record: &mut VariantRun, node: usize, out: &SlotOutput) {
+/// Records the events of node `node`'s output in slot `k`.
+fn record_events(record: &mut VariantRun, node: usize, k: u64, n: usize, out: &SlotOutput) {
+    let receiver = record.variant.cooperative() && node != broadcaster(k, n);
+    let mut missing = false;
     for ev in &out.events {
-        if let NodeEvent::Fault {
-            k,
-            source,
-            certified,
-        } = ev
-        {
-            record.faults.push(FaultRecord {
+        match ev {
+            NodeEvent::Fault {
+                k,
+                source,
+                certified,
+            } => record.faults.push(FaultRecord {
                 k: *k,
                 node: node + 1,
                 source: fault_source(*source),
                 certified: *certified,
-            });
+            }),
+            NodeEvent::Reduced { .. } => record.reductions += 1,
+            NodeEvent::Broadcast { bytes } => {
+                record.message_bytes = Some(record.message_bytes.unwrap_or(0).max(*bytes));
+                record.link.frames_sent += 1;
+                record.link.bytes_sent += *bytes;
+            }
+            NodeEvent::MessageMissing { .. } => missing = true,
+            NodeEvent::FrameRejected { .. } => record.link.rejected += 1,
+            NodeEvent::Desynchronized { .. } => record.link.desync_events += 1,
+            NodeEvent::Resynchronized { .. } => record.link.resync_events += 1,
+            NodeEvent::Replayed { slots, .. } => {
+                record.link.replays += 1;
+                record.link.replayed_slots += *slots;
+            }
         }
-        if let NodeEvent::Reduced { .. } = ev {
-            record.reductions += 1;
-        }
-        if let NodeEvent::Broadcast { bytes } = ev {
-            record.message_bytes = Some(*bytes);
+    }
+    if receiver {
+        if missing {
+            record.link.missing += 1;
+        } else {
+            record.link.delivered += 1;
         }
     }
 }
@@ -514,23 +654,19 @@ fn build_vehicles(
         .collect()
 }
 
-fn synchronized(nodes: &[Node]) -> bool {
-    let Some(first) = nodes.first() else {
-        return true;
-    };
-    let bits = |n: &Node| -> Vec<u64> {
-        n.x_hat()
-            .iter()
-            .chain(n.inputs())
-            .flatten()
-            .map(|v| v.to_bits())
-            .collect()
-    };
-    let reference = bits(first);
-    nodes[1..].iter().all(|n| bits(n) == reference)
+/// The bits of a node's controller state (`x̂` and inputs).
+fn state_bits(n: &Node) -> Vec<u64> {
+    n.x_hat()
+        .iter()
+        .chain(n.inputs())
+        .flatten()
+        .map(|v| v.to_bits())
+        .collect()
 }
 
 /// Runs `cfg` with `options`, calling `progress` after every slot.
+///
+/// The link and synchronization mode come from `cfg.link`.
 ///
 /// # Errors
 /// [`ScenarioError::Config`] for an invalid configuration or options,
@@ -547,12 +683,12 @@ pub fn run(
     if options.steps == 0 {
         return Err(ScenarioError::config("steps", "must be at least 1"));
     }
-    if options.variants.is_empty() {
+    let Some((&driver, shadows)) = options.variants.split_first() else {
         return Err(ScenarioError::config(
             "variants",
             "need at least one observer",
         ));
-    }
+    };
     let start = Instant::now();
     let cpu0 = process_cpu_seconds();
     let n = cfg.fleet.n_vehicles;
@@ -563,15 +699,50 @@ pub fn run(
         ..Timing::default()
     };
 
-    let mut fleets = Vec::with_capacity(options.variants.len());
-    for (f, &variant) in options.variants.iter().enumerate() {
-        let fc = cfg.fleet_config(variant)?;
-        let nodes = (0..n)
-            .map(|i| Node::new(i, fc.clone()))
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .map_err(map_node_error)?;
-        fleets.push(Fleet {
-            nodes,
+    let fleet_config = cfg.run_fleet_config(driver)?;
+    let rate_limit = fleet_config.max_speed_change;
+    let launch: Option<Vec<[f64; 2]>> = match cfg.initial.launch {
+        Launch::Controller => None,
+        Launch::Reference => Some(vec![fleet_config.reference.at(0, dt); n]),
+    };
+    let first_inputs: Vec<[f64; 2]> = match &launch {
+        Some(u) => u.clone(),
+        // Every node computes the same u_0 (the harness's default launch).
+        None => {
+            let node = Node::new(0, fleet_config.clone()).map_err(map_node_error)?;
+            node.inputs().to_vec()
+        }
+    };
+    let clock = Arc::new(AtomicU64::new(0));
+    let dynamics: Vec<VehicleDynamics> = build_vehicles(cfg, &first_inputs)?
+        .into_iter()
+        .map(|v| VehicleDynamics::new(v, Arc::clone(&clock)))
+        .collect();
+    let mut setup = SimSetup::with_config(
+        fleet_config,
+        cfg.initial.positions.clone(),
+        Sensors {
+            gps: cfg.sensors.gps.iter().map(|g| g - 1).collect(),
+            usbl: cfg.sensors.usbl,
+            camera: cfg.sensors.camera,
+            relative_position: cfg.sensors.relative_position,
+        },
+        options.seed,
+    );
+    setup.noise = cfg.noise();
+    setup.link = cfg.link.link();
+    setup.shadows = shadows.to_vec();
+    setup.launch = launch;
+    setup.threads = threads;
+    let to_error = sim_error(&options.variants);
+    let mut sim = SimFleet::with_dynamics(setup, dynamics).map_err(&to_error)?;
+
+    let mut fleets: Vec<Fleet> = options
+        .variants
+        .iter()
+        .enumerate()
+        .map(|(f, &variant)| Fleet {
+            variant,
             record: VariantRun {
                 variant,
                 drives: f == 0,
@@ -580,6 +751,7 @@ pub fn run(
                 failures: Vec::new(),
                 undecided: 0,
                 synchronized: true,
+                link: LinkStats::default(),
                 first_desync: None,
                 faults: Vec::new(),
                 reductions: 0,
@@ -588,25 +760,10 @@ pub fn run(
                 message_bytes: None,
                 sets: None,
             },
-        });
-    }
-    let launch: Vec<[f64; 2]> = match cfg.initial.launch {
-        Launch::Controller => (0..n).map(|i| fleets[0].nodes[i].inputs()[i]).collect(),
-        Launch::Reference => {
-            let v = cfg.fleet_config(options.variants[0])?.reference.at(0, dt);
-            vec![v; n]
-        }
-    };
-    let first_inputs = launch.clone();
-    let mut vehicles = build_vehicles(cfg, &first_inputs)?;
-    let mut truth_rng = StdRng::seed_from_u64(options.seed);
-    let mut noise_rng = StdRng::seed_from_u64(options.seed ^ 0x5DEE_CE66_D1CE_4E5B);
-    let mut truth: Vec<Vec<[f64; 2]>> = vec![vehicles.iter().map(|v| v.position()).collect()];
+        })
+        .collect();
+    let mut truth: Vec<Vec<[f64; 2]>> = vec![sim.truth()];
     let mut applied_log: Vec<Vec<[f64; 2]>> = Vec::with_capacity(options.steps as usize);
-    let noise = cfg.noise();
-    let bounds = &cfg.bounds;
-    let sensors = &cfg.sensors;
-    let gps: Vec<usize> = sensors.gps.iter().map(|g| g - 1).collect();
     let settings_base = (
         cfg.area.rel_gap,
         cfg.area.max_directions,
@@ -615,140 +772,43 @@ pub fn run(
 
     for k in 0..=options.steps {
         if k > 0 {
-            // 1. Truth: each vehicle follows its own node's input of slot k−1.
-            let t0 = Instant::now();
-            let applied: Vec<[f64; 2]> = if k == 1 {
-                launch.clone()
-            } else {
-                (0..n).map(|i| fleets[0].nodes[i].inputs()[i]).collect()
-            };
-            // Nodes are told the applied inputs when they are not their own:
-            // shadow fleets always, the driving fleet after a `Reference` launch.
-            let tell = |f: usize| f > 0 || (k == 1 && cfg.initial.launch == Launch::Reference);
-            for (i, v) in vehicles.iter_mut().enumerate() {
-                v.step(applied[i], dt, &mut truth_rng).map_err(|source| {
-                    ScenarioError::Vehicle {
-                        vehicle: i + 1,
-                        k,
-                        source,
-                    }
-                })?;
-            }
-            let now: Vec<[f64; 2]> = vehicles.iter().map(|v| v.position()).collect();
-            timing.vehicles += t0.elapsed().as_secs_f64();
-
-            // 2. Measurements, drawn once for all fleets.
-            let s = broadcaster(k, n);
-            let mut inputs: Vec<SlotInput> = Vec::with_capacity(n);
-            for i in 0..n {
-                let mut measurements = Vec::new();
-                let rel = [now[i][0] - now[s][0], now[i][1] - now[s][1]];
-                if i != s && sensors.usbl {
-                    let y = measure_range_bearing(rel, &noise, &mut noise_rng);
-                    measurements.push(Measurement::RangeBearingTo { other: s, y });
-                }
-                if i != s && sensors.relative_position {
-                    let y = measure_position(rel, bounds.relative_radius, &mut noise_rng);
-                    measurements.push(Measurement::RelativePosition { other: s, y });
-                }
-                if sensors.camera {
-                    let y = measure_range_bearing(now[i], &noise, &mut noise_rng);
-                    measurements.push(Measurement::RangeBearingOwn { y });
-                }
-                if gps.contains(&i) {
-                    let y = measure_position(now[i], bounds.gps_radius, &mut noise_rng);
-                    measurements.push(Measurement::Position { y });
-                }
-                inputs.push(SlotInput {
-                    k,
-                    received: Vec::new(),
-                    measurements,
-                    applied_inputs: None,
-                });
-            }
-
-            // 3. Observers: broadcasters first, then every receiver.
+            // 1.–3. Truth, measurements, links and observers: the harness.
             let t1 = Instant::now();
-            let n_fleets = fleets.len();
-            let mut jobs: Vec<StepJob<'_>> = Vec::new();
+            let vehicles_before = clock.load(Ordering::Relaxed);
+            let report = sim.step().map_err(&to_error)?;
+            let vehicle_ns = clock
+                .load(Ordering::Relaxed)
+                .saturating_sub(vehicles_before);
+            let vehicle_s = vehicle_ns as f64 * 1e-9;
+            timing.vehicles += vehicle_s;
+            timing.observers += (t1.elapsed().as_secs_f64() - vehicle_s).max(0.0);
+            for (fleet, outputs) in fleets.iter_mut().zip(&report.outputs) {
+                for (i, out) in outputs {
+                    record_events(&mut fleet.record, *i, k, n, out);
+                }
+            }
             for (f, fleet) in fleets.iter_mut().enumerate() {
-                let mut input = inputs[s].clone();
-                if tell(f) {
-                    input.applied_inputs = Some(applied.clone());
-                }
-                jobs.push(StepJob {
-                    fleet: f,
-                    node_index: s,
-                    node: &mut fleet.nodes[s],
-                    input: Some(input),
-                    out: None,
-                });
-            }
-            par_for_each(&mut jobs, threads, |job| {
-                if let Some(input) = job.input.take() {
-                    job.out = Some(job.node.step(input));
-                }
-            });
-            let mut received = Vec::with_capacity(n_fleets);
-            let mut outputs = Vec::with_capacity(n_fleets * n);
-            for job in jobs {
-                let variant = options.variants[job.fleet];
-                let out = job
-                    .out
-                    .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
-                    .map_err(node_error(variant, job.node_index, k))?;
-                received.push(out.broadcast.clone());
-                outputs.push((job.fleet, job.node_index, out));
-            }
-            let mut jobs: Vec<StepJob<'_>> = Vec::new();
-            for (f, fleet) in fleets.iter_mut().enumerate() {
-                for (i, node) in fleet.nodes.iter_mut().enumerate() {
-                    if i == s {
-                        continue;
+                let nodes: Vec<&Node> = (0..n).filter_map(|i| sim.node(f, i)).collect();
+                let reference = nodes.first().map(|n| state_bits(n));
+                let same = nodes.iter().all(|n| Some(state_bits(n)) == reference);
+                let rec = &mut fleet.record;
+                if same {
+                    rec.link.synchronized_slots += 1;
+                } else {
+                    if nodes.iter().all(|n| n.in_sync()) {
+                        rec.link.unreported_desync += 1;
                     }
-                    let mut input = inputs[i].clone();
-                    input.received = received[f].iter().cloned().collect();
-                    if tell(f) {
-                        input.applied_inputs = Some(applied.clone());
+                    if rec.synchronized {
+                        rec.synchronized = false;
+                        rec.first_desync = Some(k);
                     }
-                    jobs.push(StepJob {
-                        fleet: f,
-                        node_index: i,
-                        node,
-                        input: Some(input),
-                        out: None,
-                    });
                 }
             }
-            par_for_each(&mut jobs, threads, |job| {
-                if let Some(input) = job.input.take() {
-                    job.out = Some(job.node.step(input));
-                }
-            });
-            for job in jobs {
-                let variant = options.variants[job.fleet];
-                let out = job
-                    .out
-                    .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
-                    .map_err(node_error(variant, job.node_index, k))?;
-                outputs.push((job.fleet, job.node_index, out));
-            }
-            for (f, i, out) in &outputs {
-                record_events(&mut fleets[*f].record, *i, out);
-            }
-            timing.observers += t1.elapsed().as_secs_f64();
-
-            for fleet in &mut fleets {
-                if fleet.record.synchronized && !synchronized(&fleet.nodes) {
-                    fleet.record.synchronized = false;
-                    fleet.record.first_desync = Some(k);
-                }
-            }
-            applied_log.push(applied);
-            truth.push(now);
+            applied_log.push(report.applied);
+            truth.push(sim.truth());
         }
-        for fleet in &mut fleets {
-            for node in &fleet.nodes {
+        for (f, fleet) in fleets.iter_mut().enumerate() {
+            for node in (0..n).filter_map(|i| sim.node(f, i)) {
                 let set = node.fleet_set();
                 fleet.record.max_generators = fleet.record.max_generators.max(set.n_generators());
                 fleet.record.max_constraints =
@@ -770,8 +830,14 @@ pub fn run(
             polygon_directions: settings_base.2,
         };
         let mut jobs: Vec<QueryJob<'_>> = Vec::new();
-        for (f, fleet) in fleets.iter().enumerate() {
-            for (i, node) in fleet.nodes.iter().enumerate() {
+        for f in 0..fleets.len() {
+            for i in 0..n {
+                let Some(node) = sim.node(f, i) else {
+                    return Err(ScenarioError::config(
+                        "(run)",
+                        format!("node {} of fleet {f} is not running", i + 1),
+                    ));
+                };
                 jobs.push(QueryJob {
                     fleet: f,
                     i,
@@ -836,7 +902,7 @@ pub fn run(
                         fl.record.areas.last().and_then(|a| a.as_ref()).map(|a| {
                             a.iter().map(|s| s.outer).sum::<f64>() / a.len().max(1) as f64
                         });
-                    (fl.record.variant.label(), mean)
+                    (fl.variant.label(), mean)
                 })
                 .collect(),
             faults: fleets.iter().map(|fl| fl.record.faults.len()).sum(),
@@ -847,6 +913,7 @@ pub fn run(
                 .unwrap_or(0),
         });
     }
+    let counters = HarnessCounters::from(sim.counters());
 
     // Tracking error of every vehicle against the single-integrator model.
     let mut tracking = Vec::with_capacity(n);
@@ -883,6 +950,10 @@ pub fn run(
         inputs: applied_log,
         variants: fleets.into_iter().map(|f| f.record).collect(),
         tracking,
+        link: cfg.link.clone(),
+        loss_tolerant: cfg.link.tolerant(),
+        rate_limit,
+        counters,
         timing,
     })
 }

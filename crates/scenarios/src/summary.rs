@@ -1,6 +1,8 @@
 //! The `summary.md` report: per experiment, the areas of each agent's own
 //! set per observer, the CCG/CZ ratio, the cooperative gain, containment,
-//! synchronization, faults, tracking error, message size and wall time.
+//! synchronization, the link (frames delivered, lost and rejected,
+//! resynchronizations, replays), faults, tracking error, message size and
+//! wall time.
 //!
 //! Means are taken over the slots `k = N+1 … K`, i.e. after the first full
 //! TDMA round (before it, the followers' sets still carry the prior: the
@@ -68,7 +70,7 @@ pub fn variant_title(v: Variant) -> &'static str {
     }
 }
 
-fn fmt_area(a: f64) -> String {
+pub(crate) fn fmt_area(a: f64) -> String {
     if a >= 100.0 {
         format!("{a:.1}")
     } else if a >= 1.0 {
@@ -92,6 +94,118 @@ pub struct RunContext {
     pub config: String,
     /// Whether this was a `--quick` run.
     pub quick: bool,
+}
+
+/// `a/b (x.y%)`, or `a/b` when `b = 0`.
+pub(crate) fn fraction(a: usize, b: usize) -> String {
+    if b == 0 {
+        format!("{a}/{b}")
+    } else {
+        format!("{a}/{b} ({:.1}%)", 100.0 * a as f64 / b as f64)
+    }
+}
+
+/// The synchronization and link lines of a run's section.
+///
+/// On a perfect link, synchronization is a yes/no per observer (the paper's
+/// claim). On a lossy link it is the fraction of slots after which the nodes
+/// were bit-identical: a lossy run never claims "synchronized" for a run
+/// that was not synchronized at every slot.
+pub fn sync_lines(run: &RunResult) -> String {
+    let mut s = String::new();
+    let steps = run.steps as usize;
+    if run.link.is_perfect() {
+        let sync: Vec<String> = run
+            .variants
+            .iter()
+            .map(|v| {
+                format!(
+                    "{} {}",
+                    variant_title(v.variant),
+                    match v.first_desync {
+                        None => "yes".to_string(),
+                        Some(k) => format!("NO (first at k = {k})"),
+                    }
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "Synchronization (x̂ and inputs bit-identical on all nodes at every slot): {}.\n",
+            sync.join(", ")
+        );
+    } else {
+        let sync: Vec<String> = run
+            .variants
+            .iter()
+            .map(|v| {
+                format!(
+                    "{} {}",
+                    variant_title(v.variant),
+                    fraction(v.link.synchronized_slots, steps)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "Synchronization (slots after which x̂ and inputs were bit-identical on all nodes; \
+             the link loses frames): {}.\n",
+            sync.join(", ")
+        );
+    }
+    let mode = if run.loss_tolerant {
+        if run.rate_limit.is_finite() {
+            format!(
+                "loss-tolerant mode (input intervals from the rate limit {} m/s per slot)",
+                run.rate_limit
+            )
+        } else {
+            "loss-tolerant mode".to_string()
+        }
+    } else {
+        "paper mode (lossless links assumed, checked by the frame digest)".to_string()
+    };
+    let c = &run.counters;
+    let _ = writeln!(
+        s,
+        "Link: {}, {mode}. Frames to the driving fleet's receivers (harness counters): \
+         {} delivered, {} lost, {} rejected; {} slots synchronized; \
+         {} desynchronizations left unreported.\n",
+        run.link.describe(),
+        c.delivered,
+        c.lost,
+        c.rejected,
+        fraction(c.synchronized_slots, steps),
+        c.unreported_desync
+    );
+    let events: Vec<String> = run
+        .variants
+        .iter()
+        .filter(|v| v.variant.cooperative())
+        .map(|v| {
+            let l = &v.link;
+            format!(
+                "{} {} missing, {} rejected, {} desynchronized / {} resynchronized events, \
+                 {} replays ({} slots re-run), {} unreported desynchronizations",
+                variant_title(v.variant),
+                l.missing,
+                l.rejected,
+                l.desync_events,
+                l.resync_events,
+                l.replays,
+                l.replayed_slots,
+                l.unreported_desync
+            )
+        })
+        .collect();
+    if !events.is_empty() {
+        let _ = writeln!(
+            s,
+            "Link events (receiver-slots, all nodes): {}.\n",
+            events.join("; ")
+        );
+    }
+    s
 }
 
 /// The markdown section of one run.
@@ -235,25 +349,7 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
         }
     }
 
-    let sync: Vec<String> = run
-        .variants
-        .iter()
-        .map(|v| {
-            format!(
-                "{} {}",
-                variant_title(v.variant),
-                match v.first_desync {
-                    None => "yes".to_string(),
-                    Some(k) => format!("NO (first at k = {k})"),
-                }
-            )
-        })
-        .collect();
-    let _ = writeln!(
-        s,
-        "Synchronization (x̂ and inputs bit-identical on all nodes at every slot): {}.\n",
-        sync.join(", ")
-    );
+    s.push_str(&sync_lines(run));
 
     let faults: Vec<String> = run
         .variants
@@ -314,15 +410,32 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
         per_vehicle.join(", ")
     );
 
-    if let Some(bytes) = run.variants.iter().find_map(|v| v.message_bytes) {
-        let _ = writeln!(
-            s,
-            "Messages: {} bytes = {} bits per broadcast ({:.0} bit/s at one broadcast per {} s slot).\n",
-            bytes,
-            8 * bytes,
-            8.0 * bytes as f64 / run.dt,
-            run.dt
-        );
+    if let Some(v) = run.variants.iter().find(|v| v.message_bytes.is_some()) {
+        let bytes = v.message_bytes.unwrap_or(0);
+        let mean = v.link.mean_frame_bytes().unwrap_or(bytes as f64);
+        if (mean - bytes as f64).abs() < 1e-9 {
+            let _ = writeln!(
+                s,
+                "Messages: {} bytes = {} bits per broadcast ({:.0} bit/s at one broadcast per {} s slot).\n",
+                bytes,
+                8 * bytes,
+                8.0 * bytes as f64 / run.dt,
+                run.dt
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "Messages ({}): up to {} bytes = {} bits per broadcast, mean {:.1} bytes \
+                 ({:.0} bit/s at one broadcast per {} s slot; {:.0} bit/s at the largest).\n",
+                variant_title(v.variant),
+                bytes,
+                8 * bytes,
+                mean,
+                8.0 * mean / run.dt,
+                run.dt,
+                8.0 * bytes as f64 / run.dt
+            );
+        }
     }
     let sizes: Vec<String> = run
         .variants

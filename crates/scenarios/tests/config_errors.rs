@@ -129,3 +129,100 @@ fn missing_file_names_the_path() {
         .to_string();
     assert!(e.contains("/nonexistent/auv.toml"), "{e}");
 }
+
+/// The AUV file with `section` appended.
+fn auv_plus(section: &str) -> String {
+    format!("{AUV_TOML}\n{section}\n")
+}
+
+#[test]
+fn link_section_is_optional_and_parses() {
+    use scenarios::config::LinkMode;
+    let cfg = ScenarioConfig::builtin(Kind::Auv).unwrap();
+    assert!(cfg.link.is_perfect());
+    assert_eq!(cfg.link.resolved_mode(), LinkMode::Paper);
+    // A perfect link is not written back (the output auv.toml is unchanged).
+    assert!(!cfg.to_toml_string().unwrap().contains("[link]"));
+
+    let text = auv_plus("[link]\nloss = 0.2\ncorrupt = 0.01\nlate = 0.05\nrate_limit = 0.1");
+    let cfg = ScenarioConfig::from_toml_str(&text, "lossy.toml").unwrap();
+    assert_eq!(cfg.link.loss, 0.2);
+    assert!(!cfg.link.is_perfect());
+    assert_eq!(
+        cfg.link.resolved_mode(),
+        LinkMode::Tolerant,
+        "default off a perfect link"
+    );
+    assert_eq!(cfg.link.rate_limit, Some(0.1));
+    let again = ScenarioConfig::from_toml_str(&cfg.to_toml_string().unwrap(), "y.toml").unwrap();
+    assert_eq!(cfg, again);
+
+    let text = auv_plus(
+        "[link]\nmode = \"paper\"\nbursts = { good_to_bad = 0.1, bad_to_good = 0.5, loss_good = 0.0, loss_bad = 0.9 }",
+    );
+    let cfg = ScenarioConfig::from_toml_str(&text, "bursts.toml").unwrap();
+    assert_eq!(
+        cfg.link.resolved_mode(),
+        LinkMode::Paper,
+        "explicit mode wins"
+    );
+    assert!(matches!(
+        cfg.link.link().loss,
+        coopnav::sim::Loss::Bursts(g) if g.loss_bad == 0.9
+    ));
+
+    // The drones have no rate limit: the tolerant mode takes link.rate_limit,
+    // or coopnav's default.
+    let mut drone = ScenarioConfig::builtin(Kind::Drone).unwrap();
+    drone.link = scenarios::config::LinkSection::independent(0.3);
+    let fc = drone.run_fleet_config(coopnav::Variant::Ccg).unwrap();
+    assert_eq!(fc.max_speed_change, coopnav::DEFAULT_RATE_LIMIT);
+    assert!(matches!(fc.sync, coopnav::SyncMode::LossTolerant { .. }));
+    drone.link.rate_limit = Some(0.2);
+    let fc = drone.run_fleet_config(coopnav::Variant::Ccg).unwrap();
+    assert_eq!(fc.max_speed_change, 0.2);
+    // The AUVs have one: it is kept.
+    let mut auv = ScenarioConfig::builtin(Kind::Auv).unwrap();
+    auv.link = scenarios::config::LinkSection::independent(0.3);
+    auv.link.rate_limit = Some(0.2);
+    let fc = auv.run_fleet_config(coopnav::Variant::Ccg).unwrap();
+    assert_eq!(fc.max_speed_change, auv.fleet.max_speed_change);
+}
+
+#[test]
+fn bad_link_values_name_their_field() {
+    for (section, field) in [
+        ("[link]\nloss = 1.5", "link.loss"),
+        ("[link]\nloss = -0.1", "link.loss"),
+        ("[link]\ncorrupt = 2.0", "link.corrupt"),
+        ("[link]\nlate = nan", "link.late"),
+        ("[link]\nrate_limit = 0.0", "link.rate_limit"),
+        ("[link]\nrate_limit = inf", "link.rate_limit"),
+        (
+            "[link]\nloss = 0.1\nbursts = { good_to_bad = 0.1, bad_to_good = 0.5, loss_good = 0.0, loss_bad = 0.9 }",
+            "link.bursts",
+        ),
+        (
+            "[link]\nbursts = { good_to_bad = 0.1, bad_to_good = 1.5, loss_good = 0.0, loss_bad = 0.9 }",
+            "link.bursts.bad_to_good",
+        ),
+    ] {
+        let e = ScenarioConfig::from_toml_str(&auv_plus(section), "test.toml").unwrap_err();
+        assert_eq!(e.field(), Some(field), "{section}: {e}");
+        let msg = e.to_string();
+        assert!(msg.contains(field) && msg.contains("test.toml"), "{msg}");
+    }
+    // Parse errors name the key.
+    for (section, key) in [
+        ("[link]\nlos = 0.1", "los"),
+        ("[link]\nmode = \"lossy\"", "lossy"),
+        ("[link]\nloss = \"high\"", "loss"),
+        (
+            "[link]\nbursts = { good_to_bad = 0.1, bad_to_good = 0.5, loss_good = 0.0 }",
+            "loss_bad",
+        ),
+    ] {
+        let e = err(&auv_plus(section));
+        assert!(e.contains(key), "{section}: {e}");
+    }
+}

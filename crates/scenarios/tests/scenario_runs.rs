@@ -103,3 +103,70 @@ fn runs_are_reproducible_and_independent_of_the_thread_count() {
     let c = common::run_with(&other, 2);
     assert_ne!(a.truth, c.truth);
 }
+
+#[test]
+fn lossy_run_is_sound_and_reports_its_synchronization() {
+    // `scenarios run --config drone --quick --loss 0.3`, shortened.
+    let mut cfg = common::short(Kind::Drone, 6);
+    cfg.variants = vec![scenarios::config::VariantName::Ccg];
+    cfg.link = scenarios::config::LinkSection::independent(0.3);
+    let r = common::run_with(&cfg, 2);
+    assert!(r.loss_tolerant);
+    let v = &r.variants[0];
+    assert_eq!(containment_percent(v), "100%", "{:?}", v.failures);
+    assert_eq!(v.link.unreported_desync, 0);
+    assert_eq!(r.counters.unreported_desync, 0);
+    // Frames were lost, and every receiver-slot is accounted for.
+    assert!(r.counters.lost > 0, "{:?}", r.counters);
+    assert_eq!(
+        r.counters.delivered + r.counters.lost + r.counters.rejected,
+        6 * 2,
+        "{:?}",
+        r.counters
+    );
+    assert_eq!(v.link.delivered + v.link.missing, 6 * 2);
+    assert_eq!(v.link.delivered, r.counters.delivered);
+    assert_eq!(v.link.synchronized_slots, r.counters.synchronized_slots);
+    let text = scenarios::summary::run_section(&r, &Default::default());
+    assert!(
+        text.contains("Link: independent loss p = 0.3, loss-tolerant mode"),
+        "{text}"
+    );
+    assert!(
+        !text.contains("CCG yes"),
+        "a lossy run reports a fraction: {text}"
+    );
+    assert!(text.contains("slots after which"), "{text}");
+    assert!(
+        text.contains("0 desynchronizations left unreported"),
+        "{text}"
+    );
+
+    // The AUVs too (USBL, GPS, the Medusa model).
+    let mut cfg = common::short(Kind::Auv, 5);
+    cfg.variants = vec![scenarios::config::VariantName::Ccg];
+    cfg.link = scenarios::config::LinkSection::independent(0.3);
+    let r = common::run_with(&cfg, 2);
+    let v = &r.variants[0];
+    assert_eq!(containment_percent(v), "100%", "{:?}", v.failures);
+    assert_eq!(v.link.unreported_desync, 0);
+    assert!(r.counters.lost > 0, "{:?}", r.counters);
+}
+
+#[test]
+fn paper_mode_run_reports_a_perfect_synchronized_link() {
+    let cfg = common::short(Kind::Drone, 4);
+    let r = common::run_with(&cfg, 2);
+    assert!(!r.loss_tolerant);
+    assert_eq!(r.counters.lost + r.counters.rejected, 0);
+    assert_eq!(r.counters.delivered, 4 * 2);
+    assert_eq!(r.counters.synchronized_slots, 4);
+    for v in &r.variants {
+        assert_eq!(v.link.synchronized_slots, 4, "{}", v.variant.label());
+        assert_eq!(v.link.desync_events + v.link.resync_events, 0);
+        assert_eq!(v.link.replays, 0);
+    }
+    let text = scenarios::summary::run_section(&r, &Default::default());
+    assert!(text.contains("CCG yes, CZ yes, non-coop. yes"), "{text}");
+    assert!(text.contains("Link: perfect, paper mode"), "{text}");
+}

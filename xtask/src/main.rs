@@ -16,20 +16,16 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-/// The figure stems the paper's experiments must produce (Figs. 1–3, 5–12).
-const EXPECTED_FIGURES: &[&str] = &[
-    "fig01_measurement_region",
-    "fig02_measurement_cz",
-    "fig03_measurement_ccg",
-    "fig05_auv_sets_k40",
-    "fig06_auv_area_agent2",
-    "fig07_auv_area_agent3",
-    "fig08_auv_area_agent4",
-    "fig09_drone_sets_k10",
-    "fig10_drone_area_agent1",
-    "fig11_drone_area_agent2",
-    "fig12_drone_area_agent3",
-];
+/// The figure stems `scenarios reproduce` must produce (Figs. 1–3, 5–14):
+/// the one list, shared with the `scenarios` crate.
+const FIGURES_TXT: &str = include_str!("../../crates/scenarios/figures.txt");
+
+fn expected_figures() -> impl Iterator<Item = &'static str> {
+    FIGURES_TXT
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+}
 
 fn project_root() -> PathBuf {
     // xtask lives one level below the workspace root.
@@ -123,7 +119,9 @@ fn check_outputs(out: &Path) -> Result<(), String> {
         non_empty(&out.join(line))?;
         listed += 1;
     }
-    for stem in EXPECTED_FIGURES {
+    let mut figures = 0;
+    for stem in expected_figures() {
+        figures += 1;
         for ext in ["svg", "png", "csv"] {
             non_empty(&out.join(format!("{stem}.{ext}")))?;
         }
@@ -142,7 +140,7 @@ fn check_outputs(out: &Path) -> Result<(), String> {
     }
     println!(
         "checked {listed} files of the manifest, {} figures, {} containment lines",
-        EXPECTED_FIGURES.len(),
+        figures,
         containment.len()
     );
     Ok(())

@@ -1,6 +1,7 @@
 //! The paper's figures as SVG + PNG + CSV: Figs. 1–3 (the measurement set and
 //! its enclosures), Fig. 5 / Fig. 9 (own-position sets with trajectories) and
-//! Figs. 6–8 / 10–12 (own-set areas over time with certified bounds).
+//! Figs. 6–8 / 10–12 (own-set areas over time with certified bounds), and
+//! Figs. 13–14 (own-set areas under message loss, [`loss_figure`]).
 //!
 //! Colours follow the paper: CCG red, CZ blue, non-cooperative green,
 //! trajectories black (see [`crate::plot::style`]). Every writer returns the
@@ -571,4 +572,92 @@ pub fn run_csv(out: &Path, stem: &str, run: &RunResult) -> Result<PathBuf> {
     let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
     write_csv(&path, &header_refs, rows).map_err(plot_err(stem))?;
     Ok(PathBuf::from(format!("{stem}.csv")))
+}
+
+/// One curve of the area-under-loss figure: a run and how to draw it.
+#[derive(Debug, Clone, Copy)]
+pub struct LossCurve<'a> {
+    /// The run (its first variant is drawn).
+    pub run: &'a RunResult,
+    /// Its legend label (`paper: p = 0`, `loss-tolerant: p = 0.2`, …; no commas: it heads a CSV column).
+    pub label: &'a str,
+    /// Its colour.
+    pub colour: Rgb,
+}
+
+/// The colour of the area-under-loss curve of loss rate `p` (`paper`: the
+/// paper's mode on a perfect link, black).
+pub fn loss_colour(paper: bool, p: f64) -> Rgb {
+    if paper {
+        style::TRAJECTORY
+    } else if p <= 0.0 {
+        style::CZ
+    } else if p <= 0.25 {
+        style::FIRE
+    } else {
+        style::CCG
+    }
+}
+
+/// The mean outer own-set area of the followers (vehicles 2…N) of `run`'s
+/// driving fleet, `(t, area)` per slot with areas.
+pub fn follower_mean_area(run: &RunResult) -> Vec<(f64, f64)> {
+    let Some(v) = run.variants.first() else {
+        return Vec::new();
+    };
+    v.areas
+        .iter()
+        .enumerate()
+        .filter_map(|(k, a)| {
+            let a = a.as_ref()?;
+            let followers = a.get(1..)?;
+            if followers.is_empty() {
+                return None;
+            }
+            let mean = followers.iter().map(|s| s.outer).sum::<f64>() / followers.len() as f64;
+            Some((k as f64 * run.dt, mean))
+        })
+        .collect()
+}
+
+/// The area-under-loss figure: the followers' mean outer own-set area over
+/// time, one curve per run (a paper-mode run and loss-tolerant runs at
+/// several loss rates), drawn in the order given (the last on top). The CSV
+/// has `t` and one column per curve (`NaN` where a run has no area at that
+/// time).
+///
+/// # Errors
+/// [`ScenarioError::Config`] without curves; plotting failures.
+pub fn loss_figure(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    curves: &[LossCurve<'_>],
+) -> Result<Vec<PathBuf>> {
+    if curves.is_empty() {
+        return Err(ScenarioError::config(stem, "no runs to draw"));
+    }
+    let mut fig = AreaFigure::new(title.to_string());
+    fig.axis_labels("time [s]", "mean follower own-set area [m²]");
+    let series: Vec<Vec<(f64, f64)>> = curves.iter().map(|c| follower_mean_area(c.run)).collect();
+    for (c, s) in curves.iter().zip(&series) {
+        fig.curve(c.label, c.colour, s.clone());
+    }
+    let mut header: Vec<String> = vec!["time [s]".into()];
+    header.extend(curves.iter().map(|c| format!("{} [m²]", c.label)));
+    let mut times: Vec<f64> = series.iter().flatten().map(|p| p.0).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let rows: Vec<Vec<f64>> = times
+        .iter()
+        .map(|&t| {
+            let mut row = vec![t];
+            for s in &series {
+                row.push(s.iter().find(|p| p.0 == t).map_or(f64::NAN, |p| p.1));
+            }
+            row
+        })
+        .collect();
+    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_figure_files(out, stem, |p| fig.write_svg_png(p), &header_refs, rows)
 }

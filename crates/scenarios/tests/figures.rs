@@ -7,7 +7,7 @@ use std::path::Path;
 
 use scenarios::config::Kind;
 use scenarios::figures::{MeasurementFigureConfig, experiment_figures, measurement_figures};
-use scenarios::reproduce::{ReproduceOptions, reproduce};
+use scenarios::reproduce::{ReproduceOptions, expected_figures, reproduce};
 
 fn assert_valid(dir: &Path, rel: &Path) {
     let path = dir.join(rel);
@@ -96,19 +96,9 @@ fn reproduce_writes_the_checked_folder() {
     let out = &report.out;
     let manifest = std::fs::read_to_string(out.join("manifest.txt")).unwrap();
     let listed: Vec<&str> = manifest.lines().collect();
-    for stem in [
-        "fig01_measurement_region",
-        "fig02_measurement_cz",
-        "fig03_measurement_ccg",
-        "fig05_auv_sets_k40",
-        "fig06_auv_area_agent2",
-        "fig07_auv_area_agent3",
-        "fig08_auv_area_agent4",
-        "fig09_drone_sets_k10",
-        "fig10_drone_area_agent1",
-        "fig11_drone_area_agent2",
-        "fig12_drone_area_agent3",
-    ] {
+    let stems: Vec<&str> = expected_figures().collect();
+    assert!(stems.contains(&"fig13_auv_area_under_loss"), "{stems:?}");
+    for stem in stems {
         for ext in ["svg", "png", "csv"] {
             let f = format!("{stem}.{ext}");
             assert!(listed.contains(&f.as_str()), "{f} not in manifest");
@@ -122,7 +112,11 @@ fn reproduce_writes_the_checked_folder() {
         .lines()
         .filter(|l| l.starts_with("Containment:"))
         .collect();
-    assert_eq!(containment.len(), 5, "2 AUV + 3 drone observers");
+    assert_eq!(
+        containment.len(),
+        6,
+        "2 AUV + 3 drone observers + the loss study"
+    );
     assert!(
         containment.iter().all(|l| l.contains("100%")),
         "{containment:?}"
@@ -134,6 +128,8 @@ fn reproduce_writes_the_checked_folder() {
         "Faults",
         "Wall time",
         "bits per broadcast",
+        "Link: perfect, paper mode",
+        "Own-set area under message loss",
     ] {
         assert!(summary.contains(needle), "summary lacks {needle}");
     }

@@ -127,8 +127,13 @@ pub fn loss_study(
         opts.threads = threads;
         let result = run(&c, &opts, &mut |_| {})?;
         log(&format!(
-            "[{tag:<5}] loss study, {label}: {:.1} s, containment {}",
+            "[{tag:<5}] loss study, {label}: {:.1} s{}, containment {}",
             result.timing.total,
+            result
+                .timing
+                .cpu
+                .map(|c| format!(" (CPU {c:.1} s)"))
+                .unwrap_or_default(),
             result
                 .variants
                 .first()

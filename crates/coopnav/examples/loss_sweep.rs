@@ -39,8 +39,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let only_paper = args.get(4).is_some_and(|a| a == "paper");
     let mut links: Vec<(&str, bool, Loss)> = vec![
         ("paper, p = 0", false, Loss::None),
-        ("paper, p = 0.1 (its assumption broken)", false, Loss::Independent(0.1)),
-        ("paper, p = 0.3 (its assumption broken)", false, Loss::Independent(0.3)),
+        (
+            "paper, p = 0.1 (its assumption broken)",
+            false,
+            Loss::Independent(0.1),
+        ),
+        (
+            "paper, p = 0.3 (its assumption broken)",
+            false,
+            Loss::Independent(0.3),
+        ),
         ("tolerant, p = 0", true, Loss::None),
         ("tolerant, p = 0.05", true, Loss::Independent(0.05)),
         ("tolerant, p = 0.2", true, Loss::Independent(0.2)),

@@ -15,7 +15,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| experiment | mode | step time per node [ms] | replayed slots per node step |");
     println!("|---|---|---|---|");
     for experiment in ["auv", "drone"] {
-        for (label, tolerant, p) in [("paper", false, 0.0), ("tolerant, p = 0", true, 0.0), ("tolerant, p = 0.2", true, 0.2)] {
+        for (label, tolerant, p) in [
+            ("paper", false, 0.0),
+            ("tolerant, p = 0", true, 0.0),
+            ("tolerant, p = 0.2", true, 0.2),
+        ] {
             let mut time = 0.0;
             let mut node_steps = 0usize;
             let mut replayed = 0usize;

@@ -240,6 +240,11 @@ pub struct VariantRun {
     pub faults: Vec<FaultRecord>,
     /// Fleet-set reductions (`ord_red`) over all nodes.
     pub reductions: usize,
+    /// Operations that failed and were replaced by a cruder sound step
+    /// (`NodeEvent::Fallback`), over all nodes.
+    pub fallbacks: usize,
+    /// Vehicles re-acquired after repeated faults (`NodeEvent::Reacquired`).
+    pub reacquisitions: usize,
     /// Largest fleet-set size seen on any node: generators.
     pub max_generators: usize,
     /// Largest fleet-set size seen on any node: constraints.
@@ -590,6 +595,8 @@ fn record_events(record: &mut VariantRun, node: usize, k: u64, n: usize, out: &S
                 certified: *certified,
             }),
             NodeEvent::Reduced { .. } => record.reductions += 1,
+            NodeEvent::Fallback { .. } => record.fallbacks += 1,
+            NodeEvent::Reacquired { .. } => record.reacquisitions += 1,
             NodeEvent::Broadcast { bytes } => {
                 record.message_bytes = Some(record.message_bytes.unwrap_or(0).max(*bytes));
                 record.link.frames_sent += 1;
@@ -755,6 +762,8 @@ pub fn run(
                 first_desync: None,
                 faults: Vec::new(),
                 reductions: 0,
+                fallbacks: 0,
+                reacquisitions: 0,
                 max_generators: 0,
                 max_constraints: 0,
                 message_bytes: None,

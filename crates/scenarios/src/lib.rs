@@ -20,6 +20,7 @@
 //! [--quick]` (what `cargo xtask reproduce-figures` runs) and `scenarios run
 //! --config FILE [--seed N] [--variant V] [--steps K]`.
 
+pub mod campaign;
 pub mod config;
 pub mod error;
 pub mod figures;

@@ -1,0 +1,330 @@
+//! `scenarios campaign`: sweeps of configurations and seeds that check the
+//! observers' soundness at scale.
+//!
+//! * [`spec`]: what is swept ([`SweepSpec`], [`Axis`], [`NoiseMode`]), the
+//!   presets `ci`, `default` and `large`, and the [`Plan`] of jobs;
+//! * [`record`]: the JSON line written per run ([`RunRecord`]);
+//! * [`report`]: `summary.md`, the area-distribution figure, the failing
+//!   configurations and the reproduce commands;
+//! * [`cli`]: the command line.
+//!
+//! A campaign runs its jobs (one job = one `run::run` of one configuration
+//! and seed, single-threaded) on `jobs` scoped worker threads, writes one
+//! JSON line per finished run (flushed, so a killed shard keeps what it
+//! did), and then its report. Shards (`--shard i/n`) take every n-th job;
+//! [`merge`] joins their outputs and writes the report of the whole.
+//!
+//! Campaign runs compute areas only every `area_stride` slots and draw no
+//! set polygons: containment is what matters, plus the mean own-set area.
+
+pub mod cli;
+pub mod record;
+pub mod report;
+pub mod spec;
+
+use std::collections::BTreeMap;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+pub use record::{RunRecord, VariantRecord, read_records};
+pub use report::{Report, write_report};
+pub use spec::{Axis, AxisSpec, NoiseMode, Plan, SeedSpec, Shard, SweepSpec};
+
+use crate::error::{Result, ScenarioError};
+use crate::run::{RunOptions, run};
+
+/// How to run a campaign.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampaignOptions {
+    /// Output directory (JSON lines, summary, figure, failing configs).
+    pub out: PathBuf,
+    /// This shard.
+    pub shard: Shard,
+    /// Worker threads (one run each at a time).
+    pub jobs: usize,
+    /// Progress display.
+    pub progress: ProgressMode,
+}
+
+/// How progress is shown on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// A bar redrawn in place on a terminal, plain lines otherwise.
+    Auto,
+    /// Plain lines (about every 5 % or 10 s).
+    Lines,
+    /// Nothing.
+    Quiet,
+}
+
+/// The file name of a shard's JSON lines (`runs.jsonl` for the whole).
+pub fn runs_file_name(shard: Shard) -> String {
+    if shard.count == 1 {
+        "runs.jsonl".into()
+    } else {
+        format!("runs-{}-of-{}.jsonl", shard.index, shard.count)
+    }
+}
+
+struct ProgressBar {
+    total: usize,
+    tty: bool,
+    mode: ProgressMode,
+    start: Instant,
+    last_line: Instant,
+    last_pct: usize,
+}
+
+impl ProgressBar {
+    fn new(total: usize, mode: ProgressMode) -> ProgressBar {
+        ProgressBar {
+            total,
+            tty: mode == ProgressMode::Auto && std::io::stderr().is_terminal(),
+            mode,
+            start: Instant::now(),
+            last_line: Instant::now(),
+            last_pct: 0,
+        }
+    }
+
+    fn update(&mut self, done: usize, failed: usize) {
+        if self.mode == ProgressMode::Quiet || self.total == 0 {
+            return;
+        }
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let eta = if done > 0 {
+            elapsed / done as f64 * (self.total - done) as f64
+        } else {
+            0.0
+        };
+        let pct = done * 100 / self.total;
+        let text = format!(
+            "{done}/{} runs, {failed} failed or aborted, {} elapsed, ETA {}",
+            self.total,
+            hms(elapsed),
+            hms(eta)
+        );
+        if self.tty {
+            let width = 30;
+            let fill = done * width / self.total;
+            eprint!(
+                "\r[{}{}] {pct:3}% {text}\x1b[K",
+                "#".repeat(fill),
+                "-".repeat(width - fill)
+            );
+            if done == self.total {
+                eprintln!();
+            }
+            let _ = std::io::stderr().flush();
+        } else if done == self.total
+            || pct >= self.last_pct + 5
+            || self.last_line.elapsed().as_secs() >= 10
+        {
+            eprintln!("campaign: {text}");
+            self.last_pct = pct;
+            self.last_line = Instant::now();
+        }
+    }
+}
+
+/// `1h02m03s`, `4m05s`, `6s`.
+pub fn hms(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match (s / 3600, (s / 60) % 60, s % 60) {
+        (0, 0, s) => format!("{s}s"),
+        (0, m, s) => format!("{m}m{s:02}s"),
+        (h, m, s) => format!("{h}h{m:02}m{s:02}s"),
+    }
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// Runs the jobs of `plan` in `options.shard`, writing
+/// `options.out/<runs file>` and the report.
+///
+/// Runs that fail are recorded (`aborted`, with the error; a panic inside a
+/// run is caught and recorded the same way), not returned as errors.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if the output cannot be written; report errors.
+pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) -> Result<Report> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
+    let jobs: Vec<&spec::Job> = plan
+        .jobs
+        .iter()
+        .filter(|j| options.shard.contains(j.index))
+        .collect();
+    let total = plan.jobs.len();
+    let path = out.join(runs_file_name(options.shard));
+    let file = std::fs::File::create(&path).map_err(|e| ScenarioError::io(&path, e))?;
+    let mut writer = std::io::BufWriter::new(file);
+    let start = Instant::now();
+    let next = AtomicUsize::new(0);
+    let workers = options.jobs.max(1).min(jobs.len().max(1));
+    let (tx, rx) = mpsc::channel::<RunRecord>();
+    let mut records: Vec<RunRecord> = Vec::with_capacity(jobs.len());
+    let write_error: Mutex<Option<ScenarioError>> = Mutex::new(None);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            let tx = tx.clone();
+            let jobs = &jobs;
+            let next = &next;
+            scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { break };
+                    let conf = &plan.configurations[job.configuration];
+                    let t0 = Instant::now();
+                    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        let mut cfg = conf.cfg.clone();
+                        cfg.seed = job.seed;
+                        let mut opts = RunOptions::from_config(&cfg, false);
+                        opts.threads = 1;
+                        opts.set_step = None;
+                        run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
+                    }))
+                    .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));
+                    let rec = RunRecord::new(
+                        &spec.name,
+                        total,
+                        job,
+                        conf,
+                        outcome,
+                        t0.elapsed().as_secs_f64(),
+                    );
+                    if tx.send(rec).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut bar = ProgressBar::new(jobs.len(), options.progress);
+        bar.update(0, 0);
+        let mut failed = 0;
+        for rec in rx {
+            failed += usize::from(rec.failed());
+            let line = serde_json::to_string(&rec).map_err(|e| e.to_string());
+            let res = line.and_then(|l| {
+                writeln!(writer, "{l}")
+                    .and_then(|()| writer.flush())
+                    .map_err(|e| e.to_string())
+            });
+            if let Err(e) = res {
+                if let Ok(mut w) = write_error.lock() {
+                    w.get_or_insert(ScenarioError::io(&path, std::io::Error::other(e)));
+                }
+                // Stop handing out jobs; workers finish their current run.
+                next.store(usize::MAX / 2, Ordering::Relaxed);
+            }
+            records.push(rec);
+            bar.update(records.len(), failed);
+        }
+    });
+    if let Some(e) = write_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    records.sort_by_key(|r| r.job);
+    let skipped = plan
+        .skipped
+        .iter()
+        .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
+        .collect::<Vec<_>>();
+    write_report(
+        out,
+        &spec.name,
+        &records,
+        &skipped,
+        Some(wall),
+        options.shard,
+        total,
+    )
+}
+
+/// Merges shard outputs (JSON lines) into `out`: `runs.jsonl` with every
+/// record in job order, and the report of the whole campaign.
+///
+/// `spec` (or, without it, the preset named like the campaign, if any)
+/// supplies the skipped configurations for the summary.
+///
+/// # Errors
+/// [`ScenarioError::Usage`] for no files, records of different campaigns,
+/// the same job twice with different results, or a `spec` of another name;
+/// read and write errors.
+pub fn merge(files: &[PathBuf], out: &Path, spec: Option<&SweepSpec>) -> Result<Report> {
+    if files.is_empty() {
+        return Err(ScenarioError::Usage(
+            "campaign merge: give at least one JSON-lines file".into(),
+        ));
+    }
+    let mut by_job: BTreeMap<usize, RunRecord> = BTreeMap::new();
+    let mut name: Option<String> = None;
+    let mut total = 0usize;
+    for f in files {
+        for rec in read_records(f)? {
+            match &name {
+                None => name = Some(rec.campaign.clone()),
+                Some(n) if *n != rec.campaign => {
+                    return Err(ScenarioError::Usage(format!(
+                        "campaign merge: {} holds runs of campaign `{}`, others of `{n}`",
+                        f.display(),
+                        rec.campaign
+                    )));
+                }
+                Some(_) => {}
+            }
+            total = total.max(rec.jobs_total);
+            if by_job.get(&rec.job).is_some_and(|prev| *prev != rec) {
+                return Err(ScenarioError::Usage(format!(
+                    "campaign merge: job {} appears twice with different results ({})",
+                    rec.job,
+                    f.display()
+                )));
+            }
+            by_job.insert(rec.job, rec);
+        }
+    }
+    let name = name
+        .ok_or_else(|| ScenarioError::Usage("campaign merge: the files hold no records".into()))?;
+    std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
+    let path = out.join("runs.jsonl");
+    let mut text = String::new();
+    for rec in by_job.values() {
+        let line = serde_json::to_string(rec)
+            .map_err(|e| ScenarioError::io(&path, std::io::Error::other(e)))?;
+        text.push_str(&line);
+        text.push('\n');
+    }
+    std::fs::write(&path, text).map_err(|e| ScenarioError::io(&path, e))?;
+    let records: Vec<RunRecord> = by_job.into_values().collect();
+    let spec = match spec {
+        Some(s) if s.name != name => {
+            return Err(ScenarioError::Usage(format!(
+                "campaign merge: the spec is `{}`, the records are of `{name}`",
+                s.name
+            )));
+        }
+        Some(s) => Some(s.clone()),
+        None => SweepSpec::preset(&name).ok(),
+    };
+    let skipped: Vec<(String, String, u64)> = match spec.map(|s| s.plan()) {
+        Some(Ok(plan)) => plan
+            .skipped
+            .into_iter()
+            .map(|s| (s.id, s.reason, s.runs))
+            .collect(),
+        _ => Vec::new(),
+    };
+    write_report(out, &name, &records, &skipped, None, Shard::ALL, total)
+}

@@ -33,7 +33,11 @@ usage:
   scenarios check --config FILE
       Parse and validate a configuration file.
   scenarios print-config auv|drone|measurement
-      Print a built-in configuration (a starting point for your own).";
+      Print a built-in configuration (a starting point for your own).
+  scenarios campaign [--preset ci|default|large | --spec FILE] [--out DIR] [--shard i/n] [--jobs N]
+  scenarios campaign merge FILES... --out DIR
+      Sweep configurations and seeds, check containment in every run, write summary.md and a
+      figure; non-zero exit on any failure (`scenarios campaign --help` for details).";
 
 type BoxError = Box<dyn std::error::Error>;
 
@@ -80,6 +84,7 @@ fn dispatch(args: &[String]) -> Result<(), BoxError> {
         "run" => cmd_run(rest),
         "check" => cmd_check(rest),
         "print-config" => cmd_print(rest),
+        "campaign" => scenarios::campaign::cli::run_cli(rest),
         "help" | "--help" | "-h" => {
             println!("{USAGE}");
             Ok(())

@@ -1,0 +1,272 @@
+//! `scenarios campaign`: the CI campaign (the `ci` preset, run as two shards
+//! and merged), the plans of the presets, skipped axes, and the failure path
+//! (non-zero status naming the seed and configuration).
+
+mod common;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use scenarios::campaign::spec::NoiseMode;
+use scenarios::campaign::{
+    Axis, AxisSpec, CampaignOptions, ProgressMode, SeedSpec, Shard, SweepSpec, merge, read_records,
+    run_campaign, runs_file_name,
+};
+use scenarios::config::VehicleSection;
+
+/// The CI campaign: every run of the `ci` preset passes, shards merge into
+/// the whole, and the report is written. Must stay well under 60 s in debug.
+#[test]
+fn ci_campaign_in_two_shards_merges_and_passes() {
+    let start = Instant::now();
+    let spec = SweepSpec::preset("ci").unwrap();
+    let plan = spec.plan().unwrap();
+    assert!(plan.skipped.is_empty(), "{:?}", plan.skipped);
+    let dir = common::temp_dir("campaign-ci");
+    let mut files: Vec<PathBuf> = Vec::new();
+    for index in 0..2 {
+        let shard = Shard { index, count: 2 };
+        let report = run_campaign(
+            &spec,
+            &plan,
+            &CampaignOptions {
+                out: dir.join(format!("shard{index}")),
+                shard,
+                jobs: 2,
+                progress: ProgressMode::Quiet,
+            },
+        )
+        .unwrap();
+        assert!(report.passed(), "shard {index}: {:?}", report.reproduce);
+        assert_eq!(report.runs, plan.jobs.len() / 2);
+        files.push(
+            dir.join(format!("shard{index}"))
+                .join(runs_file_name(shard)),
+        );
+    }
+    let merged = dir.join("merged");
+    let report = merge(&files, &merged, None).unwrap();
+    assert!(report.passed(), "{:?}", report.reproduce);
+    assert_eq!(report.runs, plan.jobs.len());
+    assert_eq!(report.jobs_total, plan.jobs.len());
+    // Three observers × three drones × (steps + 1) slots per run.
+    let steps = spec.steps.unwrap() as usize;
+    assert_eq!(report.node_slots, plan.jobs.len() * 3 * 3 * (steps + 1));
+    assert_eq!(report.checks, 2 * report.node_slots);
+    for f in [
+        "summary.md",
+        "runs.jsonl",
+        "areas.svg",
+        "areas.png",
+        "areas.csv",
+    ] {
+        assert!(merged.join(f).is_file(), "{f} missing");
+    }
+    let summary = std::fs::read_to_string(merged.join("summary.md")).unwrap();
+    assert!(summary.contains("### `n_max`"), "{summary}");
+    assert!(summary.contains("containment failures: **0**"), "{summary}");
+    let records = read_records(&merged.join("runs.jsonl")).unwrap();
+    assert_eq!(records.len(), plan.jobs.len());
+    for (j, r) in records.iter().enumerate() {
+        assert_eq!(r.job, j);
+        assert!(!r.aborted, "{:?}", r.error);
+        assert!(
+            r.variants
+                .iter()
+                .all(|v| v.synchronized && v.mean_own_area.is_some())
+        );
+    }
+    eprintln!("ci campaign: {:.1} s", start.elapsed().as_secs_f64());
+}
+
+/// A failing run makes the report fail and names the seed, the
+/// configuration and the `scenarios run` line, with the config written.
+#[test]
+fn failures_are_reported_with_a_reproduce_command() {
+    let dir = common::temp_dir("campaign-fail");
+    let spec = SweepSpec::preset("ci").unwrap();
+    let plan = spec.plan().unwrap();
+    let conf = &plan.configurations[0];
+    let job = plan.jobs[0];
+    // A record of a run that aborted, and one with a failed check.
+    let aborted = scenarios::campaign::RunRecord::new(
+        &spec.name,
+        2,
+        &job,
+        conf,
+        Err("observer `cz`, node 2, slot k = 18: the set is unbounded".into()),
+        0.1,
+    );
+    let mut failed = aborted.clone();
+    failed.job = 1;
+    failed.aborted = false;
+    failed.error = None;
+    failed.variants = vec![scenarios::campaign::VariantRecord {
+        variant: "ccg".into(),
+        checks: 10,
+        node_slots: 5,
+        failures: 1,
+        first_failure: None,
+        undecided: 0,
+        faults: 1,
+        synchronized: true,
+        mean_own_area: Some(1.0),
+    }];
+    let file = dir.join("runs.jsonl");
+    let lines: Vec<String> = [&aborted, &failed]
+        .iter()
+        .map(|r| serde_json::to_string(r).unwrap())
+        .collect();
+    std::fs::write(&file, lines.join("\n")).unwrap();
+    let report = merge(&[file], &dir.join("out"), Some(&spec)).unwrap();
+    assert!(!report.passed());
+    assert_eq!((report.aborted, report.failed_runs), (1, 1));
+    assert_eq!(report.reproduce.len(), 2);
+    for line in &report.reproduce {
+        assert!(line.contains(&format!("seed {}", job.seed)), "{line}");
+        assert!(line.contains("scenarios run --config"), "{line}");
+        assert!(line.contains(&conf.id), "{line}");
+    }
+    let failing: Vec<_> = std::fs::read_dir(dir.join("out/failing"))
+        .unwrap()
+        .collect();
+    assert_eq!(failing.len(), 1, "one configuration and seed");
+    let path = failing[0].as_ref().unwrap().path();
+    let cfg = scenarios::ScenarioConfig::from_file(&path).unwrap();
+    assert_eq!(cfg.seed, job.seed);
+    assert_eq!(cfg.fleet.n_max, 6);
+    let summary = std::fs::read_to_string(dir.join("out/summary.md")).unwrap();
+    assert!(summary.contains("the set is unbounded"), "{summary}");
+}
+
+#[test]
+fn presets_have_the_promised_sizes() {
+    let default = SweepSpec::preset("default").unwrap().plan().unwrap();
+    assert!(
+        (200..1000).contains(&default.jobs.len()),
+        "{}",
+        default.jobs.len()
+    );
+    let large = SweepSpec::preset("large").unwrap().plan().unwrap();
+    assert!(large.jobs.len() >= 10_000, "{}", large.jobs.len());
+    // Shards partition the jobs.
+    let n = 7;
+    let total: usize = (0..n)
+        .map(|i| {
+            let s = Shard { index: i, count: n };
+            large.jobs.iter().filter(|j| s.contains(j.index)).count()
+        })
+        .sum();
+    assert_eq!(total, large.jobs.len());
+    assert!(SweepSpec::preset("huge").is_err());
+}
+
+fn spec_with(axes: Vec<AxisSpec>, modes: Vec<NoiseMode>) -> SweepSpec {
+    SweepSpec {
+        name: "t".into(),
+        bases: vec!["drone".into()],
+        axes,
+        noise_modes: modes,
+        seeds: SeedSpec { first: 1, count: 3 },
+        steps: Some(4),
+        variants: None,
+        area_stride: None,
+    }
+}
+
+#[test]
+fn axes_set_consistent_fields_and_unsupported_values_are_skipped_with_a_reason() {
+    let spec = spec_with(
+        vec![
+            AxisSpec {
+                axis: Axis::Disturbance,
+                values: vec![0.25],
+            },
+            AxisSpec {
+                axis: Axis::NVehicles,
+                values: vec![2.0, 5.0],
+            },
+            AxisSpec {
+                axis: Axis::Loss,
+                values: vec![0.0, 0.2],
+            },
+        ],
+        vec![
+            NoiseMode::Uniform,
+            NoiseMode::Extremes,
+            NoiseMode::Push {
+                vehicle: 1,
+                signs: [1, -1],
+            },
+        ],
+    );
+    let plan = spec.plan().unwrap();
+    // Only drone, disturbance 0.25, 2 vehicles, loss 0, uniform runs.
+    assert_eq!(plan.configurations.len(), 1, "{:?}", plan.skipped);
+    assert_eq!(plan.jobs.len(), 3);
+    let cfg = &plan.configurations[0].cfg;
+    assert_eq!(cfg.bounds.disturbance, 0.25);
+    assert_eq!(cfg.vehicles, VehicleSection::Drone { disturbance: 0.25 });
+    assert_eq!(cfg.fleet.n_vehicles, 2);
+    assert_eq!(cfg.initial.positions.len(), 2);
+    assert_eq!(plan.skipped.len(), 2 * 2 * 3 - 1);
+    let reasons: Vec<&str> = plan.skipped.iter().map(|s| s.reason.as_str()).collect();
+    assert!(reasons.iter().any(|r| r.contains("describes 3 vehicles")));
+    assert!(reasons.iter().any(|r| r.contains("loss = 0.2")));
+    assert!(reasons.iter().any(|r| r.contains("`extremes` skipped")));
+    assert!(reasons.iter().any(|r| r.contains("`push1(+,-)` skipped")));
+}
+
+#[test]
+fn bad_specs_and_arguments_are_errors_not_panics() {
+    let empty_axis = spec_with(
+        vec![AxisSpec {
+            axis: Axis::NMax,
+            values: vec![],
+        }],
+        vec![NoiseMode::Uniform],
+    );
+    assert!(empty_axis.plan().unwrap_err().to_string().contains("n_max"));
+    let mut no_seeds = spec_with(vec![], vec![NoiseMode::Uniform]);
+    no_seeds.seeds.count = 0;
+    assert!(no_seeds.plan().is_err());
+    let mut missing = spec_with(vec![], vec![NoiseMode::Uniform]);
+    missing.bases = vec!["/nonexistent/base.toml".into()];
+    assert!(missing.plan().is_err());
+    // A fractional n_max is skipped with its reason, not truncated.
+    let frac = spec_with(
+        vec![AxisSpec {
+            axis: Axis::NMax,
+            values: vec![6.5],
+        }],
+        vec![NoiseMode::Uniform],
+    );
+    let plan = frac.plan().unwrap();
+    assert!(plan.jobs.is_empty());
+    assert!(plan.skipped[0].reason.contains("integer"));
+    for bad in ["", "1", "2/2", "a/b", "0/0", "-1/3"] {
+        assert!(Shard::parse(bad).is_err(), "{bad}");
+    }
+    assert_eq!(Shard::parse("3/8").unwrap(), Shard { index: 3, count: 8 });
+    assert!(
+        SweepSpec::from_toml_str("name = 1", std::path::Path::new("x.toml"))
+            .unwrap_err()
+            .to_string()
+            .contains("x.toml")
+    );
+    let dir = common::temp_dir("campaign-bad");
+    let junk = dir.join("junk.jsonl");
+    std::fs::write(&junk, "{\"not\": \"a record\"}\n").unwrap();
+    let err = merge(&[junk], &dir.join("out"), None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("line 1"), "{err}");
+    assert!(merge(&[], &dir.join("out"), None).is_err());
+    // Every preset round-trips through its TOML form (`print-spec`).
+    for p in ["ci", "default", "large"] {
+        let spec = SweepSpec::preset(p).unwrap();
+        let text = toml::to_string_pretty(&spec).unwrap();
+        let back = SweepSpec::from_toml_str(&text, std::path::Path::new("p.toml")).unwrap();
+        assert_eq!(back, spec);
+    }
+}

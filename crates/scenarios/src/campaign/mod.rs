@@ -16,6 +16,18 @@
 //!
 //! Campaign runs compute areas only every `area_stride` slots and draw no
 //! set polygons: containment is what matters, plus the mean own-set area.
+//!
+//! # Not yet sweepable
+//! * Noise modes other than uniform ([`NoiseMode::Extremes`],
+//!   [`NoiseMode::Push`]) are planned and skipped with a message:
+//!   `run::run` draws its noise itself and `RunOptions` has no noise mode.
+//!   What is needed: a `noise_mode` in `RunOptions` (or the config) forwarded
+//!   to `coopnav::sim::NoiseMode` for the measurements, plus the same for the
+//!   drone model's disturbance (corners of the ∞-ball, or a fixed sign
+//!   pattern on one vehicle). Then [`NoiseMode::supported`] returns `Ok` and
+//!   the job sets the field.
+//! * Link loss ([`Axis::Loss`]): one line in [`Axis::apply`] once
+//!   `ScenarioConfig` has its `[link]` section.
 
 pub mod cli;
 pub mod record;

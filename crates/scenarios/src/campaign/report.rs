@@ -324,8 +324,9 @@ pub fn write_report(
             format!("Campaign `{name}`: mean own-set area per run, 0 failures")
         } else {
             format!(
-                "Campaign `{name}`: mean own-set area per run, {} failing runs",
-                failing.len()
+                "Campaign `{name}`: mean own-set area per run, {} failed or aborted run{}",
+                failing.len(),
+                if failing.len() == 1 { "" } else { "s" }
             )
         };
         let mut fig = AreaFigure::new(title);

@@ -70,6 +70,9 @@ pub struct RunOptions {
     pub set_step: Option<u64>,
     /// Worker threads (1 = sequential).
     pub threads: usize,
+    /// How measurement noise is drawn inside its bounds (uniform, or at the
+    /// extremes of its intervals: the campaign's stress mode).
+    pub noise_mode: coopnav::sim::NoiseMode,
 }
 
 impl RunOptions {
@@ -84,6 +87,7 @@ impl RunOptions {
             variants: cfg.variant_list(),
             set_step: Some(cfg.figure.set_step.min(steps)),
             threads: default_threads(),
+            noise_mode: coopnav::sim::NoiseMode::Uniform,
         }
     }
 }
@@ -737,6 +741,7 @@ pub fn run(
         options.seed,
     );
     setup.noise = cfg.noise();
+    setup.noise_mode = options.noise_mode;
     setup.link = cfg.link.link();
     setup.shadows = shadows.to_vec();
     setup.launch = launch;

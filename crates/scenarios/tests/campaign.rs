@@ -201,19 +201,25 @@ fn axes_set_consistent_fields_and_unsupported_values_are_skipped_with_a_reason()
         ],
     );
     let plan = spec.plan().unwrap();
-    // Only drone, disturbance 0.25, 2 vehicles, loss 0, uniform runs.
-    assert_eq!(plan.configurations.len(), 1, "{:?}", plan.skipped);
-    assert_eq!(plan.jobs.len(), 3);
+    // Drone, disturbance 0.25, 2 vehicles, loss 0 or 0.2, uniform or
+    // extremes: 4 configurations; 5 vehicles and the push mode are skipped.
+    assert_eq!(plan.configurations.len(), 4, "{:?}", plan.skipped);
+    assert_eq!(plan.jobs.len(), 12);
+    let lossy = plan
+        .configurations
+        .iter()
+        .find(|c| c.values.iter().any(|(a, v)| *a == Axis::Loss && *v > 0.0))
+        .unwrap();
+    assert_eq!(lossy.cfg.link.loss, 0.2);
     let cfg = &plan.configurations[0].cfg;
     assert_eq!(cfg.bounds.disturbance, 0.25);
     assert_eq!(cfg.vehicles, VehicleSection::Drone { disturbance: 0.25 });
     assert_eq!(cfg.fleet.n_vehicles, 2);
     assert_eq!(cfg.initial.positions.len(), 2);
-    assert_eq!(plan.skipped.len(), 2 * 2 * 3 - 1);
+    assert_eq!(plan.skipped.len(), 2 * 2 * 3 - 4);
     let reasons: Vec<&str> = plan.skipped.iter().map(|s| s.reason.as_str()).collect();
     assert!(reasons.iter().any(|r| r.contains("describes 3 vehicles")));
-    assert!(reasons.iter().any(|r| r.contains("loss = 0.2")));
-    assert!(reasons.iter().any(|r| r.contains("`extremes` skipped")));
+    assert!(reasons.iter().any(|r| r.contains("push1")));
     assert!(reasons.iter().any(|r| r.contains("`push1(+,-)` skipped")));
 }
 

@@ -17,17 +17,15 @@
 //! Campaign runs compute areas only every `area_stride` slots and draw no
 //! set polygons: containment is what matters, plus the mean own-set area.
 //!
-//! # Not yet sweepable
-//! * Noise modes other than uniform ([`NoiseMode::Extremes`],
-//!   [`NoiseMode::Push`]) are planned and skipped with a message:
-//!   `run::run` draws its noise itself and `RunOptions` has no noise mode.
-//!   What is needed: a `noise_mode` in `RunOptions` (or the config) forwarded
-//!   to `coopnav::sim::NoiseMode` for the measurements, plus the same for the
-//!   drone model's disturbance (corners of the ∞-ball, or a fixed sign
-//!   pattern on one vehicle). Then [`NoiseMode::supported`] returns `Ok` and
-//!   the job sets the field.
-//! * Link loss ([`Axis::Loss`]): one line in [`Axis::apply`] once
-//!   `ScenarioConfig` has its `[link]` section.
+//! # Noise modes and loss
+//! * [`NoiseMode::Extremes`] draws every range and bearing error at one end of
+//!   its interval and every position error on its circle
+//!   (`coopnav::sim::NoiseMode::Extremes`); the disturbance stays the vehicle
+//!   model's.
+//! * [`NoiseMode::Push`] (a fixed disturbance sign pattern on one vehicle) is
+//!   skipped with a message: the vehicle models take no sign pattern yet.
+//! * [`Axis::Loss`] sets independent loss on every link; any `p > 0` runs the
+//!   loss-tolerant mode.
 
 pub mod cli;
 pub mod record;
@@ -203,6 +201,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
                         let mut opts = RunOptions::from_config(&cfg, false);
                         opts.threads = 1;
                         opts.set_step = None;
+                        opts.noise_mode = conf.noise_mode.sim_mode();
                         run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
                     }))
                     .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));

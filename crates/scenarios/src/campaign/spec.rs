@@ -8,7 +8,7 @@
 //! each configuration × seed into one [`Job`]. Every axis value is applied by
 //! [`Axis::apply`], which sets fields of a [`ScenarioConfig`]; an axis value
 //! the configuration cannot express (a larger fleet than the base file
-//! describes, link loss before the `[link]` section exists, a noise mode
+//! describes, a noise mode
 //! `run::run` cannot draw) is **skipped with a message**, never silently.
 //!
 //! Adding an axis (e.g. link loss once `ScenarioConfig` has it) means one
@@ -88,13 +88,14 @@ impl Axis {
             }
             Axis::NVehicles => truncate_fleet(cfg, value as usize)?,
             Axis::Loss => {
-                // Once the `[link]` section lands: `cfg.link.loss = value;`
-                if value != 0.0 {
-                    return Err(format!(
-                        "loss = {value}: ScenarioConfig has no link-loss field yet \
-                         (needs the `[link]` section); the loss axis is skipped"
-                    ));
+                // Independent loss; the loss-tolerant mode whenever p > 0
+                // (as `scenarios run --loss`).
+                if !(0.0..=1.0).contains(&value) {
+                    return Err(format!("loss = {value}: must be a probability"));
                 }
+                cfg.link.loss = value;
+                cfg.link.bursts = None;
+                cfg.link.mode = None;
             }
         }
         Ok(())
@@ -168,18 +169,26 @@ impl NoiseMode {
     /// `Ok` if `run::run` can draw this mode, else why it is skipped.
     ///
     /// # Errors
-    /// The reason, for every mode but [`NoiseMode::Uniform`]: `run::run`
-    /// draws its noise itself, uniformly, and `RunOptions` has no noise mode.
+    /// The reason, for [`NoiseMode::Push`]: the vehicle models draw their own
+    /// disturbance and take no sign pattern yet.
     pub fn supported(self) -> std::result::Result<(), String> {
         match self {
-            NoiseMode::Uniform => Ok(()),
+            NoiseMode::Uniform | NoiseMode::Extremes => Ok(()),
             other => Err(format!(
-                "noise mode `{}` skipped: scenarios::run::run draws noise and disturbance \
-                 uniformly and its public API (RunOptions) has no noise mode yet \
-                 (needs e.g. `RunOptions::noise_mode` forwarded to coopnav::sim::NoiseMode, \
-                 and a disturbance mode for the drone model)",
+                "noise mode `{}` skipped: the vehicle models (vehicles::Drone, the Medusa) \
+                 draw their own disturbance and take no sign pattern yet",
                 other.label()
             )),
+        }
+    }
+
+    /// The harness's noise mode: [`NoiseMode::Extremes`] puts every range and
+    /// bearing error at one end of its interval and every position error on
+    /// its circle (the disturbance stays the vehicle model's).
+    pub fn sim_mode(self) -> coopnav::sim::NoiseMode {
+        match self {
+            NoiseMode::Extremes => coopnav::sim::NoiseMode::Extremes,
+            _ => coopnav::sim::NoiseMode::Uniform,
         }
     }
 }
@@ -364,8 +373,8 @@ impl SweepSpec {
                 variants: None,
                 area_stride: Some(4),
             }),
-            // 16 drone and 16 AUV configurations × 12 seeds = 384 runs (the
-            // noise modes other than uniform are skipped until `run` has them).
+            // 32 drone and 32 AUV configurations × 2 noise modes (uniform,
+            // extremes; `push` is skipped) × 6 seeds = 768 runs.
             "default" => Ok(SweepSpec {
                 name: "default".into(),
                 bases: vec!["drone".into(), "auv".into()],
@@ -375,12 +384,12 @@ impl SweepSpec {
                     ax(Axis::RangeNoise, &[0.01]),
                     ax(Axis::Disturbance, &[0.1, 0.25]),
                     ax(Axis::NVehicles, &[2.0, 3.0]),
-                    ax(Axis::Loss, &[0.0]),
+                    ax(Axis::Loss, &[0.0, 0.2]),
                 ],
                 noise_modes: all_modes,
                 seeds: SeedSpec {
                     first: 2000,
-                    count: 12,
+                    count: 6,
                 },
                 steps: Some(20),
                 variants: None,

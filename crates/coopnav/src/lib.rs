@@ -48,3 +48,8 @@ pub use node::{
     SlotOutput, broadcast_bytes, relative_selector, selector,
 };
 pub use tdma::broadcaster;
+
+/// The code examples of the repository's README, compiled and run as doctests.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -65,6 +65,16 @@
 //! so `|D| ≤ n(target − 1)` (for `n = 2`: the paper's `2n_max − 2` sides).
 //! One conic solve per facet: the accurate but expensive method.
 //!
+//! **Adaptive planar facets.** When the caller's directions span coordinate
+//! pairs (for [`fleet_directions`]: each vehicle's position `(2i, 2i + 1)`),
+//! the first facets are the sides of the adaptive enclosing polygon
+//! ([`crate::planar::enclosing_polygon`], up to 8 sides, two thirds of the
+//! facet budget) of each pair's projection `π_{ab} X`, lifted to
+//! `n_0 x_a + n_1 x_b ≤ h`. Fixed directions are blind to a thin set at an
+//! arbitrary angle (a range–bearing sector inside a fixed octagon: ×3 in area);
+//! the polygon's chord normals find its long sides. Then come the caller's
+//! directions outside those pairs (relative directions), then the rest.
+//!
 //! ## 5. Combined
 //! The Scott result `Z` (budget `B − T`) intersected with `T` certified
 //! template half-spaces (`±e_i` and the caller's directions), each written with
@@ -155,6 +165,19 @@ pub enum NdMethod {
     /// [`NdReduceOptions::combined_template_fraction`] of the budget).
     /// The default: on observer-like sets it is the most accurate method and
     /// needs fewer conic solves than [`NdMethod::TemplatePolytope`].
+    ///
+    /// **Small budgets.** When the template share of the budget cannot hold
+    /// all `2n` box faces (`⌊f·B⌋ < 2n` or `⌊(B − n)/2⌋ < 2n`, i.e. a target
+    /// order below 8 with the default `f = 0.25`), the result is that of
+    /// [`NdMethod::TemplatePolytope`] instead
+    /// ([`NdReduceReport::template_only`]). Truncating the box faces left whole
+    /// coordinates bounded only by the Scott part, whose reduced budget made it
+    /// loose: on the drone experiment with `n_max = 6` (`B = 36`, 9 of the 12
+    /// box faces kept) the last vehicle's own set grew by up to ×1700 in one
+    /// reduction, against at most ×5.7 for the template polytope with fixed
+    /// directions and close to ×1 with its adaptive planar facets (issue 12,
+    /// test `coopnav/tests/reduction_inflation.rs`). Both results are outer
+    /// bounds; the switch only decides which one is returned.
     #[default]
     Combined,
 }
@@ -223,6 +246,12 @@ pub struct NdReduceReport {
     /// coordinate, or the budget could not be met) and the result is the
     /// certified interval hull of the input instead.
     pub fallback_box: bool,
+    /// [`NdMethod::Combined`] met a budget too small for the `2n` box faces
+    /// and returned the [`NdMethod::TemplatePolytope`] result.
+    pub template_only: bool,
+    /// Half-spaces taken from adaptive enclosing polygons of the projections
+    /// on coordinate pairs ([`NdMethod::TemplatePolytope`]).
+    pub planar_facets: usize,
 }
 
 /// Outer bound of `set` with order(result) ≤ target_order (order = ⌈n_g / n⌉).
@@ -377,9 +406,30 @@ fn template_method(
 ) -> Result<Ccg> {
     let n = set.dim();
     let simplified = simplify_exact(set)?;
-    let dirs = template::signed_directions(n, &directions_or_default(n, options))?;
+    let caller = directions_or_default(n, options);
+    let dirs = template::signed_directions(n, &caller)?;
+    let max_facets = budget - n;
+    // Adaptive polygons on the caller's coordinate pairs take up to two
+    // thirds of the facets (at most octagons); the caller's directions
+    // outside those pairs (relative directions) come next, then the rest.
+    let pairs = template::coordinate_pairs(&caller);
+    let sides = if pairs.is_empty() {
+        0
+    } else {
+        (2 * max_facets / (3 * pairs.len())).min(8)
+    };
+    let given = if sides >= 3 {
+        template::planar_facets(&simplified, &pairs, sides)
+    } else {
+        Vec::new()
+    };
+    report.planar_facets = given.len();
+    let (outside, inside): (Vec<Vec<f64>>, Vec<Vec<f64>>) = dirs
+        .into_iter()
+        .partition(|d| sides < 3 || !template::within_pairs(d, &pairs));
+    let dirs: Vec<Vec<f64>> = outside.into_iter().chain(inside).collect();
     report.support_queries = 2 * n + dirs.len();
-    let p = template::template_polytope(&simplified, &dirs, budget - n)?;
+    let p = template::template_polytope(&simplified, given, &dirs, max_facets)?;
     report.template_facets = p.n_constraints();
     Ok(p)
 }
@@ -492,13 +542,19 @@ fn combined(
     report: &mut NdReduceReport,
 ) -> Result<Ccg> {
     let n = set.dim();
-    let simplified = simplify_exact(set)?;
-    let extra = template::signed_directions(n, &directions_or_default(n, options))?;
     let room = budget - n;
     // Total template half-spaces: the 2n box faces first, then the caller's.
-    let t_max = ((options.combined_template_fraction * budget as f64).floor() as usize)
-        .min(room / 2)
-        .min(2 * n + extra.len());
+    let share =
+        ((options.combined_template_fraction * budget as f64).floor() as usize).min(room / 2);
+    if options.combined_template_fraction > 0.0 && share < 2 * n {
+        // Not even the box faces fit: truncating them would leave whole
+        // coordinates to the starved Scott part (see `NdMethod::Combined`).
+        report.template_only = true;
+        return template_method(set, budget, options, report);
+    }
+    let simplified = simplify_exact(set)?;
+    let extra = template::signed_directions(n, &directions_or_default(n, options))?;
+    let t_max = share.min(2 * n + extra.len());
     let n_extra = t_max.saturating_sub(2 * n);
     let (bx, dir_facets) = template::certified_facets(&simplified, &extra[..n_extra])?;
     report.support_queries += 2 * n + n_extra;

@@ -123,19 +123,105 @@ pub(crate) fn certified_facets(set: &Ccg, dirs: &[Vec<f64>]) -> Result<(Interval
     Ok((IntervalHull { lo, hi }, facets))
 }
 
+/// Coordinate pairs `(a, b)` spanned by the caller's directions: the
+/// supports `{a, b}` (entries above `1e-12` of the direction's largest) of
+/// exactly two coordinates, in the caller's order, each kept only if it is
+/// disjoint from the pairs kept before. For [`fleet_directions`] these are the
+/// vehicles' positions `(2i, 2i + 1)` (the per-vehicle directions come first;
+/// a relative direction `(e_{2i} − e_{2j})/√2` overlaps them and is skipped).
+pub(crate) fn coordinate_pairs(dirs: &[Vec<f64>]) -> Vec<[usize; 2]> {
+    let mut pairs: Vec<[usize; 2]> = Vec::new();
+    for d in dirs {
+        let big = d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let support: Vec<usize> = (0..d.len()).filter(|&i| d[i].abs() > 1e-12 * big).collect();
+        if let [a, b] = support[..]
+            && pairs.iter().all(|p| !p.contains(&a) && !p.contains(&b))
+        {
+            pairs.push([a, b]);
+        }
+    }
+    pairs
+}
+
+/// Whether a direction's support lies inside one of `pairs`.
+pub(crate) fn within_pairs(d: &[f64], pairs: &[[usize; 2]]) -> bool {
+    let big = d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    pairs
+        .iter()
+        .any(|p| (0..d.len()).all(|i| p.contains(&i) || d[i].abs() <= 1e-12 * big))
+}
+
+/// Half-spaces of `set` adapted to its shape: for each coordinate pair
+/// `(a, b)`, the sides of the adaptive enclosing polygon
+/// ([`crate::planar::enclosing_polygon`]) of the projection `π_{ab} X` with
+/// `sides` sides. A side `nᵀ(p − c) ≤ o` of that polygon is the half-space
+/// `n_0 x_a + n_1 x_b ≤ o + nᵀc` of `X`. A pair whose polygon fails (an
+/// unbounded or empty projection, a failed solve) contributes nothing.
+///
+/// Fixed template directions are blind to a thin set at an arbitrary angle
+/// (an own-position sector of the drone experiment, 0.6 m × 0.02 m at some
+/// bearing, inside a fixed octagon: ×3 in area); the polygon's chord-normal
+/// refinement finds its long sides.
+///
+/// # Soundness
+/// `π_{ab} X` is computed exactly (rows of `G` and `c`), and every polygon
+/// side lies on a certified support line of it, `nᵀp ≤ h ≤ o + nᵀc` exactly
+/// (see [`crate::planar`]). Since `h_{π X}(n) = h_X(πᵀ n)`, the lifted
+/// half-space contains `X`. The offset `o + nᵀc` is evaluated in floating
+/// point and padded upward by `1e-12` of its terms' magnitudes (far above the
+/// `3ε` its three roundings can lose).
+pub(crate) fn planar_facets(set: &Ccg, pairs: &[[usize; 2]], sides: usize) -> Vec<Facet> {
+    let n = set.dim();
+    let mut out = Vec::new();
+    if sides < 3 {
+        return out;
+    }
+    for &[a, b] in pairs {
+        let Ok(proj) = set.project(&[a, b]) else {
+            continue;
+        };
+        let Ok(poly) = crate::planar::enclosing_polygon(&proj, sides) else {
+            continue;
+        };
+        let c = poly.center();
+        for (nk, &o) in poly.normals().iter().zip(poly.offsets()) {
+            let terms = [o, nk[0] * c[0], nk[1] * c[1]];
+            let h = terms.iter().sum::<f64>();
+            let mag: f64 = terms.iter().map(|t| t.abs()).sum();
+            let h = h + 1e-12 * mag + f64::MIN_POSITIVE;
+            if !h.is_finite() || !nk.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let mut d = vec![0.0; n];
+            d[a] = nk[0];
+            d[b] = nk[1];
+            out.push((d, h));
+        }
+    }
+    out
+}
+
 /// Template polytope `{x ∈ B : dᵀx ≤ h(d), d ∈ D}` as a constrained zonotope
 /// by [Scott16, Thm. 1] ([`Ccg::from_halfspaces`]), where `B` is the certified
-/// interval hull and `h(d)` are certified support values. Facets redundant on
-/// `B` are skipped. At most `max_facets` facets are used (caller order).
+/// interval hull and `h(d)` are certified support values. The `given` facets
+/// (already certified, e.g. [`planar_facets`]) come first, then `dirs`.
+/// Facets redundant on `B` are skipped. At most `max_facets` facets are used
+/// (in that order).
 ///
 /// # Soundness
 /// Every half-space contains the set because `h(d)` is a certified upper
-/// bound of the support function; so does `B`; Thm. 1 is exact for `P ∩ B`.
-pub(crate) fn template_polytope(set: &Ccg, dirs: &[Vec<f64>], max_facets: usize) -> Result<Ccg> {
+/// bound of the support function (for `given`: by the caller's guarantee);
+/// so does `B`; Thm. 1 is exact for `P ∩ B`.
+pub(crate) fn template_polytope(
+    set: &Ccg,
+    given: Vec<Facet>,
+    dirs: &[Vec<f64>],
+    max_facets: usize,
+) -> Result<Ccg> {
     let n = set.dim();
     let (bx, facets) = certified_facets(set, dirs)?;
     let mut rows: Vec<Facet> = Vec::new();
-    for (d, h) in facets {
+    for (d, h) in given.into_iter().chain(facets) {
         if rows.len() >= max_facets {
             break;
         }

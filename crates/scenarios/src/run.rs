@@ -522,18 +522,31 @@ fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
         } else {
             (s.rel_gap, s.max_directions)
         };
-        let (a, samples) = own
-            .area_bounds_with_samples(gap, dirs)
-            .map_err(|e| ScenarioError::set(what("area"), e))?;
-        let a = AreaSample {
-            inner: a.inner,
-            outer: a.outer,
-            directions: a.directions,
-        };
-        (
-            job.area.then_some(a),
-            job.polygon.then(|| ccg_core::outer_vertices(&samples)),
-        )
+        match own.area_bounds_with_samples(gap, dirs) {
+            Ok((a, samples)) => {
+                let a = AreaSample {
+                    inner: a.inner,
+                    outer: a.outer,
+                    directions: a.directions,
+                };
+                (
+                    job.area.then_some(a),
+                    job.polygon.then(|| ccg_core::outer_vertices(&samples)),
+                )
+            }
+            // A support that could not be certified finite: the only sound
+            // outer area is +∞. The run goes on (containment is still checked);
+            // the figures and means show the infinite area.
+            Err(ccg_core::CcgError::Unbounded { .. }) => (
+                job.area.then_some(AreaSample {
+                    inner: 0.0,
+                    outer: f64::INFINITY,
+                    directions: 0,
+                }),
+                None,
+            ),
+            Err(e) => return Err(ScenarioError::set(what("area"), e)),
+        }
     } else {
         (None, None)
     };

@@ -12,12 +12,13 @@
 //! construction, not by another floating-point solve.
 
 mod ill_conditioned_fixtures;
+mod random_sets;
 
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg, SupportSolver};
-use ccg_reduce::nd::synthetic::SplitMix;
 use ccg_reduce::nd::{NdMethod, NdReduceOptions, reduce_outer};
 use ill_conditioned_fixtures as fx;
+use random_sets::SplitMix;
 
 const METHODS: [NdMethod; 4] = [
     NdMethod::ScottGirard,

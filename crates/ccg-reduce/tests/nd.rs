@@ -1,17 +1,19 @@
 //! n-D order reduction: every reduction is an outer bound (certified support
 //! values, witness points), meets the order target; `simplify_exact` is exact.
 //!
-//! Random sets are built here from a seeded SplitMix generator (no testkit):
-//! each set comes with a witness point that lies in it by construction.
+//! Random sets are built here from a seeded SplitMix generator (no testkit,
+//! see `random_sets`): each set comes with a witness point that lies in it by
+//! construction. Reductions of fleet sets (the observer's `X_k`) are tested
+//! in `coopnav`'s `tests/reduce_fleet_sets.rs`, on the fleet harness.
+
+mod random_sets;
 
 use ccg_core::faer::Mat;
-use ccg_core::{Block, Ccg, CcgError, Containment, SupportSolver};
+use ccg_core::{Ccg, CcgError, Containment, SupportSolver};
 use ccg_reduce::ReduceError;
-use ccg_reduce::nd::synthetic::{ObserverLikeConfig, SplitMix, hexagon, observer_like};
-use ccg_reduce::nd::{
-    NdMethod, NdReduceOptions, fleet_directions, reduce_outer, reduce_outer_report, simplify_exact,
-};
+use ccg_reduce::nd::{NdMethod, NdReduceOptions, fleet_directions, reduce_outer, simplify_exact};
 use proptest::prelude::*;
+use random_sets::{SplitMix, hexagon};
 
 const METHODS: [NdMethod; 4] = [
     NdMethod::ScottGirard,
@@ -152,49 +154,6 @@ proptest! {
         assert_outer(&s, &x, seed, 6, "original ⊇ simplified");
         assert_not_outside(&s, &p, "simplify_exact");
     }
-}
-
-#[test]
-fn observer_like_sets_keep_the_truth() {
-    let cfg = ObserverLikeConfig {
-        n_vehicles: 3,
-        steps: 8,
-        ..Default::default()
-    };
-    let s = observer_like(&cfg).unwrap();
-    assert_not_outside(&s.set, &s.truth, "synthetic set");
-    let target = s.set.order() / 2;
-    for method in METHODS {
-        let options = NdReduceOptions {
-            method,
-            template_directions: fleet_directions(3, 4, 4),
-            ..NdReduceOptions::default()
-        };
-        let (y, report) = reduce_outer_report(&s.set, target, &options).unwrap();
-        let what = format!("{method:?} {report:?}");
-        assert!(y.order() <= target, "{what}");
-        assert_not_outside(&y, &s.truth, &what);
-        assert_outer(&s.set, &y, 3, 6, &what);
-    }
-}
-
-#[test]
-fn scott_keeps_l2_blocks_and_sets_within_target_are_untouched() {
-    let cfg = ObserverLikeConfig {
-        n_vehicles: 2,
-        steps: 6,
-        ..Default::default()
-    };
-    let s = observer_like(&cfg).unwrap();
-    let same = reduce_outer(&s.set, s.set.order(), &NdReduceOptions::default()).unwrap();
-    assert_eq!(same, s.set);
-    // A mild reduction keeps some ℓ2 (disc) blocks as they are.
-    let y = reduce_outer(&s.set, s.set.order() - 1, &NdReduceOptions::default()).unwrap();
-    assert!(
-        y.blocks().iter().any(|b| matches!(b, Block::L2(_))),
-        "{:?}",
-        y.blocks()
-    );
 }
 
 #[test]

@@ -92,7 +92,6 @@
 
 mod scott;
 mod simplify;
-pub mod synthetic;
 mod template;
 mod work;
 

@@ -33,7 +33,10 @@ struct FleetSet {
 /// `n_max` must be large enough that the node has not reduced it yet.
 fn fleet_set(setup: SimSetup, node: usize, order: usize, max_slots: usize) -> FleetSet {
     let n_vehicles = setup.config.n_vehicles;
-    assert!(order < 2 * setup.config.n_max, "the node would reduce first");
+    assert!(
+        order < 2 * setup.config.n_max,
+        "the node would reduce first"
+    );
     let mut fleet = SimFleet::new(setup).unwrap();
     for _ in 0..max_slots {
         fleet.step().unwrap();

@@ -102,7 +102,6 @@
 
 mod scott;
 mod simplify;
-pub mod synthetic;
 mod template;
 mod work;
 

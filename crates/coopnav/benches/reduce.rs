@@ -1,81 +1,108 @@
-//! Criterion benchmarks of the n-D `ord_red` at the sizes the fleet state
-//! reaches, plus (with `ND_REPORT=1`) a one-shot quality report: time, order
-//! and overestimation of every method on observer-like sets.
+//! Criterion benchmarks of the n-D `ord_red` (`ccg_reduce::nd`) on the
+//! observer's own fleet sets at the sizes they reach, plus (with
+//! `ND_REPORT=1`) a one-shot quality report: time, order and overestimation
+//! of every method.
 //!
 //! ```text
-//! cargo bench -p ccg-reduce --bench nd                 # criterion medians
-//! ND_REPORT=1 cargo bench -p ccg-reduce --bench nd -- --list   # report only
+//! cargo bench -p coopnav --bench reduce                          # criterion medians
+//! ND_REPORT=1 cargo bench -p coopnav --bench reduce -- --list    # report only
 //! ```
 //!
-//! Sets (see `ccg_reduce::nd::synthetic`): receiver 0 with GPS, hexagon and
-//! range–bearing updates from the others, `‖w‖_∞ ≤ 0.1`, run until the
-//! paper's trigger `order ≥ 2 n_max` [RS, Alg. 1]:
-//! * drones: N = 3 (n = 6), bearing ±30°, n_max = 20 → reduce 240+ → 120 generators;
-//! * AUVs:   N = 4 (n = 8), bearing ±10°, n_max = 100 → reduce 1600+ → 800 generators;
-//! * AUVs, early: N = 4 after 20 steps (≈450 generators) reduced to order 28.
+//! Sets: node 0's `X_k` in the fleet harness (`coopnav::sim::SimFleet`), taken
+//! in the slot its order first reaches the paper's trigger `order ≥ 2 n_max`
+//! [RS, Alg. 1]. The node itself would reduce in that slot, so the runs use
+//! a large `n_max` (no reduction before):
+//! * drones: `SimSetup::drone_paper` (N = 3, n = 6, b = ±30°, camera and
+//!   relative positions), trigger order 40 → reduce 240+ → 120 generators
+//!   (n_max = 20);
+//! * AUVs: `SimSetup::auv_paper` (N = 4, n = 8, b = ±10°, node 0 with GPS),
+//!   trigger order 200 → reduce 1600+ → 800 generators (n_max = 100);
+//! * AUVs, early: the paper's AUV setup after 20 slots (no reduction yet),
+//!   reduced to order 28.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use ccg_core::{Ccg, SupportSolver};
-use ccg_reduce::nd::synthetic::{ObserverLikeConfig, ObserverLikeSim, SplitMix, selector};
+use ccg_core::{Ccg, Containment, SupportSolver};
 use ccg_reduce::nd::{
     NdMethod, NdReduceOptions, fleet_directions, reduce_outer_report, simplify_exact,
 };
+use coopnav::sim::{SimFleet, SimSetup};
+use coopnav::{Variant, selector};
 use criterion::{Criterion, criterion_group, criterion_main};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// The node whose fleet set is taken (the AUVs' GPS vehicle).
+const NODE: usize = 0;
+/// An `n_max` no run reaches: the node never reduces.
+const NO_REDUCTION: usize = 1 << 20;
 
 struct Case {
     name: &'static str,
     n_vehicles: usize,
     set: Ccg,
-    sim: ObserverLikeSim,
+    truth: Vec<f64>,
     target: usize,
 }
 
-/// Runs the synthetic observer until `order ≥ trigger` (or `cfg.steps` steps).
-fn case(name: &'static str, cfg: ObserverLikeConfig, trigger: usize, target: usize) -> Case {
-    let (mut sim, x) = ObserverLikeSim::new(&cfg).expect("synthetic set");
-    let mut sets = [x];
-    for _ in 0..cfg.steps {
-        sim.step(&mut sets).expect("synthetic step");
-        if sets[0].order() >= trigger {
+/// Runs `setup` until node [`NODE`]'s order reaches `trigger` (or for
+/// `max_slots` slots) and takes its fleet set.
+fn case(
+    name: &'static str,
+    setup: SimSetup,
+    trigger: usize,
+    max_slots: usize,
+    target: usize,
+) -> Case {
+    let n_vehicles = setup.config.n_vehicles;
+    let started = Instant::now();
+    let mut fleet = SimFleet::new(setup).expect("valid setup");
+    for _ in 0..max_slots {
+        fleet.step().expect("fleet step");
+        if fleet.node(0, NODE).expect("node").fleet_set().order() >= trigger {
             break;
         }
     }
-    let [set] = sets;
+    let set = fleet.node(0, NODE).expect("node").fleet_set().clone();
+    assert!(
+        trigger == usize::MAX || set.order() >= trigger,
+        "{name}: order {} < {trigger} after {max_slots} slots",
+        set.order()
+    );
+    eprintln!(
+        "{name}: slot {}, {} generators, {} constraints ({:.1} s to simulate)",
+        fleet.slot(),
+        set.n_generators(),
+        set.n_constraints(),
+        started.elapsed().as_secs_f64()
+    );
     Case {
         name,
-        n_vehicles: cfg.n_vehicles,
+        n_vehicles,
         set,
-        sim,
+        truth: fleet.truth().iter().flatten().copied().collect(),
         target,
     }
 }
 
 fn cases() -> Vec<Case> {
-    let drones = ObserverLikeConfig {
-        n_vehicles: 3,
-        steps: 200,
-        bearing_noise: 30f64.to_radians(),
-        ..Default::default()
-    };
-    let auv = ObserverLikeConfig {
-        n_vehicles: 4,
-        steps: 200,
-        ..Default::default()
-    };
+    let mut drones = SimSetup::drone_paper(Variant::Ccg, 1);
+    drones.config.n_max = NO_REDUCTION;
+    let auv_early = SimSetup::auv_paper(Variant::Ccg, 1);
+    let mut auv = auv_early.clone();
+    auv.config.n_max = NO_REDUCTION;
     vec![
-        case("drones N=3, 240+ gens -> order 20", drones, 40, 20),
+        case("drones N=3, 240+ gens -> order 20", drones, 40, 400, 20),
         case(
             "AUV N=4, 20 steps -> order 28",
-            ObserverLikeConfig {
-                steps: 20,
-                ..auv.clone()
-            },
+            auv_early,
             usize::MAX,
+            20,
             28,
         ),
-        case("AUV N=4, 1600+ gens -> order 100", auv, 200, 100),
+        case("AUV N=4, 1600+ gens -> order 100", auv, 200, 400, 100),
     ]
 }
 
@@ -94,6 +121,17 @@ const METHODS: [NdMethod; 4] = [
     NdMethod::Combined,
 ];
 
+/// A direction drawn uniformly on the unit sphere of `ℝⁿ`.
+fn direction(rng: &mut StdRng, n: usize) -> Vec<f64> {
+    loop {
+        let v: Vec<f64> = (0..n).map(|_| StandardNormal.sample(rng)).collect();
+        let norm = v.iter().map(|x: &f64| x * x).sum::<f64>().sqrt();
+        if norm > 1e-9 {
+            return v.iter().map(|x| x / norm).collect();
+        }
+    }
+}
+
 fn widths(set: &Ccg, dirs: &[Vec<f64>]) -> Vec<f64> {
     let mut s = SupportSolver::new(set).expect("solver");
     dirs.iter()
@@ -108,7 +146,7 @@ fn areas(set: &Ccg, n_vehicles: usize) -> Vec<f64> {
     (0..n_vehicles)
         .map(|i| {
             let p = set
-                .linear_map(selector(n_vehicles, i).as_ref())
+                .linear_map(selector(i, n_vehicles).as_ref())
                 .expect("projection");
             p.area_bounds(2e-2, 64).expect("area").outer
         })
@@ -118,13 +156,13 @@ fn areas(set: &Ccg, n_vehicles: usize) -> Vec<f64> {
 /// Prints a markdown table of time, order and overestimation per method.
 fn report(cases: &[Case]) {
     println!(
-        "| set | method | time | n_g / n_c → n_g / n_c | order | support width ratio mean / max | per-vehicle area ratio mean / max | area ratio after 4 more updates mean / max | truth inside |"
+        "| set | method | time | n_g / n_c → n_g / n_c | order | support width ratio mean / max | per-vehicle area ratio mean / max | truth inside |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     for c in cases {
         let x = &c.set;
-        let mut rng = SplitMix::new(11);
-        let dirs: Vec<Vec<f64>> = (0..40).map(|_| rng.direction(x.dim())).collect();
+        let mut rng = StdRng::seed_from_u64(11);
+        let dirs: Vec<Vec<f64>> = (0..40).map(|_| direction(&mut rng, x.dim())).collect();
         let wx = widths(x, &dirs);
         let ax = areas(x, c.n_vehicles);
         for m in METHODS {
@@ -139,24 +177,11 @@ fn report(cases: &[Case]) {
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let inside = !matches!(
-                y.contains_point(c.sim.truth()).expect("containment"),
-                ccg_core::Containment::Outside
+                y.contains_point(&c.truth).expect("containment"),
+                Containment::Outside
             );
-            // The same 4 further updates applied to the set and its reduction.
-            let later = if x.n_generators() < 1000 {
-                let mut sim = c.sim.clone();
-                let mut sets = [x.clone(), y.clone()];
-                for _ in 0..4 {
-                    sim.step(&mut sets).expect("synthetic step");
-                }
-                let (a0, a1) = (areas(&sets[0], c.n_vehicles), areas(&sets[1], c.n_vehicles));
-                let r: Vec<f64> = a1.iter().zip(&a0).map(|(a, b)| a / b).collect();
-                format!("{:.3} / {:.3}", mean(&r), max(&r))
-            } else {
-                "—".to_string()
-            };
             println!(
-                "| {} | {m:?} | {:.1} ms | {} / {} → {} / {} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {later} | {inside} |",
+                "| {} | {m:?} | {:.1} ms | {} / {} → {} / {} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {inside} |",
                 c.name,
                 dt.as_secs_f64() * 1e3,
                 x.n_generators(),
@@ -169,7 +194,7 @@ fn report(cases: &[Case]) {
                 mean(&ar),
                 max(&ar),
             );
-            eprintln!("    {:?}", rep);
+            eprintln!("    {rep:?}");
         }
     }
 }

@@ -3,19 +3,22 @@
 //! only 9 of the 12 box faces and the last vehicle's own set grew by up to
 //! ×1700 in one reduction).
 //!
-//! Observer-like sets of three vehicles, receiver 2 with a thin own sector
-//! (range ±0.01 m, bearing ±5° at about 7 m: 0.6 m × 0.02 m at an arbitrary
-//! angle), reduced to order 6 with the observer's template directions.
+//! Fleet sets of the drone experiment with bearing noise ±5° and disturbance
+//! 0.25 (every drone's own camera sector is thin: 0.6 m × 0.02 m at about
+//! 7 m), taken from the harness before any reduction and reduced to order 6
+//! with the observer's template directions.
 
 use ccg_core::Ccg;
-use ccg_reduce::nd::synthetic::{
-    ObserverLikeConfig, SplitMix, observer_like, range_bearing, selector,
-};
+use ccg_core::measure::RangeBearingNoise;
 use ccg_reduce::nd::{NdReduceOptions, fleet_directions, reduce_outer_report};
+use coopnav::Variant;
+use coopnav::sim::{SimFleet, SimSetup};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
 
 /// Largest accepted growth of a vehicle's projected area in one reduction.
-/// Measured: at most ×1.5 on these sets (×3–×12 with fixed template directions
-/// only, ×1700 before the fix on the drone runs).
+/// Measured: at most ×1.5 on such sets (×3–×12 with fixed template
+/// directions only, ×1700 before the fix on the drone runs).
 const MAX_GROWTH: f64 = 2.0;
 
 fn area(set: &Ccg, i: usize) -> f64 {
@@ -26,28 +29,20 @@ fn area(set: &Ccg, i: usize) -> f64 {
         .outer
 }
 
+/// Node 2's fleet set after 5 slots, and the true state.
 fn narrow_set(seed: u64) -> (Ccg, Vec<f64>) {
-    let cfg = ObserverLikeConfig {
-        n_vehicles: 3,
-        steps: 5,
-        receiver: 2,
-        gps: false,
-        w: 0.25,
-        bearing_noise: 5f64.to_radians(),
-        seed,
-        ..Default::default()
-    };
-    let s = observer_like(&cfg).unwrap();
-    // The receiver's own camera: a thin sector around its true position.
-    let p = [s.truth[4], s.truth[5]];
-    let rho = p[0].hypot(p[1]);
-    let mut rng = SplitMix::new(seed);
-    let (vr, vb) = (rng.uniform(-0.01, 0.01), rng.uniform(-0.087, 0.087));
-    let alpha = p[1].atan2(p[0]) + vb;
-    let b = 5f64.to_radians();
-    let y = range_bearing((rho + vr - 0.01, rho + vr + 0.01), (alpha - b, alpha + b)).unwrap();
-    let set = s.set.intersect_mapped(selector(3, 2).as_ref(), &y).unwrap();
-    (set, s.truth)
+    let mut setup = SimSetup::drone_paper(Variant::Ccg, seed);
+    setup.config.n_max = 1000;
+    setup.config.bounds.disturbance = 0.25;
+    setup.config.bounds.range_bearing = RangeBearingNoise::symmetric(0.01, 5f64.to_radians());
+    setup.noise = setup.config.bounds.range_bearing;
+    setup.disturbance = 0.25;
+    let mut fleet = SimFleet::new(setup).unwrap();
+    for _ in 0..5 {
+        fleet.step().unwrap();
+    }
+    let set = fleet.nodes()[2].fleet_set().clone();
+    (set, fleet.truth().into_iter().flatten().collect())
 }
 
 #[test]
@@ -69,9 +64,11 @@ fn small_budget_reductions_keep_every_vehicle_tight() {
             out.contains_point(&truth).unwrap(),
             ccg_core::Containment::Outside
         ));
-        let mut rng = SplitMix::new(100 + seed);
+        let mut rng = StdRng::seed_from_u64(100 + seed);
         for _ in 0..20 {
-            let d = rng.direction(6);
+            let mut d: Vec<f64> = (0..6).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let norm = d.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-12);
+            d.iter_mut().for_each(|v| *v /= norm);
             let inner = set.support(&d).unwrap().estimate;
             assert!(out.support(&d).unwrap().upper >= inner - 1e-7 * (1.0 + inner.abs()));
         }

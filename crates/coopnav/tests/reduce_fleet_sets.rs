@@ -120,8 +120,10 @@ fn fleet_sets_keep_the_truth() {
 #[test]
 fn scott_keeps_l2_blocks_and_sets_within_target_are_untouched() {
     // Two AUVs (the leader with GPS): range–bearing CCGs and GPS discs give
-    // the fleet set ℓ2 blocks.
-    let s = fleet_set(SimSetup::circle(2, Variant::Ccg, 1), 0, 8, 20);
+    // the fleet set ℓ2 blocks. Order ≥ 10, so that the mild reduction below
+    // stays above the small-budget threshold (order 8), where `Combined`
+    // switches to template polytopes.
+    let s = fleet_set(SimSetup::circle(2, Variant::Ccg, 1), 0, 10, 30);
     let same = reduce_outer(&s.set, s.set.order(), &NdReduceOptions::default()).unwrap();
     assert_eq!(same, s.set);
     // A mild reduction keeps some ℓ2 (disc) blocks as they are.

@@ -1,0 +1,55 @@
+//! Key expressions: one per fleet, kind of message and vehicle.
+//!
+//! | key | direction | payload |
+//! |---|---|---|
+//! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → world | the node's broadcast frame ([`coopnav::frame`]) |
+//! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, delivered frames |
+//! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, then per slot the applied input and status |
+//!
+//! A fleet only subscribes below its own `coopnav/<fleet_id>/`: a second
+//! fleet on the same Zenoh network with another id never reaches it. A frame
+//! published on this fleet's keys by something of another fleet or
+//! configuration is still forwarded, and rejected by every node
+//! ([`coopnav::frame::RejectReason::OtherFleet`]).
+
+/// `coopnav/<fleet>/frame/<vehicle>`.
+pub fn frame(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/frame/{vehicle}")
+}
+
+/// `coopnav/<fleet>/frame/*`: every vehicle's frames.
+pub fn frames(fleet: u64) -> String {
+    format!("coopnav/{fleet}/frame/*")
+}
+
+/// `coopnav/<fleet>/sense/<vehicle>`.
+pub fn sense(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/sense/{vehicle}")
+}
+
+/// `coopnav/<fleet>/input/<vehicle>`.
+pub fn input(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/input/{vehicle}")
+}
+
+/// `coopnav/<fleet>/input/*`: every vehicle's reports.
+pub fn inputs(fleet: u64) -> String {
+    format!("coopnav/{fleet}/input/*")
+}
+
+/// The vehicle index at the end of a key (`…/<vehicle>`), if there is one.
+pub fn vehicle_of(key: &str) -> Option<usize> {
+    key.rsplit('/').next()?.parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_round_trip_the_vehicle() {
+        assert_eq!(frame(7, 3), "coopnav/7/frame/3");
+        assert_eq!(vehicle_of(&frame(7, 3)), Some(3));
+        assert_eq!(vehicle_of("coopnav/7/frame/x"), None);
+    }
+}

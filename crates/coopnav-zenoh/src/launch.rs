@@ -1,0 +1,179 @@
+//! `launch`: the world and one process per vehicle, on 127.0.0.1.
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+use crate::options::RunOptions;
+use crate::transport;
+
+/// What `launch` does besides the run options.
+#[derive(Debug, Clone, Default)]
+pub struct LaunchOptions {
+    /// The run.
+    pub run: RunOptions,
+    /// Vehicles not to start (a vehicle that never starts).
+    pub skip: Vec<usize>,
+    /// Passed to the world: per-slot JSON lines.
+    pub log: Option<PathBuf>,
+    /// Passed to the world: the summary as JSON.
+    pub summary: Option<PathBuf>,
+    /// Passed to the world (`--join-timeout`, seconds).
+    pub join_timeout_s: Option<f64>,
+    /// Passed to the world (`--slot-timeout`, seconds).
+    pub slot_timeout_s: Option<f64>,
+    /// Passed to the world (`--check-every`).
+    pub check_every: Option<u64>,
+    /// Also start an intruder ([`intruder_args`]): a process that publishes
+    /// genuine frames of the fleet with this id on this fleet's frame keys.
+    pub intruder: Option<u64>,
+    /// No per-slot progress lines from the world.
+    pub quiet: bool,
+}
+
+fn kill(mut c: Child) {
+    // The child may have exited already: both calls then fail harmlessly.
+    let _ = c.kill();
+    let _ = c.wait();
+}
+
+/// The command line of an intruder: `intrude` with the run options of fleet
+/// `other`, targeting the fleet of `run`, connected to `endpoint`.
+pub fn intruder_args(run: &RunOptions, other: u64, endpoint: &str) -> Vec<String> {
+    let mut args = vec!["intrude".to_string()];
+    let foreign = RunOptions {
+        fleet_id: other,
+        ..run.clone()
+    };
+    args.extend(foreign.to_args());
+    args.extend([
+        "--target-fleet".to_string(),
+        run.fleet_id.to_string(),
+        "--connect".into(),
+        endpoint.to_string(),
+        "--duration".into(),
+        "3600".into(),
+    ]);
+    args
+}
+
+/// Starts the world, waits for it to listen, starts every vehicle (and the
+/// extra processes), relays the world's output and waits for all of them.
+/// Returns the world's exit code.
+///
+/// # Errors
+/// A process that cannot be started, or a world that never gets ready.
+pub fn launch(opts: &LaunchOptions) -> Result<i32> {
+    let exe = std::env::current_exe()?;
+    let config = opts.run.config()?;
+    let n = config.n_vehicles;
+    let port = transport::free_port()?;
+    let endpoint = transport::loopback_endpoint(port);
+    let mut world_args = vec!["world".to_string()];
+    world_args.extend(opts.run.to_args());
+    world_args.extend(["--listen".to_string(), endpoint.clone()]);
+    let mut push = |k: &str, v: Option<String>| {
+        if let Some(v) = v {
+            world_args.push(k.to_string());
+            world_args.push(v);
+        }
+    };
+    push("--log", opts.log.as_ref().map(|p| p.display().to_string()));
+    push(
+        "--summary",
+        opts.summary.as_ref().map(|p| p.display().to_string()),
+    );
+    push("--join-timeout", opts.join_timeout_s.map(|v| v.to_string()));
+    push("--slot-timeout", opts.slot_timeout_s.map(|v| v.to_string()));
+    push("--check-every", opts.check_every.map(|v| v.to_string()));
+    if opts.quiet {
+        world_args.push("--quiet".into());
+    }
+    println!(
+        "launch: world + {} vehicle processes on {endpoint}",
+        n - opts.skip.iter().filter(|&&i| i < n).count()
+    );
+    let mut world = Command::new(&exe)
+        .args(&world_args)
+        .stdout(Stdio::piped())
+        .spawn()?;
+    let stdout = world
+        .stdout
+        .take()
+        .ok_or_else(|| Error::Protocol("no stdout of the world".into()))?;
+    let mut lines = BufReader::new(stdout).lines();
+    // The world prints `ready` once it listens and has subscribed.
+    let ready_by = Instant::now() + Duration::from_secs(60);
+    loop {
+        match lines.next() {
+            Some(Ok(l)) if l.trim() == "ready" => break,
+            Some(Ok(l)) => println!("{l}"),
+            _ => {
+                kill(world);
+                return Err(Error::Protocol(
+                    "the world exited before it was ready".into(),
+                ));
+            }
+        }
+        if Instant::now() > ready_by {
+            kill(world);
+            return Err(Error::Timeout("the world did not get ready".into()));
+        }
+    }
+    let mut children = Vec::new();
+    for i in (0..n).filter(|i| !opts.skip.contains(i)) {
+        let mut args = vec!["vehicle".to_string(), "--id".into(), i.to_string()];
+        args.extend(opts.run.to_args());
+        args.extend(["--connect".to_string(), endpoint.clone()]);
+        match Command::new(&exe).args(&args).stdout(Stdio::null()).spawn() {
+            Ok(c) => children.push(c),
+            Err(e) => {
+                for c in children {
+                    kill(c);
+                }
+                kill(world);
+                return Err(e.into());
+            }
+        }
+    }
+    let mut extras = Vec::new();
+    if let Some(other) = opts.intruder {
+        let args = intruder_args(&opts.run, other, &endpoint);
+        match Command::new(&exe).args(&args).stdout(Stdio::null()).spawn() {
+            Ok(c) => extras.push(c),
+            Err(e) => {
+                for c in children {
+                    kill(c);
+                }
+                kill(world);
+                return Err(e.into());
+            }
+        }
+    }
+    for l in lines.map_while(std::result::Result::ok) {
+        println!("{l}");
+    }
+    let status = world.wait()?;
+    for c in extras {
+        kill(c);
+    }
+    // Vehicles exit when the world ends the run; give them a moment.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    for mut c in children {
+        loop {
+            match c.try_wait() {
+                Ok(Some(_)) => break,
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+                _ => {
+                    kill(c);
+                    break;
+                }
+            }
+        }
+    }
+    Ok(status.code().unwrap_or(1))
+}

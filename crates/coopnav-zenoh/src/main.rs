@@ -1,0 +1,164 @@
+//! `coopnav-zenoh`: the fleet over Zenoh, one process per vehicle.
+//!
+//! ```text
+//! coopnav-zenoh launch  [run options] [--skip I]... [--log F] [--summary F]
+//! coopnav-zenoh world   [run options] --listen tcp/127.0.0.1:PORT [--log F] [--summary F]
+//! coopnav-zenoh vehicle --id I [run options] --connect tcp/127.0.0.1:PORT
+//! coopnav-zenoh intrude [run options of the intruder] --target-fleet F --connect EP
+//! run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
+//!              --loss P --loss-tolerant --n-max N --fleet-id F
+//! ```
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use coopnav_zenoh::launch::{LaunchOptions, launch};
+use coopnav_zenoh::{Args, World, WorldOptions, keys, run_vehicle, transport};
+
+type BoxError = Box<dyn std::error::Error + Send + Sync>;
+
+const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [options]
+  launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--quiet]
+           [--join-timeout S] [--slot-timeout S] [--check-every K] [--intruder FLEET_ID]
+  world    [run options] --listen tcp/127.0.0.1:PORT [--log FILE] [--summary FILE]
+           [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
+  vehicle  --id I [run options] --connect tcp/127.0.0.1:PORT [--idle-timeout S]
+  intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
+run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
+             --loss P --loss-tolerant --n-max N --fleet-id F";
+
+fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
+    let s: f64 = a.get(name)?.unwrap_or(default);
+    Duration::try_from_secs_f64(s).map_err(|e| format!("`{name} {s}`: {e}").into())
+}
+
+fn world(mut a: Args) -> Result<(), BoxError> {
+    let run = a.run_options()?;
+    let listen = a.all("--listen");
+    if listen.is_empty() {
+        return Err("world needs --listen tcp/127.0.0.1:PORT".into());
+    }
+    let opts = WorldOptions {
+        run,
+        listen,
+        join_timeout: seconds(&mut a, "--join-timeout", 30.0)?,
+        slot_timeout: seconds(&mut a, "--slot-timeout", 60.0)?,
+        check_every: a.get("--check-every")?.unwrap_or(1),
+        log: a.get::<PathBuf>("--log")?,
+        summary: a.get::<PathBuf>("--summary")?,
+        quiet: a.flag("--quiet"),
+    };
+    a.finish()?;
+    let w = World::new(opts)?;
+    // `launch` starts the vehicles on this line.
+    println!("ready");
+    w.run()?;
+    Ok(())
+}
+
+fn vehicle(mut a: Args) -> Result<(), BoxError> {
+    let id: usize = a.get("--id")?.ok_or("vehicle needs --id I")?;
+    let run = a.run_options()?;
+    let connect = a.all("--connect");
+    if connect.is_empty() {
+        return Err("vehicle needs --connect tcp/HOST:PORT".into());
+    }
+    let idle = seconds(&mut a, "--idle-timeout", 120.0)?;
+    a.finish()?;
+    let slots = run_vehicle(id, run.config()?, &connect, idle)?;
+    eprintln!("vehicle {id}: {slots} slots, done");
+    Ok(())
+}
+
+fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
+    let run = a.run_options()?;
+    if a.flag("--realtime") {
+        return Err("--realtime is not implemented yet (lock-step only)".into());
+    }
+    let skip = a
+        .all("--skip")
+        .iter()
+        .map(|s| s.parse::<usize>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| format!("--skip: {e}"))?;
+    let opts = LaunchOptions {
+        run,
+        skip,
+        log: a.get("--log")?,
+        summary: a.get("--summary")?,
+        join_timeout_s: a.get("--join-timeout")?,
+        slot_timeout_s: a.get("--slot-timeout")?,
+        check_every: a.get("--check-every")?,
+        intruder: a.get("--intruder")?,
+        quiet: a.flag("--quiet"),
+    };
+    a.finish()?;
+    let code = launch(&opts)?;
+    Ok(if code == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// Publishes a genuine frame of another fleet (the run options' fleet id) on
+/// the target fleet's frame key of vehicle 0, every 50 ms.
+fn intrude(mut a: Args) -> Result<(), BoxError> {
+    let run = a.run_options()?;
+    let target: u64 = a
+        .get("--target-fleet")?
+        .ok_or("intrude needs --target-fleet F")?;
+    let connect = a.all("--connect");
+    let duration = seconds(&mut a, "--duration", 30.0)?;
+    a.finish()?;
+    let mut node = coopnav::Node::new(0, run.config()?)?;
+    let out = node.step(coopnav::SlotInput {
+        k: 1,
+        ..coopnav::SlotInput::default()
+    })?;
+    let frame = out
+        .broadcast
+        .ok_or("the intruder's node did not broadcast")?;
+    let session = transport::open(&[], &connect)?;
+    let key = keys::frame(target, 0);
+    let end = Instant::now() + duration;
+    while Instant::now() < end {
+        transport::put(&session, &key, frame.clone())?;
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let Some((cmd, rest)) = argv.split_first() else {
+        eprintln!("{USAGE}");
+        return ExitCode::from(2);
+    };
+    let args = match Args::parse(rest) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cmd.as_str() {
+        "launch" => do_launch(args),
+        "world" => world(args).map(|()| ExitCode::SUCCESS),
+        "vehicle" => vehicle(args).map(|()| ExitCode::SUCCESS),
+        "intrude" => intrude(args).map(|()| ExitCode::SUCCESS),
+        "help" | "--help" | "-h" => {
+            println!("{USAGE}");
+            Ok(ExitCode::SUCCESS)
+        }
+        other => Err(format!("unknown command `{other}`\n{USAGE}").into()),
+    };
+    match result {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("coopnav-zenoh {cmd}: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -31,6 +31,8 @@ pub struct LaunchOptions {
     pub intruder: Option<u64>,
     /// No per-slot progress lines from the world.
     pub quiet: bool,
+    /// Real-time slots instead of lock-step.
+    pub realtime: bool,
 }
 
 fn kill(mut c: Child) {
@@ -91,6 +93,9 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     if opts.quiet {
         world_args.push("--quiet".into());
     }
+    if opts.realtime {
+        world_args.push("--realtime".into());
+    }
     println!(
         "launch: world + {} vehicle processes on {endpoint}",
         n - opts.skip.iter().filter(|&&i| i < n).count()
@@ -122,6 +127,39 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             return Err(Error::Timeout("the world did not get ready".into()));
         }
     }
+    // The intruder first: it is `ready` once its first frame has reached the
+    // world, which forwards it in slot 1.
+    let mut extras = Vec::new();
+    let mut extra_out = Vec::new();
+    if let Some(other) = opts.intruder {
+        let args = intruder_args(&opts.run, other, &endpoint);
+        let mut c = match Command::new(&exe)
+            .args(&args)
+            .stdout(Stdio::piped())
+            .spawn()
+        {
+            Ok(c) => c,
+            Err(e) => {
+                kill(world);
+                return Err(e.into());
+            }
+        };
+        let ready = c.stdout.take().map(|o| {
+            let mut r = BufReader::new(o);
+            let mut line = String::new();
+            let ok = r.read_line(&mut line).is_ok() && line.trim() == "ready";
+            extra_out.push(r);
+            ok
+        });
+        extras.push(c);
+        if ready != Some(true) {
+            for c in extras {
+                kill(c);
+            }
+            kill(world);
+            return Err(Error::Protocol("the intruder did not get ready".into()));
+        }
+    }
     let mut children = Vec::new();
     for i in (0..n).filter(|i| !opts.skip.contains(i)) {
         let mut args = vec!["vehicle".to_string(), "--id".into(), i.to_string()];
@@ -130,21 +168,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         match Command::new(&exe).args(&args).stdout(Stdio::null()).spawn() {
             Ok(c) => children.push(c),
             Err(e) => {
-                for c in children {
-                    kill(c);
-                }
-                kill(world);
-                return Err(e.into());
-            }
-        }
-    }
-    let mut extras = Vec::new();
-    if let Some(other) = opts.intruder {
-        let args = intruder_args(&opts.run, other, &endpoint);
-        match Command::new(&exe).args(&args).stdout(Stdio::null()).spawn() {
-            Ok(c) => extras.push(c),
-            Err(e) => {
-                for c in children {
+                for c in children.into_iter().chain(extras) {
                     kill(c);
                 }
                 kill(world);
@@ -159,6 +183,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     for c in extras {
         kill(c);
     }
+    drop(extra_out);
     // Vehicles exit when the world ends the run; give them a moment.
     let deadline = Instant::now() + Duration::from_secs(5);
     for mut c in children {

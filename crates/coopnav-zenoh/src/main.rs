@@ -15,14 +15,16 @@ use std::time::{Duration, Instant};
 
 use coopnav_zenoh::launch::{LaunchOptions, launch};
 use coopnav_zenoh::{Args, World, WorldOptions, keys, run_vehicle, transport};
+use zenoh::Wait;
 
 type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [options]
   launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--quiet]
            [--join-timeout S] [--slot-timeout S] [--check-every K] [--intruder FLEET_ID]
+           [--realtime]
   world    [run options] --listen tcp/127.0.0.1:PORT [--log FILE] [--summary FILE]
-           [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
+           [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet] [--realtime]
   vehicle  --id I [run options] --connect tcp/127.0.0.1:PORT [--idle-timeout S]
   intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
 run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
@@ -44,6 +46,7 @@ fn world(mut a: Args) -> Result<(), BoxError> {
         listen,
         join_timeout: seconds(&mut a, "--join-timeout", 30.0)?,
         slot_timeout: seconds(&mut a, "--slot-timeout", 60.0)?,
+        realtime: a.flag("--realtime"),
         check_every: a.get("--check-every")?.unwrap_or(1),
         log: a.get::<PathBuf>("--log")?,
         summary: a.get::<PathBuf>("--summary")?,
@@ -73,9 +76,6 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
 
 fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
     let run = a.run_options()?;
-    if a.flag("--realtime") {
-        return Err("--realtime is not implemented yet (lock-step only)".into());
-    }
     let skip = a
         .all("--skip")
         .iter()
@@ -92,6 +92,7 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
         check_every: a.get("--check-every")?,
         intruder: a.get("--intruder")?,
         quiet: a.flag("--quiet"),
+        realtime: a.flag("--realtime"),
     };
     a.finish()?;
     let code = launch(&opts)?;
@@ -103,7 +104,8 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
 }
 
 /// Publishes a genuine frame of another fleet (the run options' fleet id) on
-/// the target fleet's frame key of vehicle 0, every 50 ms.
+/// the target fleet's frame key of vehicle 0: once as soon as someone
+/// subscribes (then prints `ready`), then every 50 ms.
 fn intrude(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let target: u64 = a
@@ -122,10 +124,24 @@ fn intrude(mut a: Args) -> Result<(), BoxError> {
         .ok_or("the intruder's node did not broadcast")?;
     let session = transport::open(&[], &connect)?;
     let key = keys::frame(target, 0);
+    let publisher = session
+        .declare_publisher(key)
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .wait()?;
+    // Wait until the target fleet's world subscribes, so that the first
+    // frame is surely received (`launch` starts the vehicles after `ready`).
     let end = Instant::now() + duration;
+    while !publisher.matching_status().wait()?.matching() {
+        if Instant::now() > end {
+            return Err("nobody subscribes to the target fleet's frames".into());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    publisher.put(frame.clone()).wait()?;
+    println!("ready");
     while Instant::now() < end {
-        transport::put(&session, &key, frame.clone())?;
         std::thread::sleep(Duration::from_millis(50));
+        publisher.put(frame.clone()).wait()?;
     }
     Ok(())
 }

@@ -25,6 +25,15 @@
 //! delivered frames) and the world waits for all their reports. A vehicle
 //! that does not report within `slot_timeout` is declared lost, holds its
 //! last input, and the fleet goes on without it.
+//!
+//! # Real-time clock (`--realtime`)
+//! Slot `k` starts at `t₀ + (k − 1) Δt` on the world's clock (`Δt` = 0.5 s in
+//! both paper experiments). The broadcaster has until the middle of the slot
+//! to publish its frame and report (a frame later than that is forwarded in
+//! the next slot, where every receiver rejects it as stale); every receiver
+//! has until the end of the slot to report. A vehicle late for its deadline
+//! is reported, holds its last input, and the fleet goes on; the late
+//! vehicle itself steps the slots it was sent in order when it catches up.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -58,8 +67,11 @@ pub struct WorldOptions {
     pub listen: Vec<String>,
     /// How long to wait for the vehicles' hellos before slot 1.
     pub join_timeout: Duration,
-    /// How long to wait for a vehicle's report in a slot.
+    /// Lock-step: how long to wait for a vehicle's report in a slot.
     pub slot_timeout: Duration,
+    /// Real time: slots of `Δt` seconds on the world's clock (see the module
+    /// docs) instead of lock-step.
+    pub realtime: bool,
     /// Check containment every this many slots (and in the last); 0: never.
     pub check_every: u64,
     /// Per-slot records, one JSON object a line.
@@ -147,6 +159,8 @@ pub struct SlotRecord {
     pub latency_micros: u64,
     /// Bytes of the broadcaster's frame (0: none).
     pub frame_bytes: usize,
+    /// Real time: vehicles that missed their deadline in this slot.
+    pub late: Vec<usize>,
 }
 
 /// CPU and memory of one process.
@@ -181,6 +195,8 @@ pub struct Summary {
     pub synchronized_slots: u64,
     /// Slots where they differed while every one claimed to be in sync.
     pub unreported_desync: u64,
+    /// Real time: vehicle-slots whose report missed the deadline.
+    pub late_reports: u64,
     /// Events over all vehicles and slots.
     pub events: EventCountsRecord,
     /// Frames published on the fleet's frame keys.
@@ -230,6 +246,10 @@ pub struct World {
     frames: Vec<(Option<usize>, Vec<u8>)>,
     reports: BTreeMap<usize, VehicleReport>,
     k: u64,
+    /// Real time: the start of slot 1.
+    t0: Option<Instant>,
+    /// Real time: vehicles late in the current slot.
+    late_now: Vec<usize>,
     fingerprint: u32,
     summary: Summary,
     latency_sum: f64,
@@ -289,6 +309,8 @@ impl World {
             frames: Vec::new(),
             reports: BTreeMap::new(),
             k: 0,
+            t0: None,
+            late_now: Vec::new(),
             fingerprint,
             summary: Summary::default(),
             latency_sum: 0.0,
@@ -442,11 +464,10 @@ impl World {
         }
     }
 
-    /// Waits for the reports of `who` in the current slot (and, if `frame_of`
-    /// is set, for that vehicle's frame). Vehicles that miss the deadline are
-    /// declared lost.
-    fn collect(&mut self, who: &[usize], frame_of: Option<usize>) -> Result<()> {
-        let deadline = Instant::now() + self.opts.slot_timeout;
+    /// Waits until `deadline` for the reports of `who` in the current slot
+    /// (and, if `frame_of` is set, for that vehicle's frame). Vehicles that
+    /// miss it are late (real time) or declared lost (lock-step).
+    fn collect(&mut self, who: &[usize], frame_of: Option<usize>, deadline: Instant) -> Result<()> {
         loop {
             let reports_in = who.iter().all(|i| self.reports.contains_key(i));
             let frame_in = match frame_of.and_then(|s| self.reports.get(&s).map(|r| (s, r))) {
@@ -467,7 +488,17 @@ impl World {
             }
         }
         for &i in who {
-            if !self.reports.contains_key(&i) {
+            if self.reports.contains_key(&i) {
+                continue;
+            }
+            if self.opts.realtime {
+                self.summary.late_reports += 1;
+                self.late_now.push(i);
+                self.say(&format!(
+                    "slot {}: vehicle {i} is late for its deadline: it holds its last input",
+                    self.k
+                ));
+            } else {
                 self.live[i] = false;
                 self.summary.lost.push(i);
                 self.say(&format!(
@@ -479,7 +510,7 @@ impl World {
         Ok(())
     }
 
-    /// Runs one lock-step slot.
+    /// Runs one slot (lock-step, or on the real-time clock).
     ///
     /// # Errors
     /// A Zenoh failure.
@@ -505,8 +536,19 @@ impl World {
         let mut measurements = self.measurements(&now, s);
         let lost: Vec<bool> = (0..n).map(|i| i != s && self.draw_lost()).collect();
         let want_set = self.opts.check_every > 0
-            && (k % self.opts.check_every == 0 || k == self.opts.run.steps);
+            && (k.is_multiple_of(self.opts.check_every) || k == self.opts.run.steps);
         // 3. The broadcaster first.
+        self.late_now.clear();
+        let (broadcast_by, slot_end) = if self.opts.realtime {
+            let period = Duration::from_secs_f64(dt);
+            let t0 = *self.t0.get_or_insert_with(Instant::now);
+            let start = t0 + period.saturating_mul(u32::try_from(k - 1).unwrap_or(u32::MAX));
+            std::thread::sleep(start.saturating_duration_since(Instant::now()));
+            (start + period / 2, start + period)
+        } else {
+            let t = Instant::now() + self.opts.slot_timeout;
+            (t, t)
+        };
         let started = Instant::now();
         if self.live[s] {
             let tick = SlotTick {
@@ -516,7 +558,7 @@ impl World {
                 want_set,
             };
             self.send(s, &ToVehicle::Slot(tick))?;
-            self.collect(&[s], Some(s))?;
+            self.collect(&[s], Some(s), broadcast_by)?;
         }
         // Its frame first, then anything else published on the frame keys.
         let crc = self.reports.get(&s).and_then(|r| r.frame_crc);
@@ -555,7 +597,12 @@ impl World {
             };
             self.send(i, &ToVehicle::Slot(tick))?;
         }
-        self.collect(&receivers, None)?;
+        let slot_end = if self.opts.realtime {
+            slot_end
+        } else {
+            Instant::now() + self.opts.slot_timeout
+        };
+        self.collect(&receivers, None, slot_end)?;
         let latency = started.elapsed();
         // 5. Checks and the record.
         let x: Vec<f64> = now.iter().flatten().copied().collect();
@@ -650,6 +697,7 @@ impl World {
             synchronized,
             latency_micros: u64::try_from(latency.as_micros()).unwrap_or(u64::MAX),
             frame_bytes,
+            late: std::mem::take(&mut self.late_now),
         })
     }
 
@@ -737,6 +785,9 @@ pub fn print_summary(s: &Summary, n: usize) {
         "synchronization: {}/{} slots bit-identical, {} unreported desynchronizations, {} desync events",
         s.synchronized_slots, s.slots, s.unreported_desync, s.events.desynchronized
     );
+    if s.late_reports > 0 {
+        println!("deadlines: {} late vehicle-slots", s.late_reports);
+    }
     println!(
         "faults: {} skipped updates, {} fallbacks; frames: {} published, {} delivered, {} lost, {} missing, {} rejected (other fleet), {} rejected (other)",
         s.events.faults,

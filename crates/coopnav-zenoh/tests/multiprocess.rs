@@ -78,20 +78,26 @@ fn launch(name: &str, opts: &RunOptions, extra: &[&str]) -> (Vec<SlotRecord>, Su
     let log = dir.join("slots.jsonl");
     let summary = dir.join("summary.json");
     let started = Instant::now();
-    let status = Command::new(env!("CARGO_BIN_EXE_coopnav-zenoh"))
+    let out = Command::new(env!("CARGO_BIN_EXE_coopnav-zenoh"))
         .arg("launch")
         .args(opts.to_args())
         .args(["--log", log.to_str().unwrap()])
         .args(["--summary", summary.to_str().unwrap()])
         .args(["--slot-timeout", "30", "--join-timeout", "20"])
         .args(extra)
-        .status()
+        .output()
         .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!(
-        "{name}: launch took {:.1} s",
+        "{name}: launch took {:.1} s\n{stdout}",
         started.elapsed().as_secs_f64()
     );
-    assert!(status.success(), "launch failed: {status}");
+    assert!(
+        out.status.success(),
+        "launch failed: {}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
     let records: Vec<SlotRecord> = std::fs::read_to_string(&log)
         .unwrap()
         .lines()
@@ -174,4 +180,25 @@ fn a_vehicle_that_never_starts_leaves_the_others_sound() {
         area: ([0.0, 0.0], 100.0),
     };
     assert_eq!(over_zenoh(&records), in_process(&opts, vec![restart]));
+}
+
+#[test]
+fn realtime_run_keeps_the_slot_clock_and_stays_sound() {
+    // Loss-tolerant: a node late for its deadline (a loaded machine) keeps
+    // the sets sound; how many are late is reported, not asserted.
+    let opts = RunOptions {
+        loss_tolerant: true,
+        ..auv(6)
+    };
+    let (records, summary) = launch("realtime", &opts, &["--realtime"]);
+    assert_eq!(records.len(), 6);
+    // Six slots of 0.5 s: slot 6 starts 2.5 s after slot 1.
+    assert!(
+        summary.wall_s >= 2.45,
+        "slots ran faster than the clock: {}",
+        summary.wall_s
+    );
+    assert_eq!(summary.containment_outside, 0);
+    let late: usize = records.iter().map(|r| r.late.len()).sum();
+    assert_eq!(late as u64, summary.late_reports);
 }

@@ -33,6 +33,10 @@ pub struct LaunchOptions {
     pub quiet: bool,
     /// Real-time slots instead of lock-step.
     pub realtime: bool,
+    /// Passed to the world (`--restart I:DOWN:UP`): `launch` kills vehicle
+    /// `I` with SIGKILL when the world says `@kill I` and starts it again
+    /// with `--join` when it says `@start I`.
+    pub restarts: Vec<String>,
 }
 
 fn kill(mut c: Child) {
@@ -95,6 +99,10 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     }
     if opts.realtime {
         world_args.push("--realtime".into());
+    }
+    for r in &opts.restarts {
+        world_args.push("--restart".into());
+        world_args.push(r.clone());
     }
     println!(
         "launch: world + {} vehicle processes on {endpoint}",
@@ -160,15 +168,22 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             return Err(Error::Protocol("the intruder did not get ready".into()));
         }
     }
-    let mut children = Vec::new();
-    for i in (0..n).filter(|i| !opts.skip.contains(i)) {
+    let vehicle = |i: usize, join: bool| {
         let mut args = vec!["vehicle".to_string(), "--id".into(), i.to_string()];
         args.extend(opts.run.to_args());
         args.extend(["--connect".to_string(), endpoint.clone()]);
-        match Command::new(&exe).args(&args).stdout(Stdio::null()).spawn() {
-            Ok(c) => children.push(c),
+        if join {
+            args.push("--join".into());
+        }
+        Command::new(&exe).args(&args).stdout(Stdio::null()).spawn()
+    };
+    // (vehicle, process), in start order.
+    let mut children: Vec<(usize, Child)> = Vec::new();
+    for i in (0..n).filter(|i| !opts.skip.contains(i)) {
+        match vehicle(i, false) {
+            Ok(c) => children.push((i, c)),
             Err(e) => {
-                for c in children.into_iter().chain(extras) {
+                for c in children.into_iter().map(|(_, c)| c).chain(extras) {
                     kill(c);
                 }
                 kill(world);
@@ -177,7 +192,28 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         }
     }
     for l in lines.map_while(std::result::Result::ok) {
-        println!("{l}");
+        let control = |p: &str| {
+            l.strip_prefix(p)
+                .and_then(|v| v.trim().parse::<usize>().ok())
+        };
+        if let Some(v) = control("@kill ") {
+            for (_, c) in children.iter_mut().filter(|(i, _)| *i == v) {
+                // `Child::kill` is SIGKILL on Unix; an exited child is fine.
+                let _ = c.kill();
+                let _ = c.wait();
+            }
+            println!("launch: vehicle {v} killed (SIGKILL)");
+        } else if let Some(v) = control("@start ") {
+            match vehicle(v, true) {
+                Ok(c) => {
+                    println!("launch: vehicle {v} restarted (pid {})", c.id());
+                    children.push((v, c));
+                }
+                Err(e) => println!("launch: vehicle {v} could not be restarted: {e}"),
+            }
+        } else {
+            println!("{l}");
+        }
     }
     let status = world.wait()?;
     for c in extras {
@@ -186,7 +222,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     drop(extra_out);
     // Vehicles exit when the world ends the run; give them a moment.
     let deadline = Instant::now() + Duration::from_secs(5);
-    for mut c in children {
+    for (_, mut c) in children {
         loop {
             match c.try_wait() {
                 Ok(Some(_)) => break,

@@ -13,6 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use coopnav::sim::Restart;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
 use coopnav_zenoh::{Args, World, WorldOptions, keys, run_vehicle, transport};
 use zenoh::Wait;
@@ -22,10 +23,11 @@ type BoxError = Box<dyn std::error::Error + Send + Sync>;
 const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [options]
   launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--quiet]
            [--join-timeout S] [--slot-timeout S] [--check-every K] [--intruder FLEET_ID]
-           [--realtime]
+           [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
   world    [run options] --listen tcp/127.0.0.1:PORT [--log FILE] [--summary FILE]
            [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet] [--realtime]
-  vehicle  --id I [run options] --connect tcp/127.0.0.1:PORT [--idle-timeout S]
+           [--restart I:DOWN:UP]...
+  vehicle  --id I [run options] --connect tcp/127.0.0.1:PORT [--idle-timeout S] [--join]
   intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
 run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
              --loss P --loss-tolerant --n-max N --fleet-id F";
@@ -33,6 +35,27 @@ run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
 fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
     let s: f64 = a.get(name)?.unwrap_or(default);
     Duration::try_from_secs_f64(s).map_err(|e| format!("`{name} {s}`: {e}").into())
+}
+
+/// `I:DOWN:UP`: vehicle I is killed at slot DOWN and restarted at slot UP,
+/// with a 1 m own prior and the operating area `(0, 0) ± 100 m`.
+fn parse_restart(s: &str) -> Result<Restart, BoxError> {
+    let p: Vec<&str> = s.split(':').collect();
+    let [v, down, up] = p.as_slice() else {
+        return Err(format!("--restart `{s}`: expected I:DOWN:UP").into());
+    };
+    let (down, up): (u64, u64) = (down.parse()?, up.parse()?);
+    let vehicle: usize = v.parse()?;
+    if down < 2 || up <= down {
+        return Err(format!("--restart `{s}`: needs 2 ≤ DOWN < UP").into());
+    }
+    Ok(Restart {
+        vehicle,
+        down_from: down,
+        up_at: Some(up),
+        own_radius: 1.0,
+        area: ([0.0, 0.0], 100.0),
+    })
 }
 
 fn world(mut a: Args) -> Result<(), BoxError> {
@@ -51,6 +74,11 @@ fn world(mut a: Args) -> Result<(), BoxError> {
         log: a.get::<PathBuf>("--log")?,
         summary: a.get::<PathBuf>("--summary")?,
         quiet: a.flag("--quiet"),
+        restarts: a
+            .all("--restart")
+            .iter()
+            .map(|s| parse_restart(s))
+            .collect::<Result<_, _>>()?,
     };
     a.finish()?;
     let w = World::new(opts)?;
@@ -68,8 +96,9 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
         return Err("vehicle needs --connect tcp/HOST:PORT".into());
     }
     let idle = seconds(&mut a, "--idle-timeout", 120.0)?;
+    let join = a.flag("--join");
     a.finish()?;
-    let slots = run_vehicle(id, run.config()?, &connect, idle)?;
+    let slots = run_vehicle(id, run.config()?, &connect, idle, join)?;
     eprintln!("vehicle {id}: {slots} slots, done");
     Ok(())
 }
@@ -93,6 +122,7 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
         intruder: a.get("--intruder")?,
         quiet: a.flag("--quiet"),
         realtime: a.flag("--realtime"),
+        restarts: a.all("--restart"),
     };
     a.finish()?;
     let code = launch(&opts)?;

@@ -137,7 +137,7 @@ pub struct Args {
 }
 
 /// Flags that take no value.
-const FLAGS: &[&str] = &["--loss-tolerant", "--realtime", "--quiet"];
+const FLAGS: &[&str] = &["--loss-tolerant", "--realtime", "--quiet", "--join"];
 
 impl Args {
     /// Splits `args` (without the program name and subcommand).

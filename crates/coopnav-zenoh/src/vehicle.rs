@@ -9,7 +9,7 @@
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use coopnav::{Node, SlotInput};
+use coopnav::{JoinPrior, Node, SlotInput};
 use zenoh::Session;
 
 use crate::error::{Error, Result};
@@ -177,13 +177,13 @@ impl ZenohVehicleLink {
     }
 }
 
-impl SlotSource for ZenohVehicleLink {
-    fn next_slot(&mut self) -> Result<Option<SlotTick>> {
+impl ZenohVehicleLink {
+    /// The next message from the world. Until the first one, says hello
+    /// every 200 ms: the world's subscription may not have reached us yet.
+    fn next_message(&mut self) -> Result<ToVehicle> {
         let started = Instant::now();
         loop {
             if !self.greeted {
-                // Until the world's first message, say hello every 200 ms: the
-                // world's subscription may not have reached us yet.
                 let hello = ToWorld::Hello {
                     vehicle: self.vehicle,
                     fingerprint: self.fingerprint,
@@ -200,8 +200,7 @@ impl SlotSource for ZenohVehicleLink {
                 Ok(sample) => {
                     self.greeted = true;
                     match ToVehicle::decode(&sample.bytes) {
-                        Ok(ToVehicle::Slot(t)) => return Ok(Some(t)),
-                        Ok(ToVehicle::End) => return Ok(None),
+                        Ok(msg) => return Ok(msg),
                         Err(e) => eprintln!("vehicle {}: ignored: {e}", self.vehicle),
                     }
                 }
@@ -215,6 +214,36 @@ impl SlotSource for ZenohVehicleLink {
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
                     return Err(Error::Zenoh("subscriber closed".into()));
+                }
+            }
+        }
+    }
+
+    /// For a restarted vehicle: waits for the world's join prior (`None` if
+    /// the run ended first).
+    ///
+    /// # Errors
+    /// A transport failure, a timeout, or a slot before the prior.
+    pub fn wait_join(&mut self) -> Result<Option<JoinPrior>> {
+        match self.next_message()? {
+            ToVehicle::Join(p) => Ok(Some(p)),
+            ToVehicle::End => Ok(None),
+            ToVehicle::Slot(t) => Err(Error::Protocol(format!(
+                "vehicle {}: slot {} before the join prior",
+                self.vehicle, t.k
+            ))),
+        }
+    }
+}
+
+impl SlotSource for ZenohVehicleLink {
+    fn next_slot(&mut self) -> Result<Option<SlotTick>> {
+        loop {
+            match self.next_message()? {
+                ToVehicle::Slot(t) => return Ok(Some(t)),
+                ToVehicle::End => return Ok(None),
+                ToVehicle::Join(_) => {
+                    eprintln!("vehicle {}: ignored a join prior mid-run", self.vehicle);
                 }
             }
         }
@@ -233,7 +262,10 @@ impl SlotSink for ZenohVehicleLink {
 }
 
 /// Runs vehicle `id` of the fleet `config` against the world at `connect`,
-/// until the world ends the run. Returns the number of slots run.
+/// until the world ends the run. With `join`, the vehicle restarts into a
+/// running fleet: it waits for the world's [`ToVehicle::Join`] prior and
+/// builds its node with [`Node::join`] (loss-tolerant mode only). Returns the
+/// number of slots run.
 ///
 /// # Errors
 /// An invalid configuration or id, a transport failure, a timeout, or a node
@@ -243,11 +275,19 @@ pub fn run_vehicle(
     config: coopnav::FleetConfig,
     connect: &[String],
     idle_timeout: Duration,
+    join: bool,
 ) -> Result<u64> {
     let fingerprint = coopnav::frame::fingerprint(&config);
     let fleet = config.fleet_id;
-    let mut node = Node::new(id, config)?;
+    // Checked before connecting: a bad id or configuration fails at once.
+    let mut node = Node::new(id, config.clone())?;
     let mut link = ZenohVehicleLink::connect(id, fleet, fingerprint, connect, idle_timeout)?;
+    if join {
+        match link.wait_join()? {
+            Some(prior) => node = Node::join(id, config, &prior)?,
+            None => return link.close().map(|()| 0),
+        }
+    }
     let slots = drive(&mut node, &mut link)?;
     link.bye(slots)?;
     // Give the last message time to leave before the session closes.

@@ -11,7 +11,7 @@
 //! bytes ([`coopnav::frame`]), carried as opaque byte strings.
 
 use ccg_core::measure::RangeBearing;
-use coopnav::{Measurement, NodeEvent};
+use coopnav::{JoinPrior, Measurement, NodeEvent};
 
 use crate::error::{Error, Result};
 
@@ -25,6 +25,7 @@ const TAG_END: u8 = 2;
 const TAG_HELLO: u8 = 3;
 const TAG_REPORT: u8 = 4;
 const TAG_BYE: u8 = 5;
+const TAG_JOIN: u8 = 6;
 
 /// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -47,6 +48,9 @@ pub enum ToVehicle {
     Slot(SlotTick),
     /// The run is over: report nothing more and exit.
     End,
+    /// Join the running fleet with this prior ([`coopnav::Node::join`]): the
+    /// first message a restarted vehicle gets.
+    Join(JoinPrior),
 }
 
 /// Counts of a slot's node events, by kind.
@@ -371,6 +375,19 @@ impl ToVehicle {
     pub fn encode(&self) -> Vec<u8> {
         match self {
             ToVehicle::End => W::new(TAG_END).0,
+            ToVehicle::Join(p) => {
+                let mut w = W::new(TAG_JOIN);
+                w.u64(p.k);
+                w.len(p.boxes.len());
+                for (c, r) in &p.boxes {
+                    w.f64(c[0]);
+                    w.f64(c[1]);
+                    w.f64(*r);
+                }
+                w.f64(p.own_input[0]);
+                w.f64(p.own_input[1]);
+                w.0
+            }
             ToVehicle::Slot(t) => {
                 let mut w = W::new(TAG_SLOT);
                 w.u64(t.k);
@@ -396,6 +413,19 @@ impl ToVehicle {
         let (mut r, tag) = R::header("world → vehicle", bytes)?;
         let msg = match tag {
             TAG_END => ToVehicle::End,
+            TAG_JOIN => {
+                let k = r.u64()?;
+                let nb = r.len(24)?;
+                let boxes = (0..nb)
+                    .map(|_| Ok(([r.f64()?, r.f64()?], r.f64()?)))
+                    .collect::<Result<_>>()?;
+                let own_input = [r.f64()?, r.f64()?];
+                ToVehicle::Join(JoinPrior {
+                    k,
+                    boxes,
+                    own_input,
+                })
+            }
             TAG_SLOT => {
                 let k = r.u64()?;
                 let want_set = r.bool()?;
@@ -590,6 +620,12 @@ mod tests {
         });
         let b = tick.encode();
         assert_eq!(ToVehicle::decode(&b).ok(), Some(tick));
+        let join = ToVehicle::Join(JoinPrior {
+            k: 6,
+            boxes: vec![([1.0, -2.0], 0.5), ([3.0, 4.0], 100.0)],
+            own_input: [0.3, -0.0],
+        });
+        assert_eq!(ToVehicle::decode(&join.encode()).ok(), Some(join));
         let rep = ToWorld::Report(Box::new(VehicleReport {
             k: 3,
             vehicle: 1,

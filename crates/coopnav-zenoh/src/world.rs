@@ -43,10 +43,10 @@ use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
 use coopnav::sim::{
-    Dynamics, LINK_SALT, Loss, NOISE_SALT, SimSetup, SingleIntegrator, measure_position,
+    Dynamics, LINK_SALT, Loss, NOISE_SALT, Restart, SimSetup, SingleIntegrator, measure_position,
     measure_range_bearing,
 };
-use coopnav::{Measurement, broadcaster};
+use coopnav::{JoinPrior, Measurement, broadcaster};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -80,6 +80,12 @@ pub struct WorldOptions {
     pub summary: Option<PathBuf>,
     /// No per-slot progress lines.
     pub quiet: bool,
+    /// Vehicles killed and restarted ([`coopnav::sim::Restart`]: down from
+    /// slot `down_from`, rejoining with [`coopnav::Node::join`] at `up_at`).
+    /// The world prints `@kill I` and `@start I` for `launch` to act on,
+    /// waits for the restarted vehicle's hello and sends it the harness's
+    /// join prior.
+    pub restarts: Vec<Restart>,
 }
 
 /// One vehicle in one slot, as logged (floats as their bit patterns, so that
@@ -185,6 +191,8 @@ pub struct Summary {
     pub never_started: Vec<usize>,
     /// Vehicles declared lost (no report in time).
     pub lost: Vec<usize>,
+    /// Vehicles restarted and rejoined mid-run.
+    pub rejoined: Vec<usize>,
     /// Containment checks made (vehicle-slots).
     pub containment_checks: u64,
     /// Checks where the truth was certified outside a set.
@@ -250,6 +258,8 @@ pub struct World {
     t0: Option<Instant>,
     /// Real time: vehicles late in the current slot.
     late_now: Vec<usize>,
+    /// Hellos of vehicles that are down (a restarted process).
+    rejoin_hello: Vec<bool>,
     fingerprint: u32,
     summary: Summary,
     latency_sum: f64,
@@ -311,6 +321,7 @@ impl World {
             k: 0,
             t0: None,
             late_now: Vec::new(),
+            rejoin_hello: vec![false; n],
             fingerprint,
             summary: Summary::default(),
             latency_sum: 0.0,
@@ -366,9 +377,7 @@ impl World {
                     }
                     self.say(&format!("vehicle {vehicle} is up"));
                 } else if vehicle < self.n() && !self.live[vehicle] {
-                    self.say(&format!(
-                        "vehicle {vehicle}: hello after slot 1 ignored (no joins in lock-step)"
-                    ));
+                    self.rejoin_hello[vehicle] = true;
                 }
             }
             Ok(ToWorld::Report(rep)) => {
@@ -510,6 +519,59 @@ impl World {
         Ok(())
     }
 
+    /// Brings a restarted vehicle back: `@start I` for `launch`, then its
+    /// hello, then the join prior, drawn as [`coopnav::sim::SimFleet`] does.
+    fn bring_up(&mut self, r: Restart) -> Result<()> {
+        let v = r.vehicle;
+        println!("@start {v}");
+        self.rejoin_hello[v] = false;
+        let deadline = Instant::now() + self.opts.join_timeout;
+        while !self.rejoin_hello[v] && self.pump(deadline)? {}
+        if !self.rejoin_hello[v] {
+            self.say(&format!("vehicle {v} did not come back"));
+            return Ok(());
+        }
+        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let (area_c, area_r) = r.area;
+        if truth
+            .iter()
+            .any(|p| (0..2).any(|a| (p[a] - area_c[a]).abs() > area_r))
+        {
+            return Err(Error::Args(
+                "a vehicle is outside the operating area of the join prior".into(),
+            ));
+        }
+        // The own prior: a box of the stated radius, off-centre by up to half of it.
+        let mut centre = truth[v];
+        for c in &mut centre {
+            let (lo, hi) = (-0.5 * r.own_radius, 0.5 * r.own_radius);
+            *c += if hi > lo {
+                self.link_rng.random_range(lo..=hi)
+            } else {
+                lo
+            };
+        }
+        let boxes = (0..self.n())
+            .map(|j| {
+                if j == v {
+                    (centre, r.own_radius)
+                } else {
+                    (area_c, area_r)
+                }
+            })
+            .collect();
+        let prior = JoinPrior {
+            k: self.k - 1,
+            boxes,
+            own_input: self.held[v],
+        };
+        self.send(v, &ToVehicle::Join(prior))?;
+        self.live[v] = true;
+        self.summary.rejoined.push(v);
+        self.say(&format!("vehicle {v} rejoins at slot {}", self.k));
+        Ok(())
+    }
+
     /// Runs one slot (lock-step, or on the real-time clock).
     ///
     /// # Errors
@@ -519,6 +581,19 @@ impl World {
         let dt = self.setup.config.dt;
         let k = self.k + 1;
         self.k = k;
+        // Restarts, as in the harness: nodes going down, nodes coming up.
+        for r in self.opts.restarts.clone() {
+            if r.down_from == k && r.down_from > 1 && r.vehicle < n {
+                self.live[r.vehicle] = false;
+                // As the harness: the vehicle holds the input it applied in
+                // the last slot, not the one its node computed there.
+                self.reports.remove(&r.vehicle);
+                println!("@kill {}", r.vehicle);
+            }
+            if r.up_at == Some(k) && r.vehicle < n {
+                self.bring_up(r)?;
+            }
+        }
         // 1. Truth: each vehicle applies the input it reported for k − 1
         //    (its node's own input); one that did not report holds its last.
         let previous = std::mem::take(&mut self.reports);

@@ -51,6 +51,19 @@ fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> 
         .collect()
 }
 
+/// Asserts equality slot by slot, showing the first difference only.
+fn assert_same(zenoh: &[Vec<NodeState>], sim: &[Vec<NodeState>]) {
+    assert_eq!(zenoh.len(), sim.len(), "number of slots");
+    for (k, (z, s)) in zenoh.iter().zip(sim).enumerate() {
+        assert_eq!(
+            z,
+            s,
+            "slot {}: over Zenoh (left) vs in-process (right)",
+            k + 1
+        );
+    }
+}
+
 fn over_zenoh(records: &[SlotRecord]) -> Vec<Vec<NodeState>> {
     records
         .iter()
@@ -125,7 +138,7 @@ fn lock_step_run_matches_the_in_process_harness_bit_for_bit() {
     let opts = auv(8);
     let (records, summary) = launch("paper", &opts, &[]);
     assert_eq!(records.len(), 8);
-    assert_eq!(over_zenoh(&records), in_process(&opts, Vec::new()));
+    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
     assert_eq!(summary.started, vec![0, 1, 2, 3]);
     assert!(summary.lost.is_empty());
     assert_eq!(summary.synchronized_slots, 8);
@@ -144,7 +157,7 @@ fn lossy_loss_tolerant_run_matches_the_in_process_harness_bit_for_bit() {
         ..auv(8)
     };
     let (records, summary) = launch("lossy", &opts, &[]);
-    assert_eq!(over_zenoh(&records), in_process(&opts, Vec::new()));
+    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
     assert!(summary.frames_lost > 0, "the link model lost nothing");
     assert_eq!(summary.containment_outside, 0);
 }
@@ -158,7 +171,7 @@ fn frames_of_another_fleet_are_rejected_not_applied() {
         "no foreign frame reached a node: {summary:?}"
     );
     // Nothing of them was applied: the run is the harness's, bit for bit.
-    assert_eq!(over_zenoh(&records), in_process(&opts, Vec::new()));
+    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
     assert_eq!(summary.containment_outside, 0);
 }
 
@@ -179,7 +192,7 @@ fn a_vehicle_that_never_starts_leaves_the_others_sound() {
         own_radius: 1.0,
         area: ([0.0, 0.0], 100.0),
     };
-    assert_eq!(over_zenoh(&records), in_process(&opts, vec![restart]));
+    assert_same(&over_zenoh(&records), &in_process(&opts, vec![restart]));
 }
 
 #[test]
@@ -201,4 +214,57 @@ fn realtime_run_keeps_the_slot_clock_and_stays_sound() {
     assert_eq!(summary.containment_outside, 0);
     let late: usize = records.iter().map(|r| r.late.len()).sum();
     assert_eq!(late as u64, summary.late_reports);
+}
+
+#[test]
+fn both_paper_experiments_match_the_in_process_harness() {
+    // The paper's configurations (n_max = 100 and 20), 20 slots each.
+    for (name, scenario) in [
+        ("auv20", coopnav_zenoh::Scenario::Auv),
+        ("drone20", coopnav_zenoh::Scenario::Drone),
+    ] {
+        let opts = RunOptions {
+            scenario,
+            steps: 20,
+            seed: 3,
+            ..RunOptions::default()
+        };
+        let (records, summary) = launch(name, &opts, &["--check-every", "5"]);
+        assert_eq!(
+            over_zenoh(&records),
+            in_process(&opts, Vec::new()),
+            "{name}"
+        );
+        assert_eq!(summary.synchronized_slots, 20, "{name}");
+        assert_eq!(summary.containment_outside, 0, "{name}");
+        assert!(summary.containment_checks > 0, "{name}");
+    }
+}
+
+#[test]
+fn a_vehicle_killed_and_restarted_rejoins_soundly_and_resynchronizes() {
+    // Vehicle 2 is killed with SIGKILL before slot 4 and restarted (a new
+    // process, `Node::join`) at slot 7; loss-tolerant mode.
+    let opts = RunOptions {
+        loss_tolerant: true,
+        ..auv(12)
+    };
+    let (records, summary) = launch("restart", &opts, &["--restart", "2:4:7"]);
+    assert_eq!(summary.rejoined, vec![2]);
+    assert_eq!(summary.containment_outside, 0);
+    let reporting: Vec<Vec<usize>> = records
+        .iter()
+        .map(|r| r.vehicles.iter().map(|v| v.vehicle).collect())
+        .collect();
+    assert_eq!(reporting[3], vec![0, 1, 3], "vehicle 2 reported while down");
+    assert_eq!(reporting[6], vec![0, 1, 2, 3], "vehicle 2 did not rejoin");
+    assert!(records.last().unwrap().synchronized, "no resynchronization");
+    let restart = Restart {
+        vehicle: 2,
+        down_from: 4,
+        up_at: Some(7),
+        own_radius: 1.0,
+        area: ([0.0, 0.0], 100.0),
+    };
+    assert_same(&over_zenoh(&records), &in_process(&opts, vec![restart]));
 }

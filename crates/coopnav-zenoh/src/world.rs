@@ -6,8 +6,9 @@
 //! `seed ^ LINK_SALT`) and the same order of draws, so that a lock-step run
 //! over Zenoh gives bit for bit the in-process harness's `x̂`, inputs and
 //! sets. Supported: single-integrator truth, uniform noise, independent loss
-//! (`--loss`); not (yet) the harness's fault injection, noise extremes,
-//! bursts, corruption, late frames or restarts.
+//! (`--loss`), vehicles that never start and vehicles killed and restarted
+//! ([`WorldOptions::restarts`]); not (yet) the harness's fault injection,
+//! noise extremes, bursts, corruption or late frames.
 //!
 //! # Frames go through the world
 //! Vehicles publish their frames on `coopnav/<fleet>/frame/<vehicle>`; the
@@ -381,7 +382,9 @@ impl World {
                 }
             }
             Ok(ToWorld::Report(rep)) => {
-                if rep.k == self.k && from == Some(rep.vehicle) {
+                // Only this slot's report of a live vehicle, on its own key.
+                let known = rep.vehicle < self.n() && self.live[rep.vehicle];
+                if known && rep.k == self.k && from == Some(rep.vehicle) {
                     if let Some(set) = &rep.set_json {
                         self.summary.set_json_bytes += set.len() as u64;
                     }

@@ -110,6 +110,9 @@ pub struct VehicleRecord {
     /// Containment of the truth in the fleet set, when checked:
     /// `inside`, `outside` or `undecided`.
     pub contains: Option<String>,
+    /// Bounds `[inner, outer]` on the area of the vehicle's own position set
+    /// `[m²]`, when its set was checked (relative gap ≤ 5 %, ≤ 64 directions).
+    pub own_area: Option<[f64; 2]>,
     /// The slot's events.
     pub events: EventCountsRecord,
     /// Wall time of the node's step `[µs]`.
@@ -200,6 +203,8 @@ pub struct Summary {
     pub containment_outside: u64,
     /// Checks that were undecided (a boundary case).
     pub containment_undecided: u64,
+    /// Per vehicle, the last own-position area bounds `(vehicle, [inner, outer])`.
+    pub final_areas: Vec<(usize, [f64; 2])>,
     /// Slots where every reporting vehicle held the same `x̂` and inputs.
     pub synchronized_slots: u64,
     /// Slots where they differed while every one claimed to be in sync.
@@ -686,13 +691,31 @@ impl World {
         let x: Vec<f64> = now.iter().flatten().copied().collect();
         let mut records = Vec::new();
         for rep in self.reports.values() {
-            let contains = match &rep.set_json {
+            let set = rep
+                .set_json
+                .as_ref()
+                .map(|json| serde_json::from_slice::<Ccg>(json).map_err(|e| e.to_string()));
+            let i = rep.vehicle;
+            let own_area = match &set {
+                Some(Ok(set)) => set
+                    .project(&[2 * i, 2 * i + 1])
+                    .and_then(|own| own.area_bounds(0.05, 64))
+                    .ok()
+                    .map(|a| [a.inner, a.outer]),
+                _ => None,
+            };
+            if let Some(a) = own_area {
+                match self.summary.final_areas.iter_mut().find(|(v, _)| *v == i) {
+                    Some(entry) => entry.1 = a,
+                    None => self.summary.final_areas.push((i, a)),
+                }
+            }
+            let contains = match set {
                 None => None,
-                Some(json) => {
+                Some(set) => {
                     self.summary.containment_checks += 1;
-                    let verdict = serde_json::from_slice::<Ccg>(json)
-                        .map_err(|e| e.to_string())
-                        .and_then(|set| set.contains_point(&x).map_err(|e| e.to_string()));
+                    let verdict =
+                        set.and_then(|set| set.contains_point(&x).map_err(|e| e.to_string()));
                     Some(match verdict {
                         Ok(Containment::Outside) => {
                             self.summary.containment_outside += 1;
@@ -730,6 +753,7 @@ impl World {
                 n_constraints: rep.n_constraints,
                 in_sync: rep.in_sync,
                 contains,
+                own_area,
                 events,
                 step_micros: rep.step_micros,
             });
@@ -859,6 +883,18 @@ pub fn print_summary(s: &Summary, n: usize) {
         "containment: {} checks, {} outside, {} undecided",
         s.containment_checks, s.containment_outside, s.containment_undecided
     );
+    if !s.final_areas.is_empty() {
+        let mut areas = s.final_areas.clone();
+        areas.sort_by_key(|(v, _)| *v);
+        let list: Vec<String> = areas
+            .iter()
+            .map(|(v, a)| format!("{v}: {:.3}–{:.3}", a[0], a[1]))
+            .collect();
+        println!(
+            "own-position areas at the last check [m²]: {}",
+            list.join(", ")
+        );
+    }
     println!(
         "synchronization: {}/{} slots bit-identical, {} unreported desynchronizations, {} desync events",
         s.synchronized_slots, s.slots, s.unreported_desync, s.events.desynchronized

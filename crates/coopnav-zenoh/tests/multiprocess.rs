@@ -147,6 +147,13 @@ fn lock_step_run_matches_the_in_process_harness_bit_for_bit() {
     assert_eq!(summary.frames_published, 8);
     assert!(summary.frame_bytes_in > 0);
     assert_eq!(summary.processes.len(), 5);
+    assert_eq!(summary.final_areas.len(), 4);
+    assert!(
+        summary
+            .final_areas
+            .iter()
+            .all(|(_, a)| 0.0 < a[1] && a[0] <= a[1])
+    );
 }
 
 #[test]

@@ -1000,58 +1000,36 @@ impl Node {
             self.authoritative = true;
         }
 
-        // 4. Local measurements.
+        // 4. Local measurements (relative ones only in the cooperative variants).
         let bounds = self.config.bounds;
         for m in &input.measurements {
-            match *m {
-                Measurement::RangeBearingTo { other, y } => {
-                    if !cooperative {
-                        continue;
-                    }
-                    let Some(set) = self.measurement_set(
-                        range_bearing_set(&y, &bounds.range_bearing, family),
-                        FaultSource::RangeBearing,
-                        &mut events,
-                    ) else {
-                        continue;
-                    };
-                    let r = relative_selector(self.id, other, n);
-                    updates.push((r, set, FaultSource::RangeBearing));
+            let (r, set, source) = match *m {
+                Measurement::RangeBearingTo { other, y } if cooperative => (
+                    relative_selector(self.id, other, n),
+                    range_bearing_set(&y, &bounds.range_bearing, family),
+                    FaultSource::RangeBearing,
+                ),
+                Measurement::RangeBearingOwn { y } => (
+                    selector(self.id, n),
+                    range_bearing_set(&y, &bounds.range_bearing, family),
+                    FaultSource::RangeBearing,
+                ),
+                Measurement::Position { y } => (
+                    selector(self.id, n),
+                    position_set(&y, bounds.gps_radius, family),
+                    FaultSource::Position,
+                ),
+                Measurement::RelativePosition { other, y } if cooperative => (
+                    relative_selector(self.id, other, n),
+                    position_set(&y, bounds.relative_radius, family),
+                    FaultSource::Position,
+                ),
+                Measurement::RangeBearingTo { .. } | Measurement::RelativePosition { .. } => {
+                    continue;
                 }
-                Measurement::RangeBearingOwn { y } => {
-                    let Some(set) = self.measurement_set(
-                        range_bearing_set(&y, &bounds.range_bearing, family),
-                        FaultSource::RangeBearing,
-                        &mut events,
-                    ) else {
-                        continue;
-                    };
-                    updates.push((selector(self.id, n), set, FaultSource::RangeBearing));
-                }
-                Measurement::Position { y } => {
-                    let Some(set) = self.measurement_set(
-                        position_set(&y, bounds.gps_radius, family),
-                        FaultSource::Position,
-                        &mut events,
-                    ) else {
-                        continue;
-                    };
-                    updates.push((selector(self.id, n), set, FaultSource::Position));
-                }
-                Measurement::RelativePosition { other, y } => {
-                    if !cooperative {
-                        continue;
-                    }
-                    let Some(set) = self.measurement_set(
-                        position_set(&y, bounds.relative_radius, family),
-                        FaultSource::Position,
-                        &mut events,
-                    ) else {
-                        continue;
-                    };
-                    let r = relative_selector(self.id, other, n);
-                    updates.push((r, set, FaultSource::Position));
-                }
+            };
+            if let Some(set) = self.measurement_set(set, source, &mut events) {
+                updates.push((r, set, source));
             }
         }
 

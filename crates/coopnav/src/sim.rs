@@ -484,8 +484,9 @@ fn draw_position(p: [f64; 2], radius: f64, mode: NoiseMode, rng: &mut StdRng) ->
     }
 }
 
-/// Runs `work` on every item, on up to `threads` scoped threads.
-fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut T) + Sync) {
+/// Runs `work` on every item, on up to `threads` scoped threads (each item
+/// is taken by exactly one thread; results do not depend on the count).
+pub fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut T) + Sync) {
     if threads <= 1 || items.len() <= 1 {
         items.iter_mut().for_each(work);
         return;
@@ -516,6 +517,34 @@ struct StepJob<'a> {
     target: &'a mut Node,
     input: Option<SlotInput>,
     out: Option<Result<SlotOutput, NodeError>>,
+}
+
+/// Steps every job's node on up to `threads` threads and returns
+/// `(fleet, node, output)` in job order.
+fn run_jobs<E: std::error::Error + 'static>(
+    mut jobs: Vec<StepJob<'_>>,
+    threads: usize,
+    k: u64,
+) -> Result<Vec<(usize, usize, SlotOutput)>, SimError<E>> {
+    par_for_each(&mut jobs, threads, |job| {
+        if let Some(input) = job.input.take() {
+            job.out = Some(job.target.step(input));
+        }
+    });
+    jobs.into_iter()
+        .map(|job| {
+            let out = job
+                .out
+                .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
+                .map_err(|source| SimError::Node {
+                    fleet: job.fleet,
+                    node: job.node,
+                    k,
+                    source,
+                })?;
+            Ok((job.fleet, job.node, out))
+        })
+        .collect()
 }
 
 impl SimFleet<SingleIntegrator> {
@@ -800,28 +829,14 @@ impl<D: Dynamics> SimFleet<D> {
                 });
             }
         }
-        par_for_each(&mut jobs, threads, |job| {
-            if let Some(input) = job.input.take() {
-                job.out = Some(job.target.step(input));
-            }
-        });
-        for job in jobs {
-            let out = job
-                .out
-                .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
-                .map_err(|source| SimError::Node {
-                    fleet: job.fleet,
-                    node: s,
-                    k,
-                    source,
-                })?;
-            frames[job.fleet] = out.broadcast.clone().map(|mut b| {
+        for (f, node, out) in run_jobs(jobs, threads, k)? {
+            frames[f] = out.broadcast.clone().map(|mut b| {
                 if corrupt_all {
                     b.truncate(b.len() / 2);
                 }
                 b
             });
-            report.outputs[job.fleet].push((s, out));
+            report.outputs[f].push((node, out));
         }
         let mut late_next: Vec<Vec<Vec<u8>>> = vec![Vec::new(); n];
         let mut jobs: Vec<StepJob<'_>> = Vec::new();
@@ -868,22 +883,8 @@ impl<D: Dynamics> SimFleet<D> {
                 });
             }
         }
-        par_for_each(&mut jobs, threads, |job| {
-            if let Some(input) = job.input.take() {
-                job.out = Some(job.target.step(input));
-            }
-        });
-        for job in jobs {
-            let out = job
-                .out
-                .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
-                .map_err(|source| SimError::Node {
-                    fleet: job.fleet,
-                    node: job.node,
-                    k,
-                    source,
-                })?;
-            if job.fleet == 0 {
+        for (f, node, out) in run_jobs(jobs, threads, k)? {
+            if f == 0 {
                 let rejected = out
                     .events
                     .iter()
@@ -896,11 +897,11 @@ impl<D: Dynamics> SimFleet<D> {
                 self.counters.rejected_messages += rejected;
                 if !missing {
                     self.counters.delivered_messages += 1;
-                } else if frames[0].is_none() || deliveries[job.node] == Delivery::Lost {
+                } else if frames[0].is_none() || deliveries[node] == Delivery::Lost {
                     self.counters.lost_messages += 1;
                 }
             }
-            report.outputs[job.fleet].push((job.node, out));
+            report.outputs[f].push((node, out));
         }
         self.late = late_next;
         for outputs in &mut report.outputs {

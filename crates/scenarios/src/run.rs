@@ -40,12 +40,11 @@
 //! the thread count.
 
 use std::sync::Arc;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use ccg_core::Containment;
-use coopnav::sim::{Dynamics, Sensors, SimCounters, SimError, SimFleet, SimSetup};
+use coopnav::sim::{Dynamics, Sensors, SimCounters, SimError, SimFleet, SimSetup, par_for_each};
 use coopnav::{FaultSource, Node, NodeError, NodeEvent, SlotOutput, Variant, broadcaster};
 use rand::Rng;
 use serde::Serialize;
@@ -431,32 +430,6 @@ impl Dynamics for VehicleDynamics {
         self.clock.fetch_add(ns, Ordering::Relaxed);
         r
     }
-}
-
-/// Runs `work` on every item, on up to `threads` scoped threads.
-fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut T) + Sync) {
-    if threads <= 1 || items.len() <= 1 {
-        items.iter_mut().for_each(work);
-        return;
-    }
-    let workers = threads.min(items.len());
-    let queue = Mutex::new(items.iter_mut());
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                loop {
-                    let next = match queue.lock() {
-                        Ok(mut q) => q.next(),
-                        Err(_) => None,
-                    };
-                    match next {
-                        Some(item) => work(item),
-                        None => break,
-                    }
-                }
-            });
-        }
-    });
 }
 
 struct QueryJob<'a> {

@@ -5,7 +5,7 @@
 //! `A ∈ ℝ^{2(n−1)×2}`, and `b ∈ ℝ^{2(n−1)}`", and counts `6n − 4` numbers. The
 //! four listed sizes add up to `10n − 4`, so the listing is not literal; the count
 //! is met exactly by the **H-representation** of the reduced polygon
-//! `X^send = ord_red(C^i X, n)` (math notes §5):
+//! `X^send = ord_red(C^i X, n)` (`docs/results.md`, interpretation 6):
 //!
 //! * `2m = 4n − 4` numbers: the unit normals `n_k` (the paper's "`A ∈ ℝ^{2(n−1)×2}`"),
 //! * `m = 2n − 2` numbers: the offsets `o_k` (the paper's "`b`"),

@@ -34,7 +34,7 @@
 //!    from every line of one half-open arc of length `π` (every bounded choice
 //!    has a line there), returns the **minimum-area choice among the candidate
 //!    lines** in `O(K³ m)` (cf. Aggarwal, Chang & Yap, 1985, for the exact
-//!    minimum-area circumscribed `m`-gon). The greedy rule of the math notes
+//!    minimum-area circumscribed `m`-gon). The greedy rule used here
 //!    (drop the line whose removal adds the smallest triangle) is
 //!    [`Selection::Greedy`]; a fixed template of `m` uniform directions is
 //!    [`Selection::Uniform`] (for comparison only).
@@ -645,7 +645,7 @@ pub enum Selection {
     /// The minimum-area subset of the candidate lines (cyclic dynamic programme). Default.
     Optimal,
     /// Greedy edge removal: repeatedly drop the line whose removal adds the
-    /// smallest triangle (math notes §4.2).
+    /// smallest triangle (greedy edge removal).
     Greedy,
     /// A fixed template of `sides` uniformly spaced directions (no adaptation;
     /// for comparison only, it is far too loose for thin sets).

@@ -175,7 +175,7 @@ proptest! {
 
 #[test]
 fn auv_sliver_adapted_hexagon_vs_uniform() {
-    // ρ ∈ [7.06, 7.08] m, bearing 45° ± 10°: area 0.2250 m² (math notes §3.2).
+    // ρ ∈ [7.06, 7.08] m, bearing 45° ± 10°: area 0.2250 m² ([Silvestre22], the convex hull of the annular sector).
     let set = fixtures::auv_sliver(45f64.to_radians());
     let truth = fixtures::range_bearing_area(7.06, 7.08, 20f64.to_radians());
     assert!((truth - 0.2250).abs() < 5e-4);

@@ -30,7 +30,7 @@ use crate::error::{CcgError, Result, ensure_finite};
 /// point.
 ///
 /// # Caution: the paper's GPS noise
-/// Eq. (19) bounds `‖v^p‖` (read as ℓ2), but the experiments of Sec. 4.1 state
+/// Eq. (19) bounds `‖v^p‖` (read as ℓ2), but the experiments of Sec. 3.1 state
 /// `‖v^p_k‖_∞ ≤ 0.1`. For ℓ∞-bounded noise the exact set is the box
 /// ([`SetFamily::ConstrainedZonotope`] with the same `radius`, or
 /// [`Ccg::ball_linf`]); an ℓ2 ball of radius `p_u` would **not** contain it —

@@ -113,7 +113,7 @@ pub struct RangeBearingNoise {
 
 impl RangeBearingNoise {
     /// Symmetric bounds `|v^r| ≤ range`, `|v^b| ≤ bearing` — the paper's
-    /// experiments: `symmetric(0.01, 10°)` (AUVs, Sec. 4.1) and
+    /// experiments: `symmetric(0.01, 10°)` (AUVs, Sec. 3.1) and
     /// `symmetric(0.01, 30°)` (drones, Sec. 4.2). Negative arguments give
     /// bounds that [`RangeBearingNoise::validate`] rejects.
     ///
@@ -389,7 +389,7 @@ fn scale(r: f64, u: [f64; 2]) -> [f64; 2] {
 /// position is consistent with the measurement).
 ///
 /// # Examples
-/// The AUV case of the paper (Sec. 4.1; `ρ ≈ 7.07 m`, `r = ±0.01`, `b = ±10°`):
+/// The AUV case of the paper (Sec. 3.1; `ρ ≈ 7.07 m`, `r = ±0.01`, `b = ±10°`):
 /// ```
 /// use ccg_core::Containment;
 /// use ccg_core::measure::{RangeBearing, RangeBearingNoise, SetFamily, range_bearing_set,

@@ -8,7 +8,7 @@ use ccg_core::{Ccg, IntervalHull};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
-/// Range–bearing measurement set (math notes §3.2) around the origin:
+/// Range–bearing measurement set ([Silvestre22], the convex hull of the annular sector) around the origin:
 /// `conv{ρ u(α) : ρ ∈ [ρ_min, ρ_max], α ∈ [α_min, α_max]}` as the trapezoid
 /// `M x ≤ m` (Thm. 1) intersected with the disc of radius `ρ_max`, `0 < Δ < π`.
 pub fn range_bearing(rho_min: f64, rho_max: f64, alpha_min: f64, alpha_max: f64) -> Ccg {
@@ -51,7 +51,7 @@ pub fn range_bearing(rho_min: f64, rho_max: f64, alpha_min: f64, alpha_max: f64)
         .expect("range-bearing set")
 }
 
-/// Area of `conv(sector)`: `(Δ/2)ρ_max² − ½ρ_min² sin Δ` (math notes §3.2).
+/// Area of `conv(sector)`: `(Δ/2)ρ_max² − ½ρ_min² sin Δ` ([Silvestre22], the convex hull of the annular sector).
 pub fn range_bearing_area(rho_min: f64, rho_max: f64, delta: f64) -> f64 {
     0.5 * delta * rho_max * rho_max - 0.5 * rho_min * rho_min * delta.sin()
 }

@@ -332,8 +332,8 @@ pub struct SimCounters {
     pub delivered_messages: usize,
     /// Frames lost by the link (or never sent: the broadcaster was down).
     pub lost_messages: usize,
-    /// Slot-node pairs where live nodes' controller states differed while
-    /// every one of them claimed to be synchronized (must stay 0).
+    /// Slots where two live nodes that both claimed to be synchronized held
+    /// different controller states (must stay 0).
     pub unreported_desync: usize,
     /// Slots where every live node of the driving fleet held the same state.
     pub synchronized_slots: usize,
@@ -925,10 +925,18 @@ impl<D: Dynamics> SimFleet<D> {
         };
         let Some(first) = live.first() else { return };
         let reference = bits(first);
-        let same = live.iter().all(|n| bits(n) == reference);
-        if same {
+        if live.iter().all(|n| bits(n) == reference) {
             self.counters.synchronized_slots += 1;
-        } else if live.iter().all(|n| n.in_sync()) {
+        }
+        // Every node that claims to be synchronized must hold the same state
+        // as every other that claims it (docs/loss-tolerance.md, the claim of
+        // section 3); a difference among them went unreported.
+        let claiming: Vec<Vec<u64>> = live
+            .iter()
+            .filter(|n| n.in_sync())
+            .map(|n| bits(n))
+            .collect();
+        if claiming.windows(2).any(|w| w[0] != w[1]) {
             self.counters.unreported_desync += 1;
         }
     }

@@ -390,6 +390,9 @@ pub struct SlotReport {
     pub outputs: Vec<Vec<(usize, SlotOutput)>>,
     /// The inputs the vehicles applied over slot `k − 1 → k`.
     pub applied: Vec<[f64; 2]>,
+    /// `step_seconds[f]`: `(node, wall time of its Node::step)` of fleet `f`,
+    /// for benchmarks (meaningful with `threads = 1`).
+    pub step_seconds: Vec<Vec<(usize, f64)>>,
 }
 
 /// What a receiver's link did with one frame.
@@ -517,18 +520,24 @@ struct StepJob<'a> {
     target: &'a mut Node,
     input: Option<SlotInput>,
     out: Option<Result<SlotOutput, NodeError>>,
+    seconds: f64,
 }
 
+/// One stepped job: `(fleet, node, output, seconds)`.
+type Stepped = (usize, usize, SlotOutput, f64);
+
 /// Steps every job's node on up to `threads` threads and returns
-/// `(fleet, node, output)` in job order.
+/// `(fleet, node, output, seconds)` in job order.
 fn run_jobs<E: std::error::Error + 'static>(
     mut jobs: Vec<StepJob<'_>>,
     threads: usize,
     k: u64,
-) -> Result<Vec<(usize, usize, SlotOutput)>, SimError<E>> {
+) -> Result<Vec<Stepped>, SimError<E>> {
     par_for_each(&mut jobs, threads, |job| {
         if let Some(input) = job.input.take() {
+            let t0 = std::time::Instant::now();
             job.out = Some(job.target.step(input));
+            job.seconds = t0.elapsed().as_secs_f64();
         }
     });
     jobs.into_iter()
@@ -542,7 +551,7 @@ fn run_jobs<E: std::error::Error + 'static>(
                     k,
                     source,
                 })?;
-            Ok((job.fleet, job.node, out))
+            Ok((job.fleet, job.node, out, job.seconds))
         })
         .collect()
 }
@@ -810,6 +819,7 @@ impl<D: Dynamics> SimFleet<D> {
             k,
             outputs: vec![Vec::new(); self.fleets.len()],
             applied: applied.clone(),
+            step_seconds: vec![Vec::new(); self.fleets.len()],
         };
         let n_fleets = self.fleets.len();
         let mut frames: Vec<Option<Vec<u8>>> = vec![None; n_fleets];
@@ -826,10 +836,12 @@ impl<D: Dynamics> SimFleet<D> {
                     target: node,
                     input: Some(input),
                     out: None,
+                    seconds: 0.0,
                 });
             }
         }
-        for (f, node, out) in run_jobs(jobs, threads, k)? {
+        for (f, node, out, secs) in run_jobs(jobs, threads, k)? {
+            report.step_seconds[f].push((node, secs));
             frames[f] = out.broadcast.clone().map(|mut b| {
                 if corrupt_all {
                     b.truncate(b.len() / 2);
@@ -880,10 +892,12 @@ impl<D: Dynamics> SimFleet<D> {
                     target: node,
                     input: Some(input),
                     out: None,
+                    seconds: 0.0,
                 });
             }
         }
-        for (f, node, out) in run_jobs(jobs, threads, k)? {
+        for (f, node, out, secs) in run_jobs(jobs, threads, k)? {
+            report.step_seconds[f].push((node, secs));
             if f == 0 {
                 let rejected = out
                     .events
@@ -906,6 +920,9 @@ impl<D: Dynamics> SimFleet<D> {
         self.late = late_next;
         for outputs in &mut report.outputs {
             outputs.sort_by_key(|(i, _)| *i);
+        }
+        for times in &mut report.step_seconds {
+            times.sort_by_key(|(i, _)| *i);
         }
         self.check_sync();
         self.k = k;

@@ -1,0 +1,103 @@
+//! Steady-state slot cost of a long mission (issue 10, item 1): the paper's
+//! AUV configuration (N = 4, n_max = 100, n_transmit = 4, CCG) warmed to
+//! k = 40 and k = 120 (the fleet set reduced at least once), then one
+//! receiver's and the broadcaster's `Node::step` of slot k + 1, each on a
+//! fresh clone of the warmed node (the clone is outside the measurement).
+//!
+//! `cargo bench -p coopnav --bench long_mission`
+//!
+//! The per-window table over k = 1…400 (median and maximum of every step,
+//! reduction share, own-set areas) is the example:
+//! `cargo run --release -p coopnav --example long_mission -- 4 400 1`.
+
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
+
+use coopnav::Variant;
+use coopnav::sim::{SimFleet, SimSetup};
+
+fn warmed(setup: SimSetup, warm: usize) -> Vec<coopnav::Node> {
+    let mut fleet = SimFleet::new(setup).expect("valid setup");
+    for _ in 0..warm {
+        fleet.step().expect("step");
+    }
+    fleet.nodes().into_iter().cloned().collect()
+}
+
+fn bench_long_mission(c: &mut Criterion) {
+    let mut group = c.benchmark_group("long_mission");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(3));
+    for warm in [40, 120] {
+        let mut setup = SimSetup::auv_paper(Variant::Ccg, 1);
+        setup.threads = 1;
+        let n = setup.config.n_vehicles;
+        let nodes = warmed(setup, warm);
+        let k = nodes[0].slot() + 1;
+        let s = coopnav::broadcaster(k, n);
+        let label = format!(
+            "auv_n4_k{warm}_ng{}",
+            nodes
+                .iter()
+                .map(|node| node.fleet_set().n_generators())
+                .max()
+                .unwrap_or(0)
+        );
+        let mut sender = nodes[s].clone();
+        let out = sender
+            .step(coopnav::SlotInput {
+                k,
+                ..Default::default()
+            })
+            .expect("broadcast");
+        let frame = out.broadcast.expect("a broadcast");
+        let receiver = (s + 1) % n;
+        let rel = {
+            let a = nodes[receiver].x_hat()[receiver];
+            let b = nodes[receiver].x_hat()[s];
+            [a[0] - b[0], a[1] - b[1]]
+        };
+        let y = ccg_core::measure::RangeBearing::of_position(rel);
+        group.bench_function(format!("{label}/receive"), |bench| {
+            bench.iter_batched(
+                || nodes[receiver].clone(),
+                |mut node| {
+                    black_box(
+                        node.step(coopnav::SlotInput {
+                            k,
+                            received: vec![frame.clone()],
+                            measurements: vec![coopnav::Measurement::RangeBearingTo {
+                                other: s,
+                                y,
+                            }],
+                            applied_inputs: None,
+                        })
+                        .is_ok(),
+                    )
+                },
+                BatchSize::LargeInput,
+            )
+        });
+        group.bench_function(format!("{label}/broadcast"), |bench| {
+            bench.iter_batched(
+                || nodes[s].clone(),
+                |mut node| {
+                    black_box(
+                        node.step(coopnav::SlotInput {
+                            k,
+                            ..Default::default()
+                        })
+                        .is_ok(),
+                    )
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_long_mission);
+criterion_main!(benches);

@@ -546,6 +546,16 @@ impl Node {
     pub fn inputs(&self) -> &[[f64; 2]] {
         &self.inputs
     }
+    /// The controller state `(x̂, u)` as raw bits: two nodes are synchronized
+    /// exactly when these are equal.
+    pub fn controller_bits(&self) -> Vec<u64> {
+        self.x_hat
+            .iter()
+            .chain(&self.inputs)
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect()
+    }
     /// Skipped updates so far.
     pub fn faults(&self) -> FaultCounts {
         self.faults

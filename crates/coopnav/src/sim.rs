@@ -932,17 +932,9 @@ impl<D: Dynamics> SimFleet<D> {
     /// Compares the live nodes' controller states of the driving fleet.
     fn check_sync(&mut self) {
         let live: Vec<&Node> = self.fleets[0].iter().flatten().collect();
-        let bits = |n: &Node| -> Vec<u64> {
-            n.x_hat()
-                .iter()
-                .chain(n.inputs())
-                .flatten()
-                .map(|v| v.to_bits())
-                .collect()
-        };
         let Some(first) = live.first() else { return };
-        let reference = bits(first);
-        if live.iter().all(|n| bits(n) == reference) {
+        let reference = first.controller_bits();
+        if live.iter().all(|n| n.controller_bits() == reference) {
             self.counters.synchronized_slots += 1;
         }
         // Every node that claims to be synchronized must hold the same state
@@ -951,7 +943,7 @@ impl<D: Dynamics> SimFleet<D> {
         let claiming: Vec<Vec<u64>> = live
             .iter()
             .filter(|n| n.in_sync())
-            .map(|n| bits(n))
+            .map(|n| n.controller_bits())
             .collect();
         if claiming.windows(2).any(|w| w[0] != w[1]) {
             self.counters.unreported_desync += 1;
@@ -961,17 +953,9 @@ impl<D: Dynamics> SimFleet<D> {
     /// Whether the live driving-fleet nodes hold bit-identical `x̂` and inputs.
     pub fn synchronized(&self) -> bool {
         let live: Vec<&Node> = self.fleets[0].iter().flatten().collect();
-        let bits = |n: &Node| -> Vec<u64> {
-            n.x_hat()
-                .iter()
-                .chain(n.inputs())
-                .flatten()
-                .map(|v| v.to_bits())
-                .collect()
-        };
         live.first().is_none_or(|f| {
-            let r = bits(f);
-            live.iter().all(|n| bits(n) == r)
+            let r = f.controller_bits();
+            live.iter().all(|n| n.controller_bits() == r)
         })
     }
 

@@ -651,16 +651,6 @@ fn build_vehicles(
         .collect()
 }
 
-/// The bits of a node's controller state (`x̂` and inputs).
-fn state_bits(n: &Node) -> Vec<u64> {
-    n.x_hat()
-        .iter()
-        .chain(n.inputs())
-        .flatten()
-        .map(|v| v.to_bits())
-        .collect()
-}
-
 /// Runs `cfg` with `options`, calling `progress` after every slot.
 ///
 /// The link and synchronization mode come from `cfg.link`.
@@ -789,8 +779,8 @@ pub fn run(
             }
             for (f, fleet) in fleets.iter_mut().enumerate() {
                 let nodes: Vec<&Node> = (0..n).filter_map(|i| sim.node(f, i)).collect();
-                let reference = nodes.first().map(|n| state_bits(n));
-                let same = nodes.iter().all(|n| Some(state_bits(n)) == reference);
+                let reference = nodes.first().map(|n| n.controller_bits());
+                let same = nodes.iter().all(|n| Some(n.controller_bits()) == reference);
                 let rec = &mut fleet.record;
                 if same {
                     rec.link.synchronized_slots += 1;

@@ -937,6 +937,10 @@ impl Node {
                         let mut history: Vec<[f64; 2]> = (k.saturating_sub(t.history as u64)..k)
                             .rev()
                             .map_while(|slot| t.book.get(self.id, slot))
+                            // Only values an f32 carries exactly: a receiver
+                            // takes them as exact (a joiner's prior input,
+                            // say, need not be one).
+                            .take_while(|u| u.iter().all(|&v| frame::round_f32(v) == v))
                             .collect();
                         history.reverse();
                         let sync = SyncData::State {

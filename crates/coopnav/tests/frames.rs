@@ -231,3 +231,27 @@ proptest! {
         prop_assert!(frame::decode(&config, 1, &longer).is_err());
     }
 }
+
+#[test]
+fn a_frame_reports_only_inputs_an_f32_carries_exactly() {
+    // A joiner whose vehicle applied an input that is not an f32: its frame
+    // must not report that input (receivers would take it as exact).
+    let config = FleetConfig::auv_paper(Variant::Ccg).loss_tolerant();
+    let prior = coopnav::JoinPrior {
+        k: 0,
+        boxes: vec![([0.0, 0.0], 20.0); 4],
+        own_input: [0.1, 0.2],
+    };
+    let mut node = Node::join(0, config.clone(), &prior).unwrap();
+    let out = node
+        .step(SlotInput {
+            k: 1,
+            ..SlotInput::default()
+        })
+        .unwrap();
+    let frame = frame::decode(&config, 1, &out.broadcast.unwrap()).unwrap();
+    let frame::SyncData::State { history, .. } = frame.sync else {
+        panic!("a loss-tolerant frame");
+    };
+    assert!(history.is_empty(), "{history:?}");
+}

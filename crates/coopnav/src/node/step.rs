@@ -1,0 +1,281 @@
+//! One slot: [`Node::step`] checks its input, runs the steps in the order
+//! of the type docs of [`Node`] (predict, broadcast or receive, measure,
+//! reduce, control) and leaves the node unchanged if one of them fails.
+
+use ccg_core::Ccg;
+use ccg_core::measure::{position_set, range_bearing_set};
+use ccg_reduce::nd::reduce_outer;
+
+use super::faults::Update;
+use super::rate_limit::round_all;
+use super::sets::{hull_box, relative_selector, selector, vehicles_of};
+use super::{DesyncCause, FaultSource, Measurement, Node, NodeEvent, SlotInput, SlotOutput};
+use crate::error::{NodeError, Result};
+use crate::formation::formation_inputs;
+use crate::tdma::broadcaster;
+
+impl Node {
+    /// Runs slot `k` (see the type docs for the order of steps).
+    ///
+    /// # Errors
+    /// [`NodeError::SlotOutOfOrder`], [`NodeError::Input`] for measurements
+    /// about unknown vehicles or malformed inputs (the node is unchanged), and
+    /// [`NodeError::Core`]/[`NodeError::Reduce`] if the set algebra fails with
+    /// no sound fallback (the node is then unchanged as well).
+    pub fn step(&mut self, input: SlotInput) -> Result<SlotOutput> {
+        self.validate_input(&input)?;
+        let backup = self.clone();
+        match self.step_inner(input) {
+            Ok(out) => Ok(out),
+            Err(e) => {
+                *self = backup;
+                Err(e)
+            }
+        }
+    }
+
+    fn validate_input(&self, input: &SlotInput) -> Result<()> {
+        if input.k != self.k + 1 {
+            return Err(NodeError::SlotOutOfOrder {
+                expected: self.k + 1,
+                got: input.k,
+            });
+        }
+        if let Some(u) = &input.applied_inputs
+            && (u.len() != self.config.n_vehicles || u.iter().flatten().any(|v| !v.is_finite()))
+        {
+            return Err(NodeError::Input(format!(
+                "applied inputs need {} finite entries",
+                self.config.n_vehicles
+            )));
+        }
+        for m in &input.measurements {
+            let values = match m {
+                Measurement::RangeBearingTo { y, .. } | Measurement::RangeBearingOwn { y } => {
+                    [y.range, y.bearing]
+                }
+                Measurement::Position { y } | Measurement::RelativePosition { y, .. } => *y,
+            };
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(NodeError::Input(
+                    "a measurement with NaN or an infinity".into(),
+                ));
+            }
+            match m {
+                Measurement::RangeBearingTo { other, .. }
+                | Measurement::RelativePosition { other, .. } => {
+                    self.check_vehicle(*other)?;
+                    if *other == self.id {
+                        return Err(NodeError::Input("a relative measurement to oneself".into()));
+                    }
+                }
+                Measurement::RangeBearingOwn { .. } | Measurement::Position { .. } => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn step_inner(&mut self, input: SlotInput) -> Result<SlotOutput> {
+        let n = self.config.n_vehicles;
+        let k = input.k;
+        let dt = self.config.dt;
+        let cooperative = self.config.variant.cooperative();
+        let mut events = Vec::new();
+        let s = broadcaster(k, n);
+
+        let frame = if cooperative {
+            self.accept_frame(&input, s, &mut events)
+        } else {
+            None
+        };
+        if cooperative && s != self.id && frame.is_none() {
+            events.push(NodeEvent::MessageMissing { k, from: s });
+        }
+        let u_prev = input
+            .applied_inputs
+            .clone()
+            .unwrap_or_else(|| self.inputs.clone());
+
+        // 1. Predict: X ← X ⊕ W + Δt u_{k−1} (loss-tolerant: input intervals).
+        let replay = if self.tolerant.is_some() {
+            self.predict_tolerant(
+                k,
+                s,
+                input.applied_inputs.as_deref(),
+                frame.as_ref(),
+                &mut events,
+            )?
+        } else {
+            self.predict(&u_prev)?;
+            None
+        };
+        for (p, u) in self.x_hat.iter_mut().zip(&u_prev) {
+            p[0] += dt * u[0];
+            p[1] += dt * u[1];
+        }
+
+        // 2./3. Broadcast or receive.
+        let mut broadcast = None;
+        let mut updates: Vec<Update> = Vec::new();
+        let mut next_inputs: Option<Vec<[f64; 2]>> = None;
+        // Whether `next_inputs` is a received frame's state.
+        let mut adopted = false;
+        if cooperative && s == self.id {
+            let sent = self.broadcast(k, &u_prev, &mut events)?;
+            broadcast = sent.bytes;
+            next_inputs = sent.inputs;
+        } else if let Some(f) = &frame {
+            let (update, state) = self.receive(k, s, f, &u_prev, &mut events)?;
+            updates.push(update);
+            adopted = state.is_some();
+            next_inputs = state;
+        } else if cooperative && self.in_sync {
+            events.push(NodeEvent::Desynchronized {
+                k,
+                cause: DesyncCause::MissedFrame,
+            });
+            self.in_sync = false;
+        }
+        // A joiner that heard no authoritative frame for a full round takes
+        // authority itself (so that a fleet of joiners still synchronizes).
+        if !self.authoritative && k >= self.joined_at + n as u64 {
+            self.authoritative = true;
+        }
+
+        // 4. Local measurements (relative ones only in the cooperative variants).
+        updates.extend(self.measurement_updates(&input.measurements, &mut events));
+
+        if let Some(replay) = &replay {
+            self.check_replay(k, replay, &updates, &mut events)?;
+        }
+        let involved: Vec<Vec<usize>> = updates.iter().map(|(r, _, _)| vehicles_of(r)).collect();
+        let accepted = self.apply_updates(updates, &mut events)?;
+        let reacquired = self.track_faults(k, &involved, &mut events)?;
+
+        // 5. Reduce.
+        let reduced = self.reduce(k, &mut events);
+        if let Some(replay) = replay {
+            self.record_slot(k, replay.intervals, accepted, reduced || reacquired);
+        }
+
+        // 6. Control.
+        let mut inputs = match next_inputs {
+            Some(u) => u,
+            None => {
+                let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
+                if self.tolerant.is_some() {
+                    round_all(&mut u);
+                }
+                u
+            }
+        };
+        if adopted {
+            self.limit_adopted_own_input(k, &mut inputs, &u_prev, &mut events);
+        }
+        if let Some(t) = &mut self.tolerant {
+            t.book.confirm(self.id, k, inputs[self.id]);
+        }
+        self.inputs = inputs.clone();
+        self.k = k;
+        Ok(SlotOutput {
+            broadcast,
+            inputs,
+            events,
+        })
+    }
+
+    /// Step 1 in the paper mode: `X ← X ⊕ W + Δt u_{k−1}` (eq. 5 with
+    /// `A = I`, `B = Δt I`).
+    fn predict(&mut self, u_prev: &[[f64; 2]]) -> Result<()> {
+        let n = self.config.n_vehicles;
+        let dt = self.config.dt;
+        let w = self.config.bounds.disturbance;
+        let shift: Vec<f64> = u_prev.iter().flat_map(|u| [dt * u[0], dt * u[1]]).collect();
+        let mut predicted = self.set.translate(&shift)?;
+        if w > 0.0 {
+            let zeros = vec![0.0; 2 * n];
+            predicted = predicted.minkowski_sum(&Ccg::ball_linf(&zeros, w)?)?;
+        }
+        self.set = predicted;
+        Ok(())
+    }
+
+    /// Step 4: the update of each measurement of the slot, in order. Relative
+    /// measurements are ignored by the non-cooperative variant; data that
+    /// cannot form a set is a fault, and its update is skipped.
+    fn measurement_updates(
+        &mut self,
+        measurements: &[Measurement],
+        events: &mut Vec<NodeEvent>,
+    ) -> Vec<Update> {
+        let n = self.config.n_vehicles;
+        let family = self.config.variant.family();
+        let cooperative = self.config.variant.cooperative();
+        let bounds = self.config.bounds;
+        let mut updates = Vec::new();
+        for m in measurements {
+            let (r, set, source) = match *m {
+                Measurement::RangeBearingTo { other, y } if cooperative => (
+                    relative_selector(self.id, other, n),
+                    range_bearing_set(&y, &bounds.range_bearing, family),
+                    FaultSource::RangeBearing,
+                ),
+                Measurement::RangeBearingOwn { y } => (
+                    selector(self.id, n),
+                    range_bearing_set(&y, &bounds.range_bearing, family),
+                    FaultSource::RangeBearing,
+                ),
+                Measurement::Position { y } => (
+                    selector(self.id, n),
+                    position_set(&y, bounds.gps_radius, family),
+                    FaultSource::Position,
+                ),
+                Measurement::RelativePosition { other, y } if cooperative => (
+                    relative_selector(self.id, other, n),
+                    position_set(&y, bounds.relative_radius, family),
+                    FaultSource::Position,
+                ),
+                Measurement::RangeBearingTo { .. } | Measurement::RelativePosition { .. } => {
+                    continue;
+                }
+            };
+            if let Some(set) = self.measurement_set(set, source, events) {
+                updates.push((r, set, source));
+            }
+        }
+        updates
+    }
+
+    /// Step 5: `X ← ord_red(X, n_max)` once `order(X) ≥ 2 n_max`; a failed
+    /// reduction falls back to the certified interval hull (or, failing
+    /// that, keeps the unreduced set). Returns whether the set was reduced.
+    fn reduce(&mut self, k: u64, events: &mut Vec<NodeEvent>) -> bool {
+        let order = self.set.order();
+        let target = self.config.reduction_order();
+        if order < 2 * target {
+            return false;
+        }
+        let r = match reduce_outer(&self.set, target, &self.reduce_options) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                // A cruder sound step: the certified interval hull (or,
+                // failing that, the unreduced set).
+                events.push(NodeEvent::Fallback {
+                    k,
+                    operation: "reduction",
+                    reason: e.to_string(),
+                });
+                hull_box(&self.set)
+            }
+        };
+        if let Some(r) = r {
+            events.push(NodeEvent::Reduced {
+                from: order,
+                to: r.order(),
+            });
+            self.set = r;
+            return true;
+        }
+        false
+    }
+}

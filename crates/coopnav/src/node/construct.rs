@@ -81,6 +81,7 @@ impl Node {
             tolerant,
             fault_streak: vec![0; n],
             failed_updates: Vec::new(),
+            pending: None,
         })
     }
 

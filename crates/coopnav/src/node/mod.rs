@@ -57,6 +57,17 @@ use replay::Tolerant;
 /// 5. **Reduce** if `order(X) ≥ 2 n_max`: `X ← ord_red(X, n_max)`.
 /// 6. **Control**: `u_k^j` for every `j` by eq. (29) from `x̂`.
 ///
+/// # What a slot must answer, and what can wait
+/// Nothing the slot returns depends on step 5: the broadcast (2) is encoded
+/// before it, and the inputs (6) come from `x̂`, not from the set. The
+/// reduction is only needed by the next slot's prediction, so a node can
+/// answer first and reduce in the rest of the slot (0.5 s in both paper
+/// experiments): [`Node::respond`] runs steps 1–4 and 6 and returns the
+/// output, [`Node::settle`] runs step 5. [`Node::step`] is the two in a row,
+/// and the next `respond` settles a pending reduction first, so the results
+/// are the same bit for bit whichever the caller uses. Until it settles, the
+/// node's set is the unreduced one, itself an outer bound (a tighter one).
+///
 /// Broadcasting (2) before the GPS update (4) is what makes the followers'
 /// sets stay large until 2.5 s in [RS, Sec. 3.1]: vehicle 1's first broadcast
 /// (`k = 1`) carries only its prior, and its next one is at `k = 5`.
@@ -97,6 +108,22 @@ pub struct Node {
     fault_streak: Vec<usize>,
     /// The vehicles of each update skipped in the current slot.
     failed_updates: Vec<Vec<usize>>,
+    /// Step 5 of the last slot, if [`Node::respond`] left it for
+    /// [`Node::settle`].
+    pending: Option<Pending>,
+}
+
+/// What [`Node::respond`] leaves for [`Node::settle`]: the slot's reduction
+/// and, in the loss-tolerant mode, its record in the replay log (which
+/// depends on whether the set was reduced).
+#[derive(Debug, Clone)]
+struct Pending {
+    k: u64,
+    /// The input intervals and accepted updates of the slot, for the replay
+    /// log (loss-tolerant mode only).
+    record: Option<(Vec<crate::tolerant::InputBox>, Vec<(ccg_core::faer::Mat<f64>, Ccg)>)>,
+    /// Whether the slot re-acquired a vehicle (the log then restarts).
+    reacquired: bool,
 }
 
 impl Node {
@@ -150,6 +177,11 @@ impl Node {
     /// missed no frame since it last adopted or checked one).
     pub fn in_sync(&self) -> bool {
         self.in_sync
+    }
+    /// Whether the last slot's reduction (step 5) still waits for
+    /// [`Node::settle`].
+    pub fn has_pending_settle(&self) -> bool {
+        self.pending.is_some()
     }
     /// Loss-tolerant mode: the checkpoint slot and the number of logged slots
     /// after it (`None` in the paper mode).

@@ -1,6 +1,7 @@
 //! One slot: [`Node::step`] checks its input, runs the steps in the order
 //! of the type docs of [`Node`] (predict, broadcast or receive, measure,
-//! reduce, control) and leaves the node unchanged if one of them fails.
+//! control in [`Node::respond`]; reduce in [`Node::settle`]) and leaves the
+//! node unchanged if one of them fails.
 
 use ccg_core::Ccg;
 use ccg_core::measure::{position_set, range_bearing_set};
@@ -15,7 +16,8 @@ use crate::formation::formation_inputs;
 use crate::tdma::broadcaster;
 
 impl Node {
-    /// Runs slot `k` (see the type docs for the order of steps).
+    /// Runs slot `k` (see the type docs for the order of steps): [`Node::respond`]
+    /// then [`Node::settle`], with the events of both.
     ///
     /// # Errors
     /// [`NodeError::SlotOutOfOrder`], [`NodeError::Input`] for measurements
@@ -23,15 +25,64 @@ impl Node {
     /// [`NodeError::Core`]/[`NodeError::Reduce`] if the set algebra fails with
     /// no sound fallback (the node is then unchanged as well).
     pub fn step(&mut self, input: SlotInput) -> Result<SlotOutput> {
+        let mut out = self.respond(input)?;
+        out.events.extend(self.settle());
+        Ok(out)
+    }
+
+    /// Runs what slot `k` must answer: steps 1–4 and 6 (predict, broadcast or
+    /// receive, measure, control). The reduction (step 5) is left for
+    /// [`Node::settle`]; a reduction still pending from the last slot is run
+    /// first, and its events lead this slot's.
+    ///
+    /// The output is the same bit for bit as [`Node::step`]'s: nothing it
+    /// holds depends on step 5 (see the type docs).
+    ///
+    /// # Errors
+    /// As [`Node::step`]; the node is unchanged on an error, except that a
+    /// pending reduction of the last slot has been run.
+    pub fn respond(&mut self, input: SlotInput) -> Result<SlotOutput> {
         self.validate_input(&input)?;
+        let earlier = self.settle();
         let backup = self.clone();
         match self.step_inner(input) {
-            Ok(out) => Ok(out),
+            Ok(mut out) => {
+                if !earlier.is_empty() {
+                    out.events.splice(0..0, earlier);
+                }
+                Ok(out)
+            }
             Err(e) => {
                 *self = backup;
                 Err(e)
             }
         }
+    }
+
+    /// Runs the part of the last slot that [`Node::respond`] left: step 5,
+    /// `X ← ord_red(X, n_max)` once `order(X) ≥ 2 n_max`, and in the
+    /// loss-tolerant mode the slot's record in the replay log. Returns the
+    /// events of the reduction ([`NodeEvent::Reduced`], or a
+    /// [`NodeEvent::Fallback`] if it failed and the certified interval hull
+    /// was taken). Does nothing if nothing is pending.
+    ///
+    /// A transport calls it after publishing the slot's output, in the time
+    /// left before the next slot; the next `respond` calls it otherwise.
+    ///
+    /// # Soundness
+    /// Every reduction is an outer bound of the set it reduces
+    /// ([`ccg_reduce::nd::reduce_outer`]), and so is its fallback. Before the
+    /// call the node's set is the unreduced one, which contains the reduced.
+    pub fn settle(&mut self) -> Vec<NodeEvent> {
+        let Some(pending) = self.pending.take() else {
+            return Vec::new();
+        };
+        let mut events = Vec::new();
+        let reduced = self.reduce(pending.k, &mut events);
+        if let Some((intervals, accepted)) = pending.record {
+            self.record_slot(pending.k, intervals, accepted, reduced || pending.reacquired);
+        }
+        events
     }
 
     fn validate_input(&self, input: &SlotInput) -> Result<()> {
@@ -152,11 +203,12 @@ impl Node {
         let accepted = self.apply_updates(updates, &mut events)?;
         let reacquired = self.track_faults(k, &involved, &mut events)?;
 
-        // 5. Reduce.
-        let reduced = self.reduce(k, &mut events);
-        if let Some(replay) = replay {
-            self.record_slot(k, replay.intervals, accepted, reduced || reacquired);
-        }
+        // 5. Reduce: left for `settle` (nothing below reads the set).
+        self.pending = Some(super::Pending {
+            k,
+            record: replay.map(|r| (r.intervals, accepted)),
+            reacquired,
+        });
 
         // 6. Control.
         let mut inputs = match next_inputs {

@@ -1,6 +1,9 @@
-//! Steady-state cost of a long mission (issue 10, item 1): every `Node::step`
-//! of a CCG fleet timed individually over `steps` slots, reported per window
-//! of 40 slots as a markdown table.
+//! Steady-state cost of a long mission (issue 10, item 1): every node's slot
+//! of a CCG fleet timed over `steps` slots, reported per window of 40 slots
+//! as a markdown table. A node's slot is timed in two parts: what the slot
+//! waits for (`Node::respond`: the broadcast and the inputs) and the
+//! reduction run after it (`Node::settle`); the table gives both and their
+//! sum, the node's CPU in the slot.
 //!
 //! `cargo run --release -p coopnav --example long_mission -- [n] [steps] [seed] [settings…]`
 //!
@@ -12,8 +15,9 @@
 //!
 //! `n = 4` is the paper's AUV configuration (`SimSetup::auv_paper`), any other
 //! `n` is `SimSetup::circle(n, …)`. The fleet harness (`coopnav::sim`) steps
-//! the nodes on one thread, on a perfect link, and times each `Node::step`
-//! (`SlotReport::step_seconds`).
+//! the nodes on one thread, on a perfect link, and times each
+//! `Node::respond` and `Node::settle` (`SlotReport::step_seconds`,
+//! `SlotReport::settle_seconds`).
 //! The own-set areas (`position_set(i)?.area_bounds(0.05, 32)?.outer`, mean
 //! over the nodes) are computed every 20 slots, outside the timed steps.
 //! Rows are printed as soon as their window is complete; a progress line per
@@ -29,13 +33,15 @@ const AREA_EVERY: u64 = 20;
 
 /// One slot's measurements.
 struct Slot {
-    /// Broadcaster's step [s].
+    /// Broadcaster's `respond` [s].
     broadcast: f64,
-    /// Receivers' steps [s].
+    /// Receivers' `respond` [s].
     receive: Vec<f64>,
-    /// Steps of this slot with a `Reduced` event [s each].
+    /// `settle` of the nodes of this slot with a `Reduced` event [s each].
     reduced: Vec<f64>,
-    /// Sum of all node steps of this slot [s].
+    /// `respond + settle` of every node of this slot [s each].
+    node_cpu: Vec<f64>,
+    /// Sum of all nodes' `respond + settle` of this slot [s].
     total: f64,
     /// Largest fleet set among the nodes after the slot (n_g, n_c).
     size: (usize, usize),
@@ -92,15 +98,19 @@ fn row(first: u64, slots: &[Slot]) {
     };
     let faults: usize = slots.iter().map(|s| s.faults).sum();
     let (bmax, rmax) = (max(&b), max(&r));
+    let cpu: Vec<f64> = slots.iter().flat_map(|s| s.node_cpu.clone()).collect();
+    let mut red_sorted = red.clone();
     println!(
-        "| {first}–{last} | {ng_lo}–{ng_hi} / ≤ {nc_hi} | {} / {} | {} / {} | {} | {:.0} % | {} | {area} | {faults} |",
+        "| {first}–{last} | {ng_lo}–{ng_hi} / ≤ {nc_hi} | {} / {} | {} / {} | {} | {:.0} % | {} / {} | {} | {area} | {faults} |",
         ms(median(&mut b)),
         ms(bmax),
         ms(median(&mut r)),
         ms(rmax),
         red.len(),
         100.0 * red_sum / total.max(f64::MIN_POSITIVE),
+        ms(median(&mut red_sorted)),
         ms(max(&red)),
+        ms(max(&cpu)),
     );
 }
 
@@ -151,40 +161,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!();
     println!(
-        "| slots | fleet set n_g / n_c | broadcaster, median / max | receivers, median / max | steps with reduction | reduction share | slowest step with reduction | mean own-set area [m²] | faults |"
+        "| slots | fleet set n_g / n_c | broadcaster's respond, median / max | receivers' respond, median / max | reductions | reduction share of CPU | reduction (settle), median / max | slowest node slot (respond + settle) | mean own-set area [m²] | faults |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut window: Vec<Slot> = Vec::new();
     let mut first = 1;
     let run = Instant::now();
     for k in 1..=steps {
         // The harness steps the broadcaster, then every receiver, one thread,
-        // and times each Node::step.
+        // and times each Node::respond and Node::settle.
         let report = fleet.step()?;
         let s = coopnav::broadcaster(k, n);
         let mut slot = Slot {
             broadcast: 0.0,
             receive: Vec::with_capacity(n - 1),
             reduced: Vec::new(),
+            node_cpu: Vec::with_capacity(n),
             total: 0.0,
             size: (0, 0),
             faults: 0,
             area: None,
         };
-        for ((i, out), (_, t)) in report.outputs[0].iter().zip(&report.step_seconds[0]) {
-            let t = *t;
+        let timed = report.step_seconds[0].iter().zip(&report.settle_seconds[0]);
+        for ((i, out), ((_, t), (_, settle))) in report.outputs[0].iter().zip(timed) {
+            let (t, settle) = (*t, *settle);
             if *i == s {
                 slot.broadcast = t;
             } else {
                 slot.receive.push(t);
             }
-            slot.total += t;
+            slot.total += t + settle;
+            slot.node_cpu.push(t + settle);
             if out
                 .events
                 .iter()
                 .any(|e| matches!(e, NodeEvent::Reduced { .. }))
             {
-                slot.reduced.push(t);
+                slot.reduced.push(settle);
             }
             slot.faults += out
                 .events
@@ -214,7 +227,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if slot.reduced.is_empty() {
                 String::new()
             } else {
-                format!(", {} reduced", slot.reduced.len())
+                format!(", {} reduced (slowest {:.1} ms)", slot.reduced.len(), 1e3 * max(&slot.reduced))
             },
             slot.area
                 .map_or(String::new(), |a| format!(", area {a:.3}")),

@@ -233,6 +233,7 @@ impl<D: Dynamics> SimFleet<D> {
             outputs: vec![Vec::new(); self.fleets.len()],
             applied: applied.clone(),
             step_seconds: vec![Vec::new(); self.fleets.len()],
+            settle_seconds: vec![Vec::new(); self.fleets.len()],
         };
         let n_fleets = self.fleets.len();
         let mut frames: Vec<Option<Vec<u8>>> = vec![None; n_fleets];
@@ -250,11 +251,13 @@ impl<D: Dynamics> SimFleet<D> {
                     input: Some(input),
                     out: None,
                     seconds: 0.0,
+                    settle_seconds: 0.0,
                 });
             }
         }
-        for (f, node, out, secs) in run_jobs(jobs, threads, k)? {
+        for (f, node, out, secs, settle) in run_jobs(jobs, threads, k)? {
             report.step_seconds[f].push((node, secs));
+            report.settle_seconds[f].push((node, settle));
             frames[f] = out.broadcast.clone().map(|mut b| {
                 if corrupt_all {
                     b.truncate(b.len() / 2);
@@ -306,11 +309,13 @@ impl<D: Dynamics> SimFleet<D> {
                     input: Some(input),
                     out: None,
                     seconds: 0.0,
+                    settle_seconds: 0.0,
                 });
             }
         }
-        for (f, node, out, secs) in run_jobs(jobs, threads, k)? {
+        for (f, node, out, secs, settle) in run_jobs(jobs, threads, k)? {
             report.step_seconds[f].push((node, secs));
+            report.settle_seconds[f].push((node, settle));
             if f == 0 {
                 let rejected = out
                     .events
@@ -334,7 +339,7 @@ impl<D: Dynamics> SimFleet<D> {
         for outputs in &mut report.outputs {
             outputs.sort_by_key(|(i, _)| *i);
         }
-        for times in &mut report.step_seconds {
+        for times in report.step_seconds.iter_mut().chain(&mut report.settle_seconds) {
             times.sort_by_key(|(i, _)| *i);
         }
         self.check_sync();

@@ -44,13 +44,16 @@ pub(super) struct StepJob<'a> {
     pub(super) input: Option<SlotInput>,
     pub(super) out: Option<Result<SlotOutput, NodeError>>,
     pub(super) seconds: f64,
+    pub(super) settle_seconds: f64,
 }
 
-/// One stepped job: `(fleet, node, output, seconds)`.
-pub(super) type Stepped = (usize, usize, SlotOutput, f64);
+/// One stepped job: `(fleet, node, output, seconds of Node::respond, seconds
+/// of Node::settle)`.
+pub(super) type Stepped = (usize, usize, SlotOutput, f64, f64);
 
-/// Steps every job's node on up to `threads` threads and returns
-/// `(fleet, node, output, seconds)` in job order.
+/// Steps every job's node on up to `threads` threads ([`Node::respond`],
+/// then [`Node::settle`], timed apart, their events in one output) and
+/// returns what [`Stepped`] lists, in job order.
 pub(super) fn run_jobs<E: std::error::Error + 'static>(
     mut jobs: Vec<StepJob<'_>>,
     threads: usize,
@@ -59,8 +62,14 @@ pub(super) fn run_jobs<E: std::error::Error + 'static>(
     par_for_each(&mut jobs, threads, |job| {
         if let Some(input) = job.input.take() {
             let t0 = std::time::Instant::now();
-            job.out = Some(job.target.step(input));
+            let out = job.target.respond(input);
             job.seconds = t0.elapsed().as_secs_f64();
+            let t1 = std::time::Instant::now();
+            job.out = Some(out.map(|mut o| {
+                o.events.extend(job.target.settle());
+                o
+            }));
+            job.settle_seconds = t1.elapsed().as_secs_f64();
         }
     });
     jobs.into_iter()
@@ -74,7 +83,7 @@ pub(super) fn run_jobs<E: std::error::Error + 'static>(
                     k,
                     source,
                 })?;
-            Ok((job.fleet, job.node, out, job.seconds))
+            Ok((job.fleet, job.node, out, job.seconds, job.settle_seconds))
         })
         .collect()
 }

@@ -267,9 +267,13 @@ pub struct SlotReport {
     pub outputs: Vec<Vec<(usize, SlotOutput)>>,
     /// The inputs the vehicles applied over slot `k − 1 → k`.
     pub applied: Vec<[f64; 2]>,
-    /// `step_seconds[f]`: `(node, wall time of its Node::step)` of fleet `f`,
-    /// for benchmarks (meaningful with `threads = 1`).
+    /// `step_seconds[f]`: `(node, wall time of its Node::respond)` of fleet
+    /// `f`: what the slot had to wait for (the broadcast and the inputs), for
+    /// benchmarks (meaningful with `threads = 1`).
     pub step_seconds: Vec<Vec<(usize, f64)>>,
+    /// `settle_seconds[f]`: `(node, wall time of its Node::settle)`, the
+    /// reduction run after the node answered (in the same order).
+    pub settle_seconds: Vec<Vec<(usize, f64)>>,
 }
 
 /// Draws uniformly from `[lo, hi]` (returns `lo` for a degenerate interval).

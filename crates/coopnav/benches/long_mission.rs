@@ -3,7 +3,13 @@
 //! k = 40 and k = 120 (the fleet set reduced at least once), and the same at
 //! `FleetConfig::real_time` warmed to k = 120 and k = 400, then one
 //! receiver's and the broadcaster's `Node::step` of slot k + 1, each on a
-//! fresh clone of the warmed node (the clone is outside the measurement).
+//! fresh clone of the warmed node (the clone is outside the measurement),
+//! and at the real-time settings also their `Node::respond` (what the slot
+//! waits for). `real_time_reduction/threads_T` is the reduction a node runs
+//! in `Node::settle` at the real-time settings (working order 15, template
+//! share 0.5), on the stored fleet set of `tests/cases/pivot-growth-auv-k41.json`
+//! (order 32, 255 generators, 170 constraints), with T threads for its
+//! certified support queries.
 //!
 //! `cargo bench -p coopnav --bench long_mission`
 //!
@@ -88,6 +94,43 @@ fn bench_long_mission(c: &mut Criterion) {
                 BatchSize::LargeInput,
             )
         });
+        if real_time {
+            group.bench_function(format!("{label}/receive_respond"), |bench| {
+                bench.iter_batched(
+                    || nodes[receiver].clone(),
+                    |mut node| {
+                        black_box(
+                            node.respond(coopnav::SlotInput {
+                                k,
+                                received: vec![frame.clone()],
+                                measurements: vec![coopnav::Measurement::RangeBearingTo {
+                                    other: s,
+                                    y,
+                                }],
+                                applied_inputs: None,
+                            })
+                            .is_ok(),
+                        )
+                    },
+                    BatchSize::LargeInput,
+                )
+            });
+            group.bench_function(format!("{label}/broadcast_respond"), |bench| {
+                bench.iter_batched(
+                    || nodes[s].clone(),
+                    |mut node| {
+                        black_box(
+                            node.respond(coopnav::SlotInput {
+                                k,
+                                ..Default::default()
+                            })
+                            .is_ok(),
+                        )
+                    },
+                    BatchSize::LargeInput,
+                )
+            });
+        }
         group.bench_function(format!("{label}/broadcast"), |bench| {
             bench.iter_batched(
                 || nodes[s].clone(),
@@ -102,6 +145,26 @@ fn bench_long_mission(c: &mut Criterion) {
                 },
                 BatchSize::LargeInput,
             )
+        });
+    }
+    let stored: ccg_core::Ccg =
+        serde_json::from_str(include_str!("../tests/cases/pivot-growth-auv-k41.json"))
+            .expect("the stored case parses");
+    let config = coopnav::FleetConfig::auv_paper(Variant::Ccg).real_time();
+    for threads in [1, 2] {
+        let options = ccg_reduce::nd::NdReduceOptions {
+            template_directions: coopnav::fleet_directions(4, 4, 4),
+            combined_template_fraction: config.reduction.template_fraction,
+            threads,
+            ..Default::default()
+        };
+        group.bench_function(format!("real_time_reduction/threads_{threads}"), |bench| {
+            bench.iter(|| {
+                black_box(
+                    ccg_reduce::nd::reduce_outer(&stored, config.reduction_order(), &options)
+                        .is_ok(),
+                )
+            })
         });
     }
     group.finish();

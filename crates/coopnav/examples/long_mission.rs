@@ -227,7 +227,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if slot.reduced.is_empty() {
                 String::new()
             } else {
-                format!(", {} reduced (slowest {:.1} ms)", slot.reduced.len(), 1e3 * max(&slot.reduced))
+                format!(
+                    ", {} reduced (slowest {:.1} ms)",
+                    slot.reduced.len(),
+                    1e3 * max(&slot.reduced)
+                )
             },
             slot.area
                 .map_or(String::new(), |a| format!(", area {a:.3}")),

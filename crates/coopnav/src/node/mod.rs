@@ -113,6 +113,13 @@ pub struct Node {
     pending: Option<Pending>,
 }
 
+/// A slot's input intervals and accepted updates `(R, Y)`, kept for the
+/// replay log until the slot settles (loss-tolerant mode).
+type SlotLog = (
+    Vec<crate::tolerant::InputBox>,
+    Vec<(ccg_core::faer::Mat<f64>, Ccg)>,
+);
+
 /// What [`Node::respond`] leaves for [`Node::settle`]: the slot's reduction
 /// and, in the loss-tolerant mode, its record in the replay log (which
 /// depends on whether the set was reduced).
@@ -121,7 +128,7 @@ struct Pending {
     k: u64,
     /// The input intervals and accepted updates of the slot, for the replay
     /// log (loss-tolerant mode only).
-    record: Option<(Vec<crate::tolerant::InputBox>, Vec<(ccg_core::faer::Mat<f64>, Ccg)>)>,
+    record: Option<SlotLog>,
     /// Whether the slot re-acquired a vehicle (the log then restarts).
     reacquired: bool,
 }

@@ -80,7 +80,12 @@ impl Node {
         let mut events = Vec::new();
         let reduced = self.reduce(pending.k, &mut events);
         if let Some((intervals, accepted)) = pending.record {
-            self.record_slot(pending.k, intervals, accepted, reduced || pending.reacquired);
+            self.record_slot(
+                pending.k,
+                intervals,
+                accepted,
+                reduced || pending.reacquired,
+            );
         }
         events
     }

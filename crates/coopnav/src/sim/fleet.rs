@@ -339,7 +339,11 @@ impl<D: Dynamics> SimFleet<D> {
         for outputs in &mut report.outputs {
             outputs.sort_by_key(|(i, _)| *i);
         }
-        for times in report.step_seconds.iter_mut().chain(&mut report.settle_seconds) {
+        for times in report
+            .step_seconds
+            .iter_mut()
+            .chain(&mut report.settle_seconds)
+        {
             times.sort_by_key(|(i, _)| *i);
         }
         self.check_sync();

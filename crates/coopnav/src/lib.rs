@@ -15,6 +15,9 @@
 //!
 //! Nodes are sans-IO state machines: [`Node::step`] takes a slot's
 //! measurements and received message and returns the broadcast and inputs.
+//! A real-time transport calls [`Node::respond`] (everything the slot's
+//! output needs) and then [`Node::settle`] (the order reduction, which only
+//! the next slot needs) once the output is sent.
 //! [`sim`] drives a fleet of single integrators through them (tests,
 //! benchmarks); the `scenarios` crate drives them with vehicle models.
 //!

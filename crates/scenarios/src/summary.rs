@@ -464,5 +464,61 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             .map(|c| format!("; CPU time {c:.1} s"))
             .unwrap_or_default()
     );
+    s.push_str(&node_time_table(run));
+    s
+}
+
+/// Slots per window of [`node_time_table`].
+pub const NODE_TIME_WINDOW: usize = 40;
+
+/// The driving fleet's node times per window of [`NODE_TIME_WINDOW`] slots
+/// (issue 10): what each slot waited for (`Node::respond`) and the
+/// reductions run after it (`Node::settle`), in ms. Empty when the run
+/// recorded no times.
+pub fn node_time_table(run: &RunResult) -> String {
+    let windows = run.node_times.windows(NODE_TIME_WINDOW);
+    if windows.is_empty() {
+        return String::new();
+    }
+    let ms = |x: f64| {
+        if x < 0.01 {
+            format!("{:.2}", 1e3 * x)
+        } else {
+            format!("{:.1}", 1e3 * x)
+        }
+    };
+    let pair = |p: Option<(f64, f64)>| {
+        p.map_or("–".to_string(), |(a, b)| format!("{} / {}", ms(a), ms(b)))
+    };
+    let mut s = format!(
+        "Node time per slot [ms], {} observer ({} worker thread{}{}): `respond` is what the slot waits for \
+         (the broadcast and the inputs), `settle` the reduction run after it.\n\n\
+         | slots | broadcaster's respond, median / max | receivers' respond, median / max | reductions | settle, median / max | slowest node slot |\n\
+         |---|---|---|---|---|---|\n",
+        run.variants
+            .first()
+            .map_or("the driving", |v| variant_title(v.variant)),
+        run.timing.threads,
+        if run.timing.threads == 1 { "" } else { "s" },
+        if run.timing.threads > 1 {
+            ", nodes of a slot sharing the cores"
+        } else {
+            ""
+        }
+    );
+    for w in &windows {
+        let _ = writeln!(
+            s,
+            "| {}–{} | {} | {} | {} | {} | {} |",
+            w.slots.0,
+            w.slots.1,
+            pair(w.broadcaster),
+            pair(w.receivers),
+            w.reductions,
+            pair(w.settle),
+            ms(w.slowest)
+        );
+    }
+    s.push('\n');
     s
 }

@@ -170,4 +170,16 @@ fn paper_mode_run_reports_a_perfect_synchronized_link() {
     let text = scenarios::summary::run_section(&r, &Default::default());
     assert!(text.contains("CCG yes, CZ yes, non-coop. yes"), "{text}");
     assert!(text.contains("Link: perfect, paper mode"), "{text}");
+    // Every slot's driving nodes are timed, the broadcaster marked, and the
+    // summary has one row per window.
+    assert_eq!(r.node_times.slots.len(), 4);
+    for (k, slot) in (1u64..).zip(&r.node_times.slots) {
+        assert_eq!(slot.len(), 3);
+        let s = coopnav::broadcaster(k, 3);
+        for t in slot {
+            assert_eq!(t.broadcaster, t.node == s);
+            assert!(t.respond > 0.0 && t.settle >= 0.0);
+        }
+    }
+    assert!(text.contains("| 1–4 |"), "{text}");
 }

@@ -68,7 +68,7 @@ pub use record::{
     AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, RecordedSets,
     RunResult, TrackingSummary, VariantRun,
 };
-pub use timing::{Timing, process_cpu_seconds};
+pub use timing::{NodeTime, NodeTimeWindow, NodeTimes, Timing, process_cpu_seconds};
 pub use vehicles::VehicleDynamics;
 
 use crate::config::{Launch, ScenarioConfig, Valid, map_node_error};
@@ -131,6 +131,7 @@ pub fn run_valid(
         .enumerate()
         .map(|(f, &variant)| VariantRun::new(variant, f == 0, options.steps))
         .collect();
+    let mut node_times = NodeTimes::default();
     let mut truth: Vec<Vec<[f64; 2]>> = vec![sim.truth()];
     let mut applied: Vec<Vec<[f64; 2]>> = Vec::with_capacity(options.steps as usize);
     for k in 0..=options.steps {
@@ -150,6 +151,9 @@ pub fn run_valid(
                     events::record_events(rec, *i, k, cfg.fleet.n_vehicles, out);
                 }
             }
+            node_times
+                .slots
+                .push(node_times_of(&report, k, cfg.fleet.n_vehicles));
             for (f, rec) in records.iter_mut().enumerate() {
                 events::record_sync(rec, k, &fleet_nodes(&sim, f, cfg.fleet.n_vehicles)?);
             }
@@ -195,7 +199,34 @@ pub fn run_valid(
         rate_limit,
         counters,
         timing,
+        node_times,
     })
+}
+
+/// The driving fleet's `respond` and `settle` times of one slot.
+fn node_times_of(report: &coopnav::sim::SlotReport, k: u64, n: usize) -> Vec<NodeTime> {
+    let s = coopnav::broadcaster(k, n);
+    let (Some(outputs), Some(respond), Some(settle)) = (
+        report.outputs.first(),
+        report.step_seconds.first(),
+        report.settle_seconds.first(),
+    ) else {
+        return Vec::new();
+    };
+    outputs
+        .iter()
+        .zip(respond.iter().zip(settle))
+        .map(|((node, out), ((_, r), (_, st)))| NodeTime {
+            node: *node,
+            broadcaster: *node == s,
+            respond: *r,
+            settle: *st,
+            reduced: out
+                .events
+                .iter()
+                .any(|e| matches!(e, coopnav::NodeEvent::Reduced { .. })),
+        })
+        .collect()
 }
 
 /// The harness of a run: the driving fleet of `fleet_config`, the shadow

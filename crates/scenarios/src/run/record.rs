@@ -5,7 +5,7 @@ use coopnav::Variant;
 use coopnav::sim::SimCounters;
 use serde::Serialize;
 
-use super::timing::Timing;
+use super::timing::{NodeTimes, Timing};
 use crate::config::{Kind, LinkSection};
 
 /// Certified area bounds of one own-position set `[m²]`.
@@ -259,6 +259,10 @@ pub struct RunResult {
     pub counters: HarnessCounters,
     /// Timing.
     pub timing: Timing,
+    /// The driving fleet's `respond` and `settle` times per slot (not
+    /// serialized: wall times of this machine).
+    #[serde(skip)]
+    pub node_times: NodeTimes,
 }
 
 impl RunResult {

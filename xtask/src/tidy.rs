@@ -36,18 +36,6 @@ pub(crate) const LONG_FILES: &[(&str, &str)] = &[
         "test-only generators of random sets behind the `testkit` feature: one job, many shapes",
     ),
     (
-        "crates/coopnav/src/node.rs",
-        "Algorithms 1 and 2 of [RS] as one state machine: the slot's steps share the node's state",
-    ),
-    (
-        "crates/coopnav/src/sim.rs",
-        "the one fleet harness: truth, sensors, link models and restarts drawn in one fixed order",
-    ),
-    (
-        "crates/scenarios/src/config.rs",
-        "the TOML configuration and its validation, field by field",
-    ),
-    (
         "crates/coopnav-zenoh/src/world.rs",
         "the world process of the Zenoh transport (its own workspace)",
     ),

@@ -13,7 +13,8 @@ use scenarios::campaign::{
     Axis, AxisSpec, CampaignOptions, ProgressMode, SeedSpec, Shard, SweepSpec, merge, read_records,
     run_campaign, runs_file_name,
 };
-use scenarios::config::VehicleSection;
+use scenarios::config::{Source, VehicleSection};
+use scenarios::run::{RunOptions, RunResult, run, run_valid};
 
 /// The CI campaign: every run of the `ci` preset passes, shards merge into
 /// the whole, and the report is written. Must stay well under 60 s in debug.
@@ -139,6 +140,82 @@ fn failures_are_reported_with_a_reproduce_command() {
     assert_eq!(cfg.fleet.n_max, 6);
     let summary = std::fs::read_to_string(dir.join("out/summary.md")).unwrap();
     assert!(summary.contains("the set is unbounded"), "{summary}");
+}
+
+/// The parts of a run that depend on its draws: truth, inputs and every
+/// observer's record, without its areas and polygons (the command line
+/// stores the set figure's polygons, and at that slot the area is the
+/// polygon's; a campaign draws none).
+fn draws(r: &RunResult) -> impl PartialEq + std::fmt::Debug {
+    let mut variants = r.variants.clone();
+    for v in &mut variants {
+        v.sets = None;
+        v.areas.clear();
+    }
+    (r.truth.clone(), r.inputs.clone(), variants)
+}
+
+/// A failing run's `failing/*.toml` carries its noise mode (`[noise]`): the
+/// printed `scenarios run --config … --seed … --steps …` line, done as the
+/// command line does it, repeats the campaign's run draw for draw. Under a
+/// uniform mode the same file and seed give another run, so the mode is
+/// what makes it the same.
+#[test]
+fn a_failing_runs_file_reproduces_it_with_its_noise_mode() {
+    let dir = common::temp_dir("campaign-repro-noise");
+    let modes = vec![
+        NoiseMode::Extremes,
+        NoiseMode::Push {
+            vehicle: 2,
+            signs: [1, -1],
+        },
+    ];
+    let mut spec = spec_with(Vec::new(), modes.clone());
+    spec.seeds.count = 1;
+    let plan = spec.plan().unwrap();
+    assert_eq!(plan.configurations.len(), 2, "{:?}", plan.skipped);
+    for (conf, job) in plan.configurations.iter().zip(&plan.jobs) {
+        assert_eq!(conf.cfg.noise_mode, conf.noise_mode);
+        // The run as the campaign makes it.
+        let mut cfg = conf.cfg.clone();
+        cfg.seed = job.seed;
+        let mut opts = RunOptions::from_config(&cfg, false);
+        opts.threads = 1;
+        opts.set_step = None;
+        let ran = run(&cfg, &opts, &mut |_| {}).unwrap();
+        // Recorded as failed, so that the report writes its file.
+        let rec = scenarios::campaign::RunRecord::new(
+            &spec.name,
+            plan.jobs.len(),
+            job,
+            conf,
+            Err("forced failure".into()),
+            0.0,
+        );
+        let out = dir.join(format!("job{}", job.index));
+        std::fs::create_dir_all(&out).unwrap();
+        let file = out.join("runs.jsonl");
+        std::fs::write(&file, serde_json::to_string(&rec).unwrap()).unwrap();
+        let report = merge(&[file], &out.join("report"), None).unwrap();
+        assert_eq!(report.reproduce.len(), 1);
+        // `scenarios run --config PATH --seed S --steps K`, as the CLI runs it.
+        let line = report.reproduce[0].lines().last().unwrap().trim();
+        let words: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(words[..3], ["scenarios", "run", "--config"], "{line}");
+        assert_eq!((words[4], words[6]), ("--seed", "--steps"), "{line}");
+        let source = Source::parse(words[3]);
+        let mut again = source.parse_config().unwrap();
+        assert_eq!(again.noise_mode, conf.noise_mode);
+        again.seed = words[5].parse().unwrap();
+        again.steps = words[7].parse().unwrap();
+        let valid = again.validated().unwrap();
+        let repro = run_valid(valid, &RunOptions::from_config(&valid, false), &mut |_| {}).unwrap();
+        assert_eq!(draws(&repro), draws(&ran), "{}", conf.id);
+        // The same file without its noise mode is another run.
+        again.noise_mode = NoiseMode::Uniform;
+        let uniform = run(&again, &RunOptions::from_config(&again, false), &mut |_| {}).unwrap();
+        assert_ne!(uniform.truth, ran.truth, "{}", conf.id);
+    }
 }
 
 #[test]

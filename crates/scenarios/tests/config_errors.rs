@@ -264,3 +264,45 @@ fn real_time_maps_onto_the_fleet_config() {
     );
     assert!(!toml::to_string(&paper).unwrap().contains("real_time"));
 }
+
+#[test]
+fn the_noise_section_parses_round_trips_and_names_bad_fields() {
+    use scenarios::config::NoiseMode;
+    // Without `[noise]` the mode is uniform, and it is not written back.
+    let cfg = ScenarioConfig::from_toml_str(DRONE_TOML, "x.toml").unwrap();
+    assert_eq!(cfg.noise_mode, NoiseMode::Uniform);
+    assert!(!cfg.to_toml_string().unwrap().contains("[noise]"));
+    for (section, want) in [
+        ("[noise]\nmode = \"extremes\"\n", NoiseMode::Extremes),
+        (
+            "[noise]\nmode = \"push\"\nvehicle = 2\nsigns = [1, -1]\n",
+            NoiseMode::Push {
+                vehicle: 2,
+                signs: [1, -1],
+            },
+        ),
+    ] {
+        let text = format!("{DRONE_TOML}\n{section}");
+        let cfg = ScenarioConfig::from_toml_str(&text, "x.toml").unwrap();
+        assert_eq!(cfg.noise_mode, want);
+        let written = cfg.to_toml_string().unwrap();
+        assert!(written.contains("[noise]"), "{written}");
+        let again = ScenarioConfig::from_toml_str(&written, "y.toml").unwrap();
+        assert_eq!(again, cfg);
+    }
+    for (section, field) in [
+        (
+            "[noise]\nmode = \"push\"\nvehicle = 4\nsigns = [1, 1]\n",
+            "noise.vehicle",
+        ),
+        (
+            "[noise]\nmode = \"push\"\nvehicle = 1\nsigns = [2, 1]\n",
+            "noise.signs",
+        ),
+    ] {
+        let e = err(&format!("{DRONE_TOML}\n{section}"));
+        assert!(e.contains(field), "{e}");
+    }
+    let e = err(&format!("{DRONE_TOML}\n[noise]\nmode = \"gaussian\"\n"));
+    assert!(e.contains("gaussian"), "{e}");
+}

@@ -29,6 +29,11 @@
 //!   at fixed ends of its noise intervals (`coopnav::sim::NoiseMode::Push`).
 //! * [`Axis::Loss`] sets independent loss on every link; any `p > 0` runs the
 //!   loss-tolerant mode.
+//!
+//! Each configuration's file carries its noise mode (`[noise]`,
+//! [`crate::config::NoiseMode`]), so the `failing/*.toml` of a failed run
+//! and its `scenarios run --config … --seed … --steps …` line reproduce the
+//! run without the campaign's spec.
 
 pub mod record;
 pub mod report;
@@ -263,7 +268,6 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
                         let mut opts = RunOptions::from_config(&cfg, false);
                         opts.threads = 1;
                         opts.set_step = None;
-                        opts.noise_mode = conf.noise_mode.sim_mode();
                         run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
                     }))
                     .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));

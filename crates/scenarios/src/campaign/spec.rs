@@ -19,6 +19,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::config::NoiseMode;
 use crate::config::{Kind, ScenarioConfig, VariantName, VehicleSection};
 use crate::error::{Result, ScenarioError};
 
@@ -133,81 +134,6 @@ pub struct AxisSpec {
     pub axis: Axis,
     /// Its values.
     pub values: Vec<f64>,
-}
-
-/// How the measurement noise and the disturbance are drawn inside their bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
-pub enum NoiseMode {
-    /// Uniform inside the bounds (what `run::run` draws).
-    Uniform,
-    /// At the extremes: the corners of the noise and disturbance boxes.
-    Extremes,
-    /// Sign patterns: the disturbance of `vehicle` (1-based) always at the
-    /// corner with signs `signs`, pushing it one way.
-    Push {
-        /// The pushed vehicle (1-based).
-        vehicle: usize,
-        /// Signs of the x and y disturbance (`1` or `-1`).
-        signs: [i8; 2],
-    },
-}
-
-impl NoiseMode {
-    /// A short label (`uniform`, `extremes`, `push2(+,-)`).
-    pub fn label(self) -> String {
-        match self {
-            NoiseMode::Uniform => "uniform".into(),
-            NoiseMode::Extremes => "extremes".into(),
-            NoiseMode::Push { vehicle, signs } => {
-                let s = |v: i8| if v < 0 { '-' } else { '+' };
-                format!("push{vehicle}({},{})", s(signs[0]), s(signs[1]))
-            }
-        }
-    }
-
-    /// `Ok` if `run::run` can draw this mode for a fleet of `n_vehicles`,
-    /// else why it is skipped.
-    ///
-    /// # Errors
-    /// The reason, for a [`NoiseMode::Push`] of a vehicle the fleet does
-    /// not have, or with a sign other than `±1`.
-    pub fn supported(self, n_vehicles: usize) -> std::result::Result<(), String> {
-        match self {
-            NoiseMode::Uniform | NoiseMode::Extremes => Ok(()),
-            NoiseMode::Push { vehicle, signs } => {
-                if vehicle == 0 || vehicle > n_vehicles {
-                    Err(format!(
-                        "noise mode `{}` skipped: the fleet has vehicles 1–{n_vehicles}",
-                        self.label()
-                    ))
-                } else if signs.iter().any(|s| s.abs() != 1) {
-                    Err(format!(
-                        "noise mode `{}` skipped: signs must be 1 or -1, got {signs:?}",
-                        self.label()
-                    ))
-                } else {
-                    Ok(())
-                }
-            }
-        }
-    }
-
-    /// The harness's noise mode ([`coopnav::sim::NoiseMode`]): measurement
-    /// noise at its extremes or pushed, and the drones' disturbance at the
-    /// corners of its box or at one fixed corner. The Medusa's disturbance
-    /// is its own tracking error and is not drawn: under `push` only the
-    /// measurements of the pushed AUV are pushed.
-    pub fn sim_mode(self) -> coopnav::sim::NoiseMode {
-        match self {
-            NoiseMode::Uniform => coopnav::sim::NoiseMode::Uniform,
-            NoiseMode::Extremes => coopnav::sim::NoiseMode::Extremes,
-            NoiseMode::Push { vehicle, signs } => coopnav::sim::NoiseMode::Push {
-                vehicle: vehicle - 1,
-                signs,
-            },
-        }
-    }
 }
 
 /// A seed range: `first, first + 1, …, first + count − 1`.
@@ -590,6 +516,9 @@ impl SweepSpec {
                     }
                     let _ = write!(id, " noise={}", mode.label());
                     let mut cfg = base_cfg.clone();
+                    // The file of the configuration carries its noise mode:
+                    // a failing run's written file reproduces it alone.
+                    cfg.noise_mode = mode;
                     let reason = values
                         .iter()
                         .find_map(|(a, v)| a.apply(&mut cfg, *v).err())

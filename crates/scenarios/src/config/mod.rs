@@ -7,7 +7,9 @@
 //! `bounds.relative_radius`), the vehicle model ([`VehicleSection`]) and how
 //! areas and figures are computed ([`AreaSection`], [`FigureSection`]),
 //! and, optionally, the radio or acoustic link between the vehicles
-//! ([`LinkSection`]: perfect by default).
+//! ([`LinkSection`]: perfect by default) and how noise and disturbances are
+//! drawn inside their bounds (`[noise]`, a [`NoiseMode`]: uniform by
+//! default).
 //! The two experiments of the paper ship as [`AUV_TOML`] and [`DRONE_TOML`]
 //! (`crates/scenarios/configs/`); copy one and edit it to run a variant
 //! without recompiling.
@@ -30,12 +32,13 @@
 //! ```
 //!
 //! One job per file: `sections` (the sections of a file), `link` (the
-//! `[link]` section), `validate` ([`ScenarioConfig::validate`]), `fleet`
+//! `[link]` section), `noise` (the `[noise]` section), `validate` ([`ScenarioConfig::validate`]), `fleet`
 //! (the coopnav configuration of a file, and coopnav errors named by their
 //! TOML key), `source` (built-in files and paths).
 
 mod fleet;
 mod link;
+mod noise;
 mod sections;
 mod source;
 mod validate;
@@ -50,6 +53,7 @@ use crate::error::{Result, ScenarioError};
 
 pub use fleet::map_node_error;
 pub use link::{BurstSection, LinkMode, LinkSection};
+pub use noise::NoiseMode;
 pub use sections::{
     AreaSection, BoundsSection, FigureSection, FleetSection, InitialSection, Kind, Launch,
     PrecisionName, ReferenceSection, SensorSection, VariantName, VehicleSection,
@@ -92,6 +96,14 @@ pub struct ScenarioConfig {
     /// The link between the vehicles (optional; default perfect).
     #[serde(default, skip_serializing_if = "LinkSection::is_default")]
     pub link: LinkSection,
+    /// How noise and disturbances are drawn inside their bounds (optional;
+    /// default uniform). A campaign's failing runs are written with theirs.
+    #[serde(
+        rename = "noise",
+        default,
+        skip_serializing_if = "NoiseMode::is_uniform"
+    )]
+    pub noise_mode: NoiseMode,
 }
 
 /// A configuration that passed [`ScenarioConfig::validate`] and, since it

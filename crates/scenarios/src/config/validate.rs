@@ -182,6 +182,7 @@ impl ScenarioConfig {
             ));
         }
         self.link.validate()?;
+        self.noise_mode.validate(n)?;
         // Everything coopnav checks (gains, stability, bounds, …).
         self.run_fleet_config(self.variants[0].variant())?
             .validate()

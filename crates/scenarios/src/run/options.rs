@@ -25,9 +25,9 @@ pub struct RunOptions {
 }
 
 impl RunOptions {
-    /// The file's settings: its seed, variants and run length (`quick_steps`
-    /// when `quick`), the set figure's slot clamped to the run length, and one
-    /// thread per available core.
+    /// The file's settings: its seed, variants, noise mode and run length
+    /// (`quick_steps` when `quick`), the set figure's slot clamped to the run
+    /// length, and one thread per available core.
     pub fn from_config(cfg: &ScenarioConfig, quick: bool) -> RunOptions {
         let steps = if quick { cfg.quick_steps } else { cfg.steps };
         RunOptions {
@@ -36,7 +36,7 @@ impl RunOptions {
             variants: cfg.variant_list(),
             set_step: Some(cfg.figure.set_step.min(steps)),
             threads: default_threads(),
-            noise_mode: NoiseMode::Uniform,
+            noise_mode: cfg.noise_mode.sim_mode(),
         }
     }
 }

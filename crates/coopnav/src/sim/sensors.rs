@@ -160,7 +160,7 @@ impl MeasurementModel {
 /// range–bearing, GPS). `bad_range` shifts every range by the model's
 /// `fault_shift`, breaking its bound (fault injection). Any process that simulates the
 /// world (the Zenoh world process, say) calls this to draw exactly what
-/// [`SimFleet`] draws for the same seed.
+/// [`SimFleet`](super::SimFleet) draws for the same seed.
 pub fn draw_measurements(
     now: &[[f64; 2]],
     s: usize,

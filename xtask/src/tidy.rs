@@ -13,6 +13,8 @@
 //!   `# Soundness` section in its doc comment.
 //! * **One list of figures.** `crates/scenarios/figures.txt` is the list; the
 //!   figure test and xtask read it, and xtask names no figure itself.
+//! * **Layering.** `ccg-reduce` names no vehicle, fleet or slot
+//!   ([`FLEET_WORDS`]).
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
 //!   except the files of [`LONG_FILES`], each with its reason.
 //! * **Maths.** Crates with ```` ```math ```` blocks carry the KaTeX header
@@ -315,6 +317,34 @@ pub(crate) fn check_file_lengths(root: &Path) -> Vec<String> {
     findings
 }
 
+/// Words of the fleet that `ccg-reduce`'s sources may not use: the crate is
+/// set algebra and a message codec, and what its coordinates mean is its
+/// callers' business (issue 13).
+pub(crate) const FLEET_WORDS: &[&str] =
+    &["vehicle", "fleet", "slot", "tdma", "coopnav", "scenarios"];
+
+/// `ccg-reduce` knows no vehicles, fleets or slots: none of [`FLEET_WORDS`]
+/// in its library sources, code or comments (case-insensitive).
+pub(crate) fn check_layering(root: &Path) -> Vec<String> {
+    let mut findings = Vec::new();
+    for path in files(root, &["crates/ccg-reduce/src"], &[".rs"]) {
+        let name = rel(root, &path);
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        for (i, line) in text.lines().enumerate() {
+            let lower = line.to_lowercase();
+            if let Some(w) = FLEET_WORDS.iter().find(|w| lower.contains(*w)) {
+                findings.push(format!(
+                    "{name}:{}: `{w}`: ccg-reduce knows nothing of fleets (say it in the caller's terms)",
+                    i + 1
+                ));
+            }
+        }
+    }
+    findings
+}
+
 /// Crates whose doc comments hold ```math blocks carry the KaTeX header
 /// (`docs/katex-header.html`, copied into the crate so that docs.rs finds it)
 /// and the docs.rs metadata that passes it to rustdoc.
@@ -362,6 +392,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_soundness_sections(root));
     all.extend(check_figure_list(root));
     all.extend(check_file_lengths(root));
+    all.extend(check_layering(root));
     all
 }
 
@@ -403,6 +434,25 @@ mod tests {
         );
         assert_eq!(cited_keys("[RS, Alg. 1] [`Ccg`] [Ccg] [a, b]"), ["RS"]);
         assert!(cited_keys("x[i] = v[2 * i]").is_empty());
+    }
+
+    #[test]
+    fn the_layering_check_sees_a_fleet_word() {
+        let root = std::env::temp_dir().join(format!("tidy-layering-{}", std::process::id()));
+        let src = root.join("crates/ccg-reduce/src");
+        std::fs::create_dir_all(&src).unwrap();
+        std::fs::write(
+            src.join("lib.rs"),
+            "//! Sets.\n/// The Vehicle's set.\npub fn f() {}\n",
+        )
+        .unwrap();
+        let findings = check_layering(&root);
+        std::fs::remove_dir_all(&root).unwrap();
+        assert_eq!(findings.len(), 1, "{findings:?}");
+        assert!(
+            findings[0].starts_with("crates/ccg-reduce/src/lib.rs:2: `vehicle`"),
+            "{findings:?}"
+        );
     }
 
     #[test]

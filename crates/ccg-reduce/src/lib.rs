@@ -5,15 +5,15 @@
 //!   constrained-zonotope form [Scott16, Thm. 1] has order `n`.
 //! * [`message`]: the bandwidth-limited message of `6·n_transmit − 4` numbers
 //!   (the polygon's normals, offsets and centre), with a documented byte layout.
-//! * [`nd`]: `ord_red` in `ℝⁿ` (in \[RS\], the fleet state in `ℝ^{2N}`): a
-//!   guaranteed outer bound of bounded order.
+//! * [`nd`]: `ord_red` in `ℝⁿ` (in \[RS\], `n = 2N`): a guaranteed outer bound
+//!   of bounded order.
 //!
 //! Every reduction here returns an **outer** bound of its input.
 //!
-//! Layering: depends on `ccg-core` only; knows nothing of vehicles or fleets.
-//! What the coordinates mean is the caller's business: it passes template
-//! directions ([`NdReduceOptions::template_directions`]; `coopnav` builds them
-//! for a fleet) and its own broadcast schedule ([`message::bits_per_second`]).
+//! Layering: depends on `ccg-core` only. What the coordinates mean is the
+//! caller's business: it passes the template directions
+//! ([`NdReduceOptions::template_directions`]) and the message period
+//! ([`message::bits_per_second`]).
 
 mod error;
 pub mod message;

@@ -67,16 +67,16 @@ pub fn message_bits(n_transmit: usize, precision: Precision) -> usize {
     8 * message_bytes(n_transmit, precision)
 }
 
-/// Bit rate of one message per slot of `slot_seconds` (the schedule belongs to
-/// the caller; \[RS\] broadcasts one message per 0.5 s).
+/// Bit rate of one message every `period_seconds` (the schedule belongs to
+/// the caller; \[RS\] sends one every 0.5 s).
 ///
 /// # Examples
 /// ```
 /// use ccg_reduce::message::{Precision, bits_per_second};
 /// assert_eq!(bits_per_second(4, Precision::F32, 0.5), 1440.0);
 /// ```
-pub fn bits_per_second(n_transmit: usize, precision: Precision, slot_seconds: f64) -> f64 {
-    message_bits(n_transmit, precision) as f64 / slot_seconds
+pub fn bits_per_second(n_transmit: usize, precision: Precision, period_seconds: f64) -> f64 {
+    message_bits(n_transmit, precision) as f64 / period_seconds
 }
 
 /// CRC-32 (IEEE 802.3, reflected, polynomial `0xEDB88320`).

@@ -33,7 +33,7 @@
 //! with `w = 8` or `4` bytes per IEEE-754 number. The header and checksum take
 //! [`FRAME_BYTES`] = 10 bytes; the payload is `(6n − 4)·w` bytes.
 //!
-//! # Size and rate (one message per 0.5 s slot, as in \[RS\])
+//! # Size and rate (one message every 0.5 s, as in \[RS\])
 //!
 //! | `n_transmit` | sides | numbers | precision | payload | message | bits/message | bit/s |
 //! |---|---|---|---|---|---|---|---|

@@ -1,6 +1,6 @@
-//! # `ord_red` in n dimensions: sound order reduction of the fleet state
+//! # `ord_red` in n dimensions: sound order reduction in `ℝⁿ`
 //!
-//! [RS, Alg. 1] reduces the fleet estimate `X ⊂ ℝ^{2N}` whenever
+//! [RS, Alg. 1] reduces its estimate `X ⊂ ℝⁿ` (there `n = 2N`) whenever
 //! `order(X) = ⌈n_g/n⌉ ≥ 2n_max`, to a CCG of order `≤ n_max` that
 //! **contains** `X` (Sec. 2.5.2; Remark 3 only says "polynomial"). This module
 //! provides [`reduce_outer`] (a guaranteed outer bound meeting the order target)
@@ -66,9 +66,8 @@
 //! One conic solve per facet: the accurate but expensive method.
 //!
 //! **Adaptive planar facets.** When the caller's directions span coordinate
-//! pairs (directions supported on exactly two coordinates; for a fleet state
-//! with per-vehicle directions listed first, each vehicle's position
-//! `(2i, 2i + 1)`),
+//! pairs (directions supported on exactly two coordinates, for example the
+//! pairs `(2i, 2i + 1)` of a state of points in the plane, listed first),
 //! the first facets are the sides of the adaptive enclosing polygon
 //! ([`crate::planar::enclosing_polygon`], up to 8 sides, two thirds of the
 //! facet budget) of each pair's projection `π_{ab} X`, lifted to
@@ -82,7 +81,7 @@
 //! template half-spaces (`±e_i` and the caller's directions), each written with
 //! a box slack `s = (h̄ − σ)/2 (1 + η)` where `σ ≤ min_Z dᵀx`: `X ⊆ Z` and
 //! `X ⊆` every half-space, so `X ⊆ Z ∩ P`. The template restores the
-//! per-vehicle and relative-position extents that elimination loosened.
+//! extents along the caller's directions that elimination loosened.
 //!
 //! The reductions of Raghuraman & Koeln (2022) are **inner** approximations
 //! and are not used.
@@ -171,12 +170,12 @@ pub enum NdMethod {
     /// [`NdMethod::TemplatePolytope`] instead
     /// ([`NdReduceReport::template_only`]). Truncating the box faces left whole
     /// coordinates bounded only by the Scott part, whose reduced budget made it
-    /// loose: on the drone experiment with `n_max = 6` (`B = 36`, 9 of the 12
-    /// box faces kept) the last vehicle's own set grew by up to ×1700 in one
-    /// reduction, against at most ×5.7 for the template polytope with fixed
-    /// directions and close to ×1 with its adaptive planar facets (issue 12,
-    /// test `coopnav/tests/reduction_inflation.rs`). Both results are outer
-    /// bounds; the switch only decides which one is returned.
+    /// loose: on a 6-dimensional set reduced to order 6 (`B = 36`, 9 of the
+    /// 12 box faces kept) the projection on the last coordinate pair grew by
+    /// up to ×1700 in one reduction, against at most ×5.7 for the template
+    /// polytope with fixed directions and close to ×1 with its adaptive
+    /// planar facets. Both results are outer bounds; the switch only decides
+    /// which one is returned.
     #[default]
     Combined,
 }
@@ -186,8 +185,8 @@ pub enum NdMethod {
 pub struct NdReduceOptions {
     /// Extra template directions (each of length n) for the template-polytope
     /// and combined steps, chosen by the caller, who knows what the
-    /// coordinates mean (e.g. per-vehicle and pairwise-relative directions of
-    /// a fleet state).
+    /// coordinates mean (e.g. the directions of each coordinate pair and of
+    /// differences between pairs).
     ///
     /// Each direction is used with both signs. Directions supported on exactly
     /// two coordinates mark a coordinate pair for the adaptive planar facets

@@ -129,9 +129,8 @@ fn support_values(set: &Ccg, dirs: &[Vec<f64>], threads: usize) -> Result<Vec<f6
 /// Coordinate pairs `(a, b)` spanned by the caller's directions: the
 /// supports `{a, b}` (entries above `1e-12` of the direction's largest) of
 /// exactly two coordinates, in the caller's order, each kept only if it is
-/// disjoint from the pairs kept before. For a fleet state whose per-vehicle
-/// directions come first (as `coopnav::fleet_directions` lists them) these
-/// are the vehicles' positions `(2i, 2i + 1)`; a relative direction
+/// disjoint from the pairs kept before. When the directions of the pairs
+/// `(2i, 2i + 1)` come first, those are the pairs; a difference direction
 /// `(e_{2i} − e_{2j})/√2` overlaps them and is skipped.
 pub(crate) fn coordinate_pairs(dirs: &[Vec<f64>]) -> Vec<[usize; 2]> {
     let mut pairs: Vec<[usize; 2]> = Vec::new();

@@ -239,6 +239,25 @@ fn harness(
     shadows: &[Variant],
     clock: &Arc<AtomicU64>,
 ) -> Result<SimFleet<VehicleDynamics>> {
+    let (setup, dynamics) = harness_parts(cfg, options, fleet_config, shadows, clock)?;
+    SimFleet::with_dynamics(setup, dynamics).map_err(sim_error(&options.variants))
+}
+
+/// What [`run`] hands the harness: its setup (fleet configuration, initial
+/// truth, sensors, noise, link, launch, seed, shadow fleets) and the truth's
+/// vehicle models, timed on `clock`. A process that plays the world of a
+/// multi-process run (`coopnav-zenoh`) steps the same truth with them.
+///
+/// # Errors
+/// [`ScenarioError::Config`] or [`ScenarioError::Vehicle`] if a node or a
+/// vehicle model cannot be built.
+pub fn harness_parts(
+    cfg: &ScenarioConfig,
+    options: &RunOptions,
+    fleet_config: FleetConfig,
+    shadows: &[Variant],
+    clock: &Arc<AtomicU64>,
+) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
     let n = cfg.fleet.n_vehicles;
     let launch: Option<Vec<[f64; 2]>> = match cfg.initial.launch {
         Launch::Controller => None,
@@ -274,7 +293,7 @@ fn harness(
     setup.shadows = shadows.to_vec();
     setup.launch = launch;
     setup.threads = options.threads.max(1);
-    SimFleet::with_dynamics(setup, dynamics).map_err(sim_error(&options.variants))
+    Ok((setup, dynamics))
 }
 
 /// The nodes of fleet `f`, in vehicle order.

@@ -37,10 +37,6 @@ pub(crate) const LONG_FILES: &[(&str, &str)] = &[
         "crates/ccg-core/src/testkit.rs",
         "test-only generators of random sets behind the `testkit` feature: one job, many shapes",
     ),
-    (
-        "crates/coopnav-zenoh/src/world.rs",
-        "the world process of the Zenoh transport (its own workspace)",
-    ),
 ];
 
 /// Name fragments of public functions that return approximations.

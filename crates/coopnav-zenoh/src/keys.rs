@@ -2,14 +2,15 @@
 //!
 //! | key | direction | payload |
 //! |---|---|---|
-//! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → world | the node's broadcast frame ([`coopnav::frame`]) |
-//! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, delivered frames |
-//! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, then per slot the applied input and status |
+//! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → every vehicle | the node's broadcast frame ([`coopnav::frame`]) |
+//! | `coopnav/<fleet_id>/peer/<vehicle>` | vehicle → every vehicle | presence ping (its process id), every 100 ms |
+//! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, the link's verdict on the slot's frame |
+//! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, peers heard, then per slot the applied input and status |
 //!
 //! A fleet only subscribes below its own `coopnav/<fleet_id>/`: a second
 //! fleet on the same Zenoh network with another id never reaches it. A frame
-//! published on this fleet's keys by something of another fleet or
-//! configuration is still forwarded, and rejected by every node
+//! published on this fleet's frame keys by something of another fleet or
+//! configuration is handed to the node, which rejects it
 //! ([`coopnav::frame::RejectReason::OtherFleet`]).
 
 /// `coopnav/<fleet>/frame/<vehicle>`.
@@ -20,6 +21,16 @@ pub fn frame(fleet: u64, vehicle: usize) -> String {
 /// `coopnav/<fleet>/frame/*`: every vehicle's frames.
 pub fn frames(fleet: u64) -> String {
     format!("coopnav/{fleet}/frame/*")
+}
+
+/// `coopnav/<fleet>/peer/<vehicle>`.
+pub fn peer(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/peer/{vehicle}")
+}
+
+/// `coopnav/<fleet>/peer/*`: every vehicle's presence pings.
+pub fn peers(fleet: u64) -> String {
+    format!("coopnav/{fleet}/peer/*")
 }
 
 /// `coopnav/<fleet>/sense/<vehicle>`.

@@ -20,6 +20,8 @@ pub struct LaunchOptions {
     pub log: Option<PathBuf>,
     /// Passed to the world: the summary as JSON.
     pub summary: Option<PathBuf>,
+    /// Passed to the world: the run as `scenarios run` records it, as JSON.
+    pub result: Option<PathBuf>,
     /// Passed to the world (`--join-timeout`, seconds).
     pub join_timeout_s: Option<f64>,
     /// Passed to the world (`--slot-timeout`, seconds).
@@ -46,8 +48,10 @@ fn kill(mut c: Child) {
 }
 
 /// The command line of an intruder: `intrude` with the run options of fleet
-/// `other`, targeting the fleet of `run`, connected to `endpoint`.
-pub fn intruder_args(run: &RunOptions, other: u64, endpoint: &str) -> Vec<String> {
+/// `other`, targeting the fleet of `run`, connected to `endpoints` (the world
+/// and every vehicle: Zenoh peers do not forward for each other, so a rogue
+/// node reaches the vehicles it has a link to).
+pub fn intruder_args(run: &RunOptions, other: u64, endpoints: &[String]) -> Vec<String> {
     let mut args = vec!["intrude".to_string()];
     let foreign = RunOptions {
         fleet_id: other,
@@ -57,11 +61,12 @@ pub fn intruder_args(run: &RunOptions, other: u64, endpoint: &str) -> Vec<String
     args.extend([
         "--target-fleet".to_string(),
         run.fleet_id.to_string(),
-        "--connect".into(),
-        endpoint.to_string(),
         "--duration".into(),
         "3600".into(),
     ]);
+    for e in endpoints {
+        args.extend(["--connect".to_string(), e.clone()]);
+    }
     args
 }
 
@@ -75,8 +80,14 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     let exe = std::env::current_exe()?;
     let config = opts.run.config()?;
     let n = config.n_vehicles;
-    let port = transport::free_port()?;
-    let endpoint = transport::loopback_endpoint(port);
+    // The world's endpoint, and one per vehicle: the others connect to it
+    // directly.
+    let ports = transport::free_ports(n + 1)?;
+    let endpoint = transport::loopback_endpoint(ports[0]);
+    let vehicle_endpoints: Vec<String> = ports[1..]
+        .iter()
+        .map(|&p| transport::loopback_endpoint(p))
+        .collect();
     let mut world_args = vec!["world".to_string()];
     world_args.extend(opts.run.to_args());
     world_args.extend(["--listen".to_string(), endpoint.clone()]);
@@ -90,6 +101,10 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     push(
         "--summary",
         opts.summary.as_ref().map(|p| p.display().to_string()),
+    );
+    push(
+        "--result",
+        opts.result.as_ref().map(|p| p.display().to_string()),
     );
     push("--join-timeout", opts.join_timeout_s.map(|v| v.to_string()));
     push("--slot-timeout", opts.slot_timeout_s.map(|v| v.to_string()));
@@ -135,12 +150,14 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             return Err(Error::Timeout("the world did not get ready".into()));
         }
     }
-    // The intruder first: it is `ready` once its first frame has reached the
-    // world, which forwards it in slot 1.
+    // The intruder first: it is `ready` once the world subscribes to its
+    // frames; it reaches the vehicles as they come up.
     let mut extras = Vec::new();
     let mut extra_out = Vec::new();
     if let Some(other) = opts.intruder {
-        let args = intruder_args(&opts.run, other, &endpoint);
+        let mut all = vec![endpoint.clone()];
+        all.extend(vehicle_endpoints.iter().cloned());
+        let args = intruder_args(&opts.run, other, &all);
         let mut c = match Command::new(&exe)
             .args(&args)
             .stdout(Stdio::piped())
@@ -171,7 +188,17 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     let vehicle = |i: usize, join: bool| {
         let mut args = vec!["vehicle".to_string(), "--id".into(), i.to_string()];
         args.extend(opts.run.to_args());
+        args.extend(["--listen".to_string(), vehicle_endpoints[i].clone()]);
         args.extend(["--connect".to_string(), endpoint.clone()]);
+        for (j, e) in vehicle_endpoints.iter().enumerate() {
+            if j != i {
+                args.extend(["--connect".to_string(), e.clone()]);
+            }
+        }
+        if opts.realtime {
+            // A frame later than this misses its slot anyway.
+            args.extend(["--frame-timeout".to_string(), "0.25".into()]);
+        }
         if join {
             args.push("--join".into());
         }

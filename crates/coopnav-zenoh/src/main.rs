@@ -1,11 +1,11 @@
 //! `coopnav-zenoh`: the fleet over Zenoh, one process per vehicle.
 //!
 //! ```text
-//! coopnav-zenoh launch  [run options] [--skip I]... [--log F] [--summary F]
-//! coopnav-zenoh world   [run options] --listen tcp/127.0.0.1:PORT [--log F] [--summary F]
-//! coopnav-zenoh vehicle --id I [run options] --connect tcp/127.0.0.1:PORT
+//! coopnav-zenoh launch  [run options] [--skip I]... [--log F] [--summary F] [--result F]
+//! coopnav-zenoh world   [run options] --listen tcp/HOST:PORT [--log F] [--summary F] [--result F]
+//! coopnav-zenoh vehicle --id I [run options] --listen tcp/HOST:PORT --connect EP...
 //! coopnav-zenoh intrude [run options of the intruder] --target-fleet F --connect EP
-//! run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
+//! run options: --config auv|drone|FILE --variant ccg|cz|noncoop --seed S --steps K
 //!              --loss P --loss-tolerant --n-max N --fleet-id F
 //! ```
 
@@ -15,22 +15,25 @@ use std::time::{Duration, Instant};
 
 use coopnav::sim::Restart;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
-use coopnav_zenoh::{Args, World, WorldOptions, keys, run_vehicle, transport};
+use coopnav_zenoh::{Args, VehicleOptions, World, WorldOptions, keys, run_vehicle, transport};
 use zenoh::Wait;
 
 type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [options]
-  launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--quiet]
+  launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--result FILE] [--quiet]
            [--join-timeout S] [--slot-timeout S] [--check-every K] [--intruder FLEET_ID]
            [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
-  world    [run options] --listen tcp/127.0.0.1:PORT [--log FILE] [--summary FILE]
+  world    [run options] --listen tcp/HOST:PORT [--log FILE] [--summary FILE] [--result FILE]
            [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet] [--realtime]
            [--restart I:DOWN:UP]...
-  vehicle  --id I [run options] --connect tcp/127.0.0.1:PORT [--idle-timeout S] [--join]
+  vehicle  --id I [run options] [--listen tcp/HOST:PORT] --connect EP [--connect EP]...
+           [--idle-timeout S] [--frame-timeout S] [--join]
+           (connect to the world and to every other vehicle's listen endpoint)
   intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
-run options: --config auv|drone --variant ccg|cz|noncoop --seed S --steps K
-             --loss P --loss-tolerant --n-max N --fleet-id F";
+run options: --config auv|drone|FILE --variant ccg|cz|noncoop --seed S --steps K
+             --loss P --loss-tolerant --n-max N --fleet-id F
+             (FILE: a scenarios TOML file; auv and drone are its built-in ones)";
 
 fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
     let s: f64 = a.get(name)?.unwrap_or(default);
@@ -73,6 +76,7 @@ fn world(mut a: Args) -> Result<(), BoxError> {
         check_every: a.get("--check-every")?.unwrap_or(1),
         log: a.get::<PathBuf>("--log")?,
         summary: a.get::<PathBuf>("--summary")?,
+        result: a.get::<PathBuf>("--result")?,
         quiet: a.flag("--quiet"),
         restarts: a
             .all("--restart")
@@ -95,10 +99,24 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
     if connect.is_empty() {
         return Err("vehicle needs --connect tcp/HOST:PORT".into());
     }
-    let idle = seconds(&mut a, "--idle-timeout", 120.0)?;
+    let opts = VehicleOptions {
+        listen: a.all("--listen"),
+        connect,
+        idle_timeout: seconds(&mut a, "--idle-timeout", 120.0)?,
+        frame_timeout: seconds(&mut a, "--frame-timeout", 10.0)?,
+        launch: None,
+    };
     let join = a.flag("--join");
     a.finish()?;
-    let slots = run_vehicle(id, run.config()?, &connect, idle, join)?;
+    // The vehicle's own configuration files: its fleet configuration and
+    // the launch plan (everyone at the reference velocity over slot 0 → 1).
+    let resolved = run.resolve()?;
+    let (setup, _) = resolved.world()?;
+    let opts = VehicleOptions {
+        launch: setup.launch,
+        ..opts
+    };
+    let slots = run_vehicle(id, resolved.fleet, opts, join)?;
     eprintln!("vehicle {id}: {slots} slots, done");
     Ok(())
 }
@@ -116,6 +134,7 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
         skip,
         log: a.get("--log")?,
         summary: a.get("--summary")?,
+        result: a.get("--result")?,
         join_timeout_s: a.get("--join-timeout")?,
         slot_timeout_s: a.get("--slot-timeout")?,
         check_every: a.get("--check-every")?,
@@ -135,7 +154,8 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
 
 /// Publishes a genuine frame of another fleet (the run options' fleet id) on
 /// the target fleet's frame key of vehicle 0: once as soon as someone
-/// subscribes (then prints `ready`), then every 50 ms.
+/// subscribes (then prints `ready`), then every 50 ms, to every peer it is
+/// connected to.
 fn intrude(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let target: u64 = a

@@ -1,19 +1,23 @@
 //! The run options shared by the world, the vehicles and `launch`, and their
 //! command-line form.
+//!
+//! A run is one of `scenarios`' experiments (`--config auv|drone|FILE`, the
+//! same built-in files and TOML format as `scenarios run --config`), with the
+//! same few changes `scenarios run` allows: seed, driving observer, length,
+//! independent loss. The world builds the truth from it exactly as
+//! `scenarios run` does ([`scenarios::run::harness_parts`]); each vehicle
+//! takes only its fleet configuration and launch plan from it.
 
-use coopnav::sim::{Link, SimSetup};
+use std::sync::Arc;
+use std::sync::atomic::AtomicU64;
+
+use coopnav::sim::SimSetup;
 use coopnav::{FleetConfig, Variant};
+use scenarios::ScenarioConfig;
+use scenarios::config::{LinkMode, Source, VariantName};
+use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
-
-/// Which paper experiment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Scenario {
-    /// [`SimSetup::auv_paper`]: 4 AUVs, leader with GPS, USBL.
-    Auv,
-    /// [`SimSetup::drone_paper`]: 3 drones, camera and relative positions.
-    Drone,
-}
 
 /// Everything that defines a run. The world and every vehicle must be given
 /// the same options: each derives the fleet configuration from them (a real
@@ -21,20 +25,25 @@ pub enum Scenario {
 /// fingerprint rejects frames of a differently configured node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
-    /// The experiment.
-    pub scenario: Scenario,
-    /// The observer variant.
-    pub variant: Variant,
-    /// Seed of the world's generators (truth `seed`, noise `seed ^ NOISE_SALT`,
-    /// links `seed ^ LINK_SALT`, as in [`coopnav::sim`]).
-    pub seed: u64,
-    /// Slots to run.
-    pub steps: u64,
-    /// Independent frame loss probability per receiver and slot.
-    pub loss: f64,
-    /// Use [`FleetConfig::loss_tolerant`].
+    /// The experiment: `auv`, `drone` (the built-in files of `scenarios`) or
+    /// a path to a `scenarios` TOML file.
+    pub config: String,
+    /// The observer variant (default: the file's first, the driving one;
+    /// the file's shadow observers are not run).
+    pub variant: Option<Variant>,
+    /// Seed of the world's generators (default: the file's): truth `seed`,
+    /// noise `seed ^ NOISE_SALT`, links `seed ^ LINK_SALT`, as in
+    /// [`coopnav::sim`].
+    pub seed: Option<u64>,
+    /// Slots to run (default: the file's `steps`).
+    pub steps: Option<u64>,
+    /// Independent frame loss probability per receiver and slot, replacing
+    /// the file's `[link]` loss and bursts (as `scenarios run --loss`; > 0
+    /// runs the loss-tolerant mode).
+    pub loss: Option<f64>,
+    /// Force the loss-tolerant mode (`link.mode = "tolerant"`).
     pub loss_tolerant: bool,
-    /// Override of `n_max` (smaller is faster).
+    /// Override of `fleet.n_max` (smaller is faster).
     pub n_max: Option<usize>,
     /// The fleet id ([`FleetConfig::fleet_id`], part of every key expression).
     pub fleet_id: u64,
@@ -43,11 +52,11 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
-            scenario: Scenario::Auv,
-            variant: Variant::Ccg,
-            seed: 1,
-            steps: 20,
-            loss: 0.0,
+            config: "auv".into(),
+            variant: None,
+            seed: None,
+            steps: None,
+            loss: None,
             loss_tolerant: false,
             n_max: None,
             fleet_id: 0,
@@ -55,75 +64,127 @@ impl Default for RunOptions {
     }
 }
 
-impl RunOptions {
-    /// The in-process harness setup these options describe (the world's truth,
-    /// sensors and link model; the vehicles use only its `config`).
+/// A run resolved from its options: the scenario file with the changes,
+/// validated, and what `scenarios run` derives from it.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The scenario, with the options applied (one observer).
+    pub scenario: ScenarioConfig,
+    /// How `scenarios run` would run it (one thread: results do not depend
+    /// on it).
+    pub run: scenarios::RunOptions,
+    /// The nodes' configuration (with the fleet id).
+    pub fleet: FleetConfig,
+    /// How summaries name the configuration.
+    pub describe: String,
+}
+
+impl Resolved {
+    /// Slots to run.
+    pub fn steps(&self) -> u64 {
+        self.run.steps
+    }
+
+    /// The harness setup and the truth's vehicle models, exactly as
+    /// `scenarios run` builds them ([`scenarios::run::harness_parts`]).
     ///
     /// # Errors
-    /// [`Error::Args`] for an invalid configuration.
-    pub fn setup(&self) -> Result<SimSetup> {
-        let mut setup = match self.scenario {
-            Scenario::Auv => SimSetup::auv_paper(self.variant, self.seed),
-            Scenario::Drone => SimSetup::drone_paper(self.variant, self.seed),
-        };
+    /// [`Error::Args`] if a vehicle model cannot be built.
+    pub fn world(&self) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
+        let clock = Arc::new(AtomicU64::new(0));
+        scenarios::run::harness_parts(&self.scenario, &self.run, self.fleet.clone(), &[], &clock)
+            .map_err(|e| Error::Args(e.to_string()))
+    }
+}
+
+impl RunOptions {
+    /// The options applied to their scenario file, validated.
+    ///
+    /// # Errors
+    /// [`Error::Args`] for a file that cannot be read or an invalid
+    /// configuration.
+    pub fn resolve(&self) -> Result<Resolved> {
+        let source = Source::parse(&self.config);
+        let bad = |e: scenarios::ScenarioError| Error::Args(e.to_string());
+        let mut cfg = source.parse_config().map_err(bad)?;
+        if let Some(seed) = self.seed {
+            cfg.seed = seed;
+        }
+        if let Some(v) = self.variant {
+            cfg.variants = vec![VariantName::parse(v.label()).map_err(bad)?];
+        } else {
+            cfg.variants.truncate(1);
+        }
+        if let Some(p) = self.loss {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(Error::Args(format!("--loss must be in [0, 1], got {p}")));
+            }
+            cfg.link.loss = p;
+            cfg.link.bursts = None;
+            if p > 0.0 {
+                cfg.link.mode = Some(LinkMode::Tolerant);
+            }
+        }
         if self.loss_tolerant {
-            setup = setup.loss_tolerant();
+            cfg.link.mode = Some(LinkMode::Tolerant);
         }
         if let Some(n) = self.n_max {
-            setup.config.n_max = n;
+            cfg.fleet.n_max = n;
         }
-        setup.config.fleet_id = self.fleet_id;
-        if !(0.0..=1.0).contains(&self.loss) {
-            return Err(Error::Args(format!(
-                "--loss must be in [0, 1], got {}",
-                self.loss
-            )));
+        if let Some(k) = self.steps {
+            cfg.steps = k;
         }
-        if self.loss > 0.0 {
-            setup.link = Link::lossy(self.loss);
-        }
-        setup
-            .config
-            .validate()
-            .map_err(|e| Error::Args(e.to_string()))?;
-        Ok(setup)
+        cfg.validate()
+            .map_err(|e| Error::Args(e.in_file(source.path()).to_string()))?;
+        let mut run = scenarios::RunOptions::from_config(&cfg, false);
+        run.threads = 1;
+        run.set_step = None;
+        let variant = cfg
+            .variant_list()
+            .first()
+            .copied()
+            .ok_or_else(|| Error::Args("the configuration has no observer".into()))?;
+        let mut fleet = cfg.run_fleet_config(variant).map_err(bad)?;
+        fleet.fleet_id = self.fleet_id;
+        fleet.validate().map_err(|e| Error::Args(e.to_string()))?;
+        Ok(Resolved {
+            scenario: cfg,
+            run,
+            fleet,
+            describe: source.describe(),
+        })
     }
 
     /// The fleet configuration.
     ///
     /// # Errors
-    /// As [`RunOptions::setup`].
+    /// As [`RunOptions::resolve`].
     pub fn config(&self) -> Result<FleetConfig> {
-        Ok(self.setup()?.config)
+        Ok(self.resolve()?.fleet)
     }
 
     /// These options as command-line arguments (what `launch` passes on).
     pub fn to_args(&self) -> Vec<String> {
         let mut a = vec![
             "--config".to_string(),
-            match self.scenario {
-                Scenario::Auv => "auv",
-                Scenario::Drone => "drone",
-            }
-            .to_string(),
-            "--variant".into(),
-            self.variant.label().into(),
-            "--seed".into(),
-            self.seed.to_string(),
-            "--steps".into(),
-            self.steps.to_string(),
-            "--loss".into(),
-            // `{:?}` of an f64 parses back to the same value.
-            format!("{:?}", self.loss),
+            self.config.clone(),
             "--fleet-id".into(),
             self.fleet_id.to_string(),
         ];
+        let mut push = |k: &str, v: Option<String>| {
+            if let Some(v) = v {
+                a.push(k.to_string());
+                a.push(v);
+            }
+        };
+        push("--variant", self.variant.map(|v| v.label().to_string()));
+        push("--seed", self.seed.map(|v| v.to_string()));
+        push("--steps", self.steps.map(|v| v.to_string()));
+        // `{:?}` of an f64 parses back to the same value.
+        push("--loss", self.loss.map(|v| format!("{v:?}")));
+        push("--n-max", self.n_max.map(|v| v.to_string()));
         if self.loss_tolerant {
             a.push("--loss-tolerant".into());
-        }
-        if let Some(n) = self.n_max {
-            a.push("--n-max".into());
-            a.push(n.to_string());
         }
         a
     }
@@ -211,23 +272,14 @@ impl Args {
     /// `--loss`, `--loss-tolerant`, `--n-max`, `--fleet-id`).
     ///
     /// # Errors
-    /// [`Error::Args`] for an unknown scenario or variant or a value that
-    /// does not parse.
+    /// [`Error::Args`] for an unknown variant or a value that does not parse.
     pub fn run_options(&mut self) -> Result<RunOptions> {
         let d = RunOptions::default();
-        let scenario = match self.get::<String>("--config")?.as_deref() {
-            None | Some("auv") => Scenario::Auv,
-            Some("drone") => Scenario::Drone,
-            Some(other) => {
-                return Err(Error::Args(format!(
-                    "unknown --config `{other}` (auv or drone)"
-                )));
-            }
-        };
         let variant = match self.get::<String>("--variant")?.as_deref() {
-            None | Some("ccg") => Variant::Ccg,
-            Some("cz") => Variant::ConstrainedZonotope,
-            Some("noncoop") => Variant::NonCooperative,
+            None => None,
+            Some("ccg") => Some(Variant::Ccg),
+            Some("cz") => Some(Variant::ConstrainedZonotope),
+            Some("noncoop") => Some(Variant::NonCooperative),
             Some(other) => {
                 return Err(Error::Args(format!(
                     "unknown --variant `{other}` (ccg, cz or noncoop)"
@@ -235,11 +287,11 @@ impl Args {
             }
         };
         Ok(RunOptions {
-            scenario,
+            config: self.get("--config")?.unwrap_or(d.config),
             variant,
-            seed: self.get("--seed")?.unwrap_or(d.seed),
-            steps: self.get("--steps")?.unwrap_or(d.steps),
-            loss: self.get("--loss")?.unwrap_or(d.loss),
+            seed: self.get("--seed")?,
+            steps: self.get("--steps")?,
+            loss: self.get("--loss")?,
             loss_tolerant: self.flag("--loss-tolerant"),
             n_max: self.get("--n-max")?,
             fleet_id: self.get("--fleet-id")?.unwrap_or(d.fleet_id),
@@ -269,11 +321,11 @@ mod tests {
     #[test]
     fn options_round_trip_through_args() {
         let o = RunOptions {
-            scenario: Scenario::Drone,
-            variant: Variant::ConstrainedZonotope,
-            seed: 99,
-            steps: 7,
-            loss: 0.1 + 0.2,
+            config: "drone".into(),
+            variant: Some(Variant::ConstrainedZonotope),
+            seed: Some(99),
+            steps: Some(7),
+            loss: Some(0.1 + 0.2),
             loss_tolerant: true,
             n_max: Some(12),
             fleet_id: 5,
@@ -281,6 +333,11 @@ mod tests {
         let mut a = Args::parse(&o.to_args()).unwrap();
         assert_eq!(a.run_options().unwrap(), o);
         a.finish().unwrap();
+        let r = o.resolve().unwrap();
+        assert_eq!(r.fleet.fleet_id, 5);
+        assert_eq!(r.fleet.n_max, 12);
+        assert_eq!(r.steps(), 7);
+        assert_eq!(r.run.seed, 99);
     }
 
     #[test]
@@ -293,9 +350,14 @@ mod tests {
         a.run_options().unwrap();
         assert!(a.finish().is_err());
         let o = RunOptions {
-            loss: 2.0,
+            loss: Some(2.0),
             ..RunOptions::default()
         };
-        assert!(o.setup().is_err());
+        assert!(o.resolve().is_err());
+        let o = RunOptions {
+            config: "no-such-file.toml".into(),
+            ..RunOptions::default()
+        };
+        assert!(o.resolve().is_err());
     }
 }

@@ -24,6 +24,18 @@ pub fn free_port() -> Result<u16> {
     Ok(l.local_addr()?.port())
 }
 
+/// `n` distinct free TCP ports on 127.0.0.1 (all bound at once, then
+/// released).
+///
+/// # Errors
+/// [`Error::Io`] if no socket can be bound.
+pub fn free_ports(n: usize) -> Result<Vec<u16>> {
+    let held = (0..n)
+        .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
+        .collect::<std::io::Result<Vec<_>>>()?;
+    held.iter().map(|l| Ok(l.local_addr()?.port())).collect()
+}
+
 fn check_endpoint(e: &str) -> Result<()> {
     let rest = e
         .strip_prefix("tcp/")

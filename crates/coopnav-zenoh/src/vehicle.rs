@@ -1,20 +1,46 @@
 //! A vehicle process: one [`coopnav::Node`] driven by a [`SlotSource`].
 //!
 //! The node knows only what a real vehicle would: its own configuration, its
-//! measurements and the frames that reached it. The slot tick, the
-//! measurements and the delivered frames come from a [`SlotSource`] (the
-//! simulated world over Zenoh here, a sensor driver and a radio later); what
-//! the vehicle sends goes to a [`SlotSink`].
+//! measurements and the frames that reached it. The slot tick and the
+//! measurements come from a [`SlotSource`] (the simulated world over Zenoh
+//! here, a sensor driver and a radio later); what the vehicle sends goes to
+//! a [`SlotSink`].
+//!
+//! # Frames, directly between vehicles
+//! Every vehicle subscribes to `coopnav/<fleet>/frame/*` itself and receives
+//! the other vehicles' frames directly. The world still plays the radio
+//! channel, so that a lossy run is reproducible from its seed: per slot it
+//! tells each receiver only its link's verdict on the broadcaster's frame
+//! ([`Delivery`], drawn as [`coopnav::sim::SimFleet`] draws it, naming the
+//! frame by its CRC). The vehicle then waits (bounded) for that frame on the
+//! broadcaster's key and applies the verdict: on time, lost, one slot late,
+//! or with one byte flipped. Frames on the fleet's keys that are not of this
+//! fleet (another fingerprint, or not frames at all) are handed to the node
+//! as they arrive, and the node rejects them; this fleet's own frames reach
+//! the node only through the verdict.
+//!
+//! # Presence
+//! Every vehicle pings `coopnav/<fleet>/peer/<id>` (its process id) every
+//! 100 ms and tells the world which peers it has heard ([`ToWorld::Heard`]):
+//! a peer heard is a peer whose frames reach this vehicle, since the ping
+//! subscription is declared after the frame subscription. The world starts
+//! the run (and lets a restarted vehicle rejoin) once every live vehicle hears
+//! every other.
 
-use std::sync::mpsc;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
-use coopnav::{JoinPrior, Node, SlotInput};
-use zenoh::Session;
+use coopnav::frame::RejectReason;
+use coopnav::{FleetConfig, JoinPrior, Node, SlotInput};
+use zenoh::{Session, Wait};
 
 use crate::error::{Error, Result};
 use crate::transport::{self, Received};
-use crate::wire::{EventCounts, SlotTick, ToVehicle, ToWorld, VehicleReport};
+use crate::wire::{
+    Delivery, EventCounts, FaultNote, SlotMsg, SlotTick, ToVehicle, ToWorld, VehicleReport,
+};
 use crate::{keys, procstat};
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
@@ -57,8 +83,8 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
         received: tick.received,
         measurements: tick.measurements,
         // As in `coopnav::sim`: the node's own inputs of the last slot are
-        // those its vehicle applied.
-        applied_inputs: None,
+        // those its vehicle applied; the others' are known only at launch.
+        applied_inputs: tick.applied_inputs,
     })?;
     let step_micros = u64::try_from(started.elapsed().as_micros()).unwrap_or(u64::MAX);
     let set = node.fleet_set();
@@ -80,6 +106,8 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
         n_constraints: as_u32(set.n_constraints()),
         frame_crc: out.broadcast.as_deref().and_then(crate::wire::frame_crc),
         events: EventCounts::of(&out.events),
+        faults: FaultNote::of(&out.events),
+        heard: Vec::new(),
         step_micros,
         set_json,
     };
@@ -94,7 +122,8 @@ pub fn drive<L: SlotSource + SlotSink>(node: &mut Node, link: &mut L) -> Result<
     let mut slots = 0;
     while let Some(tick) = link.next_slot()? {
         let (report, frame) = step_node(node, tick)?;
-        // The frame first: the world forwards it once the report says it was sent.
+        // The frame first: the world tells the receivers about it once the
+        // report says it was sent.
         if let Some(frame) = frame {
             link.publish_frame(frame)?;
         }
@@ -104,48 +133,159 @@ pub fn drive<L: SlotSource + SlotSink>(node: &mut Node, link: &mut L) -> Result<
     Ok(slots)
 }
 
-/// A vehicle's Zenoh link to the world: subscribes to its sense key,
-/// publishes its frames and reports.
+/// How a vehicle process connects and waits.
+#[derive(Debug, Clone)]
+pub struct VehicleOptions {
+    /// Endpoints to listen on (where the other vehicles connect; may be empty).
+    pub listen: Vec<String>,
+    /// Endpoints to connect to: the world and the other vehicles.
+    pub connect: Vec<String>,
+    /// Give up when nothing arrives from the world for this long.
+    pub idle_timeout: Duration,
+    /// How long to wait for a frame the world says was delivered.
+    pub frame_timeout: Duration,
+    /// Everyone's inputs over slot 0 → 1 when the fleet launches at the
+    /// reference velocity ([`coopnav::sim::SimSetup::launch`]).
+    pub launch: Option<Vec<[f64; 2]>>,
+}
+
+/// Is `bytes` a frame of this fleet (so that only the link verdict may
+/// deliver it), as far as the node's own checks tell?
+fn of_this_fleet(config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
+    !matches!(
+        coopnav::frame::decode(config, k, bytes),
+        Err(RejectReason::Length(_)
+            | RejectReason::Header(_)
+            | RejectReason::Checksum { .. }
+            | RejectReason::OtherFleet { .. })
+    )
+}
+
+/// The vehicle's Zenoh side: its session to the world and the other
+/// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
     session: Session,
     vehicle: usize,
     fleet: u64,
+    config: FleetConfig,
     fingerprint: u32,
     rx: mpsc::Receiver<Received>,
-    _sub: zenoh::pubsub::Subscriber<()>,
+    frames_rx: mpsc::Receiver<Received>,
+    _subs: Vec<zenoh::pubsub::Subscriber<()>>,
+    heard: Arc<Mutex<BTreeMap<usize, u32>>>,
+    stop: Arc<AtomicBool>,
+    pinger: Option<std::thread::JoinHandle<()>>,
+    /// Frames received and not used yet: `(sender key, bytes)`.
+    pending: Vec<(Option<usize>, Vec<u8>)>,
+    /// Frames the link delivers one slot late.
+    late: Vec<Vec<u8>>,
+    /// CRCs of the frames this vehicle published (its own come back).
+    own_crcs: Vec<u32>,
     greeted: bool,
-    idle_timeout: Duration,
-    /// Payload bytes published (frames, reports).
+    opts: VehicleOptions,
+    /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
 }
 
 impl ZenohVehicleLink {
-    /// Opens a peer session connected to `connect` (listening nowhere) and
-    /// subscribes to `coopnav/<fleet>/sense/<vehicle>`.
+    /// Opens a peer session (listening on `opts.listen`, connected to
+    /// `opts.connect`), subscribes to its sense key, the fleet's frames and
+    /// the presence pings, and starts pinging.
     ///
     /// # Errors
     /// [`Error::Zenoh`] or [`Error::Args`] from [`transport::open`].
     pub fn connect(
         vehicle: usize,
-        fleet: u64,
-        fingerprint: u32,
-        connect: &[String],
-        idle_timeout: Duration,
+        config: &FleetConfig,
+        opts: VehicleOptions,
     ) -> Result<ZenohVehicleLink> {
-        let session = transport::open(&[], connect)?;
+        let fleet = config.fleet_id;
+        let fingerprint = coopnav::frame::fingerprint(config);
+        let session = transport::open(&opts.listen, &opts.connect)?;
         let (tx, rx) = mpsc::channel();
-        let sub = transport::subscribe(&session, &keys::sense(fleet, vehicle), tx)?;
+        let (ftx, frames_rx) = mpsc::channel();
+        let mut subs = vec![
+            transport::subscribe(&session, &keys::sense(fleet, vehicle), tx)?,
+            // Frames before pings: a peer that hears our pings knows our
+            // frame subscription too.
+            transport::subscribe(&session, &keys::frames(fleet), ftx)?,
+        ];
+        let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
+        let pid = std::process::id();
+        {
+            let heard = Arc::clone(&heard);
+            let s = session.clone();
+            let report_key = keys::input(fleet, vehicle);
+            let sub = session
+                .declare_subscriber(keys::peers(fleet))
+                .callback(move |sample| {
+                    let from = keys::vehicle_of(sample.key_expr().as_str());
+                    let bytes = sample.payload().to_bytes();
+                    let (Some(j), Ok(p)) = (from, <[u8; 4]>::try_from(&bytes[..])) else {
+                        return;
+                    };
+                    let peer_pid = u32::from_le_bytes(p);
+                    if j == vehicle {
+                        return;
+                    }
+                    let snapshot = {
+                        let Ok(mut h) = heard.lock() else { return };
+                        if h.insert(j, peer_pid) == Some(peer_pid) {
+                            return;
+                        }
+                        h.iter().map(|(&v, &p)| (v, p)).collect()
+                    };
+                    let msg = ToWorld::Heard {
+                        vehicle,
+                        heard: snapshot,
+                    };
+                    // Best effort: the next hello or report carries it too.
+                    let _ = transport::put(&s, &report_key, msg.encode());
+                })
+                .wait()
+                .map_err(Error::zenoh)?;
+            subs.push(sub);
+        }
+        let stop = Arc::new(AtomicBool::new(false));
+        let pinger = {
+            let stop = Arc::clone(&stop);
+            let s = session.clone();
+            let key = keys::peer(fleet, vehicle);
+            std::thread::spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    if transport::put(&s, &key, pid.to_le_bytes().to_vec()).is_err() {
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+            })
+        };
         Ok(ZenohVehicleLink {
             session,
             vehicle,
             fleet,
+            config: config.clone(),
             fingerprint,
             rx,
-            _sub: sub,
+            frames_rx,
+            _subs: subs,
+            heard,
+            stop,
+            pinger: Some(pinger),
+            pending: Vec::new(),
+            late: Vec::new(),
+            own_crcs: Vec::new(),
             greeted: false,
-            idle_timeout,
+            opts,
             bytes_out: 0,
         })
+    }
+
+    fn heard_now(&self) -> Vec<(usize, u32)> {
+        self.heard
+            .lock()
+            .map(|h| h.iter().map(|(&v, &p)| (v, p)).collect())
+            .unwrap_or_default()
     }
 
     fn send(&mut self, msg: &ToWorld) -> Result<()> {
@@ -167,17 +307,19 @@ impl ZenohVehicleLink {
         })
     }
 
-    /// Closes the session.
+    /// Stops pinging and closes the session.
     ///
     /// # Errors
     /// [`Error::Zenoh`].
-    pub fn close(self) -> Result<()> {
-        use zenoh::Wait;
+    pub fn close(mut self) -> Result<()> {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(p) = self.pinger.take() {
+            // A panicked pinger only means no more pings.
+            let _ = p.join();
+        }
         self.session.close().wait().map_err(Error::zenoh)
     }
-}
 
-impl ZenohVehicleLink {
     /// The next message from the world. Until the first one, says hello
     /// every 200 ms: the world's subscription may not have reached us yet.
     fn next_message(&mut self) -> Result<ToVehicle> {
@@ -188,11 +330,12 @@ impl ZenohVehicleLink {
                     vehicle: self.vehicle,
                     fingerprint: self.fingerprint,
                     pid: std::process::id(),
+                    heard: self.heard_now(),
                 };
                 self.send(&hello)?;
             }
             let wait = if self.greeted {
-                self.idle_timeout
+                self.opts.idle_timeout
             } else {
                 Duration::from_millis(200)
             };
@@ -205,10 +348,10 @@ impl ZenohVehicleLink {
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
-                    if started.elapsed() >= self.idle_timeout {
+                    if started.elapsed() >= self.opts.idle_timeout {
                         return Err(Error::Timeout(format!(
                             "vehicle {}: nothing from the world for {:?}",
-                            self.vehicle, self.idle_timeout
+                            self.vehicle, self.opts.idle_timeout
                         )));
                     }
                 }
@@ -234,13 +377,115 @@ impl ZenohVehicleLink {
             ))),
         }
     }
+
+    /// Moves every frame that arrived into `pending`, waiting at most until
+    /// `until` for the first if `block`.
+    fn take_frames(&mut self, until: Option<Instant>) -> Result<()> {
+        if let Some(until) = until {
+            let wait = until.saturating_duration_since(Instant::now());
+            match self.frames_rx.recv_timeout(wait) {
+                Ok(f) => self.keep(f),
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Zenoh("frame subscriber closed".into()));
+                }
+            }
+        }
+        while let Ok(f) = self.frames_rx.try_recv() {
+            self.keep(f);
+        }
+        Ok(())
+    }
+
+    fn keep(&mut self, f: Received) {
+        let own = crate::wire::frame_crc(&f.bytes).is_some_and(|c| self.own_crcs.contains(&c));
+        if !own {
+            self.pending.push((keys::vehicle_of(&f.key), f.bytes));
+        }
+    }
+
+    /// The frames of slot `msg.k` for the node: those the link delivers
+    /// late from the last slot, the broadcaster's per the verdict, and
+    /// anything on the fleet's keys that is not this fleet's.
+    fn frames_for(&mut self, msg: &SlotMsg) -> Result<Vec<Vec<u8>>> {
+        let k = msg.k;
+        let mut received = std::mem::take(&mut self.late);
+        if coopnav::broadcaster(k, self.config.n_vehicles) == self.vehicle {
+            // As the harness: a frame late into the slot its receiver
+            // broadcasts in is not delivered.
+            received.clear();
+        }
+        self.take_frames(None)?;
+        if let Some(v) = msg.frame.filter(|v| v.delivery != Delivery::Lost) {
+            let deadline = Instant::now() + self.opts.frame_timeout;
+            let is_it = |(from, b): &(Option<usize>, Vec<u8>)| {
+                *from == Some(v.sender) && crate::wire::frame_crc(b) == Some(v.crc)
+            };
+            loop {
+                if let Some(pos) = self.pending.iter().position(is_it) {
+                    let (_, mut bytes) = self.pending.remove(pos);
+                    match v.delivery {
+                        Delivery::OnTime => received.push(bytes),
+                        Delivery::Late => self.late.push(bytes),
+                        Delivery::Corrupted { at, mask } => {
+                            if !bytes.is_empty() {
+                                let idx = usize::try_from(at % bytes.len() as u64).unwrap_or(0);
+                                bytes[idx] ^= mask;
+                            }
+                            received.push(bytes);
+                        }
+                        Delivery::Lost => {}
+                    }
+                    break;
+                }
+                if Instant::now() >= deadline {
+                    eprintln!(
+                        "vehicle {}: slot {k}: the frame of vehicle {} did not arrive within {:?}",
+                        self.vehicle, v.sender, self.opts.frame_timeout
+                    );
+                    break;
+                }
+                self.take_frames(Some(deadline))?;
+            }
+        }
+        // Not this fleet's: to the node, which rejects it. This fleet's
+        // frames of this or earlier slots the link did not deliver: dropped.
+        let config = &self.config;
+        let mut keep = Vec::new();
+        for (from, bytes) in std::mem::take(&mut self.pending) {
+            if !of_this_fleet(config, k, &bytes) {
+                received.push(bytes);
+            } else if matches!(
+                coopnav::frame::decode(config, k, &bytes),
+                Err(RejectReason::Future { .. })
+            ) {
+                keep.push((from, bytes));
+            }
+        }
+        self.pending = keep;
+        Ok(received)
+    }
 }
 
 impl SlotSource for ZenohVehicleLink {
     fn next_slot(&mut self) -> Result<Option<SlotTick>> {
         loop {
             match self.next_message()? {
-                ToVehicle::Slot(t) => return Ok(Some(t)),
+                ToVehicle::Slot(msg) => {
+                    let received = self.frames_for(&msg)?;
+                    let applied_inputs = if msg.k == 1 {
+                        self.opts.launch.clone()
+                    } else {
+                        None
+                    };
+                    return Ok(Some(SlotTick {
+                        k: msg.k,
+                        measurements: msg.measurements,
+                        received,
+                        want_set: msg.want_set,
+                        applied_inputs,
+                    }));
+                }
                 ToVehicle::End => return Ok(None),
                 ToVehicle::Join(_) => {
                     eprintln!("vehicle {}: ignored a join prior mid-run", self.vehicle);
@@ -252,36 +497,39 @@ impl SlotSource for ZenohVehicleLink {
 
 impl SlotSink for ZenohVehicleLink {
     fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()> {
+        if let Some(c) = crate::wire::frame_crc(&frame) {
+            self.own_crcs.push(c);
+            if self.own_crcs.len() > 64 {
+                self.own_crcs.remove(0);
+            }
+        }
         let key = keys::frame(self.fleet, self.vehicle);
         self.bytes_out += transport::put(&self.session, &key, frame)? as u64;
         Ok(())
     }
-    fn report(&mut self, report: VehicleReport) -> Result<()> {
+    fn report(&mut self, mut report: VehicleReport) -> Result<()> {
+        report.heard = self.heard_now();
         self.send(&ToWorld::Report(Box::new(report)))
     }
 }
 
-/// Runs vehicle `id` of the fleet `config` against the world at `connect`,
-/// until the world ends the run. With `join`, the vehicle restarts into a
-/// running fleet: it waits for the world's [`ToVehicle::Join`] prior and
-/// builds its node with [`Node::join`] (loss-tolerant mode only). Returns the
-/// number of slots run.
+/// Runs vehicle `id` of the fleet `config`, until the world ends the run.
+/// With `join`, the vehicle restarts into a running fleet: it waits for the
+/// world's [`ToVehicle::Join`] prior and builds its node with [`Node::join`]
+/// (loss-tolerant mode only). Returns the number of slots run.
 ///
 /// # Errors
 /// An invalid configuration or id, a transport failure, a timeout, or a node
 /// error.
 pub fn run_vehicle(
     id: usize,
-    config: coopnav::FleetConfig,
-    connect: &[String],
-    idle_timeout: Duration,
+    config: FleetConfig,
+    opts: VehicleOptions,
     join: bool,
 ) -> Result<u64> {
-    let fingerprint = coopnav::frame::fingerprint(&config);
-    let fleet = config.fleet_id;
     // Checked before connecting: a bad id or configuration fails at once.
     let mut node = Node::new(id, config.clone())?;
-    let mut link = ZenohVehicleLink::connect(id, fleet, fingerprint, connect, idle_timeout)?;
+    let mut link = ZenohVehicleLink::connect(id, &config, opts)?;
     if join {
         match link.wait_join()? {
             Some(prior) => node = Node::join(id, config, &prior)?,
@@ -299,7 +547,6 @@ pub fn run_vehicle(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use coopnav::sim::SimSetup;
 
     /// A source that replays ticks from memory, and a sink that keeps
     /// everything: the vehicle loop with no transport at all.
@@ -330,7 +577,7 @@ mod tests {
 
     #[test]
     fn drive_steps_the_node_through_the_source() {
-        let mut config = SimSetup::auv_paper(coopnav::Variant::Ccg, 1).config;
+        let mut config = crate::RunOptions::default().config().unwrap();
         config.n_max = 4;
         let mut node = Node::new(0, config).unwrap();
         let mut m = Memory {

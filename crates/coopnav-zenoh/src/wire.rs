@@ -7,8 +7,10 @@
 //! [`WIRE_MAGIC`], the version [`WIRE_VERSION`] and a tag. Decoding never
 //! panics and rejects trailing bytes.
 //!
-//! Frames between vehicles are *not* re-encoded: they are the node's own
-//! bytes ([`coopnav::frame`]), carried as opaque byte strings.
+//! Frames between vehicles do not pass through here: vehicles publish the
+//! node's own bytes ([`coopnav::frame`]) and receive each other's directly.
+//! The world only tells each receiver what the simulated radio did to the
+//! slot's frame ([`Delivery`]).
 
 use ccg_core::measure::RangeBearing;
 use coopnav::{JoinPrior, Measurement, NodeEvent};
@@ -18,7 +20,7 @@ use crate::error::{Error, Result};
 /// First byte of every world ↔ vehicle message.
 pub const WIRE_MAGIC: u8 = 0xC7;
 /// The layout this module writes and reads.
-pub const WIRE_VERSION: u8 = 1;
+pub const WIRE_VERSION: u8 = 2;
 
 const TAG_SLOT: u8 = 1;
 const TAG_END: u8 = 2;
@@ -26,18 +28,68 @@ const TAG_HELLO: u8 = 3;
 const TAG_REPORT: u8 = 4;
 const TAG_BYE: u8 = 5;
 const TAG_JOIN: u8 = 6;
+const TAG_HEARD: u8 = 7;
 
-/// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields.
+/// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields, and
+/// what the node is stepped with.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SlotTick {
     /// The slot `k ≥ 1`.
     pub k: u64,
     /// The vehicle's measurements of the slot, in the harness order.
     pub measurements: Vec<Measurement>,
-    /// The frames the link delivered to this vehicle in this slot.
+    /// The frames that reached this vehicle in this slot.
     pub received: Vec<Vec<u8>>,
     /// Whether the world wants the node's fleet set in the report (for its
     /// containment check).
+    pub want_set: bool,
+    /// Everyone's applied inputs, when the fleet knows them (slot 1 of a
+    /// launch at the reference velocity: [`coopnav::SlotInput::applied_inputs`]).
+    pub applied_inputs: Option<Vec<[f64; 2]>>,
+}
+
+/// What the simulated radio did to the slot's frame on one receiver's link,
+/// drawn as [`coopnav::sim::SimFleet`] draws it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delivery {
+    /// Delivered intact in this slot.
+    OnTime,
+    /// Lost.
+    Lost,
+    /// Delivered in the next slot.
+    Late,
+    /// Delivered with byte `at % len` XOR-ed with `mask`.
+    Corrupted {
+        /// Byte index (taken modulo the frame length).
+        at: u64,
+        /// Non-zero XOR mask.
+        mask: u8,
+    },
+}
+
+/// The radio's verdict on the broadcaster's frame for one receiver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameVerdict {
+    /// The broadcaster.
+    pub sender: usize,
+    /// CRC-32 of the frame it published ([`frame_crc`]): which frame on the
+    /// sender's key the verdict is about.
+    pub crc: u32,
+    /// What the link did.
+    pub delivery: Delivery,
+}
+
+/// One slot for a vehicle, as the world sends it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SlotMsg {
+    /// The slot `k ≥ 1`.
+    pub k: u64,
+    /// The vehicle's measurements of the slot, in the harness order.
+    pub measurements: Vec<Measurement>,
+    /// The broadcaster's frame on this vehicle's link (`None`: the vehicle
+    /// broadcasts, or the broadcaster sent nothing).
+    pub frame: Option<FrameVerdict>,
+    /// Whether the world wants the node's fleet set in the report.
     pub want_set: bool,
 }
 
@@ -45,7 +97,7 @@ pub struct SlotTick {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ToVehicle {
     /// Run this slot.
-    Slot(SlotTick),
+    Slot(SlotMsg),
     /// The run is over: report nothing more and exit.
     End,
     /// Join the running fleet with this prior ([`coopnav::Node::join`]): the
@@ -70,6 +122,65 @@ pub struct EventCounts {
     pub resynchronized: u32,
     /// [`NodeEvent::Fallback`].
     pub fallbacks: u32,
+    /// [`NodeEvent::Reduced`].
+    pub reductions: u32,
+    /// [`NodeEvent::Reacquired`].
+    pub reacquisitions: u32,
+    /// [`NodeEvent::Replayed`].
+    pub replays: u32,
+    /// Slots re-run by those replays.
+    pub replayed_slots: u32,
+    /// [`NodeEvent::Broadcast`].
+    pub broadcasts: u32,
+    /// Bytes of those broadcasts.
+    pub broadcast_bytes: u32,
+}
+
+/// A [`NodeEvent::Fault`], as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FaultNote {
+    /// The slot.
+    pub k: u64,
+    /// [`coopnav::FaultSource`]: 0 message, 1 range–bearing, 2 position, 3 replay.
+    pub source: u8,
+    /// Whether emptiness was certified.
+    pub certified: bool,
+}
+
+impl FaultNote {
+    /// The faults among `events`.
+    pub fn of(events: &[NodeEvent]) -> Vec<FaultNote> {
+        events
+            .iter()
+            .filter_map(|e| match e {
+                NodeEvent::Fault {
+                    k,
+                    source,
+                    certified,
+                } => Some(FaultNote {
+                    k: *k,
+                    source: match source {
+                        coopnav::FaultSource::Message => 0,
+                        coopnav::FaultSource::RangeBearing => 1,
+                        coopnav::FaultSource::Position => 2,
+                        coopnav::FaultSource::Replay => 3,
+                    },
+                    certified: *certified,
+                }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The source as `scenarios` names it.
+    pub fn source_name(&self) -> &'static str {
+        match self.source {
+            0 => "message",
+            1 => "range_bearing",
+            2 => "position",
+            _ => "replay",
+        }
+    }
 }
 
 impl EventCounts {
@@ -90,7 +201,16 @@ impl EventCounts {
                 NodeEvent::Desynchronized { .. } => c.desynchronized += 1,
                 NodeEvent::Resynchronized { .. } => c.resynchronized += 1,
                 NodeEvent::Fallback { .. } => c.fallbacks += 1,
-                _ => {}
+                NodeEvent::Reduced { .. } => c.reductions += 1,
+                NodeEvent::Reacquired { .. } => c.reacquisitions += 1,
+                NodeEvent::Replayed { slots, .. } => {
+                    c.replays += 1;
+                    c.replayed_slots += u32::try_from(*slots).unwrap_or(u32::MAX);
+                }
+                NodeEvent::Broadcast { bytes } => {
+                    c.broadcasts += 1;
+                    c.broadcast_bytes += u32::try_from(*bytes).unwrap_or(u32::MAX);
+                }
             }
         }
         c
@@ -105,9 +225,15 @@ impl EventCounts {
         self.desynchronized += other.desynchronized;
         self.resynchronized += other.resynchronized;
         self.fallbacks += other.fallbacks;
+        self.reductions += other.reductions;
+        self.reacquisitions += other.reacquisitions;
+        self.replays += other.replays;
+        self.replayed_slots += other.replayed_slots;
+        self.broadcasts += other.broadcasts;
+        self.broadcast_bytes += other.broadcast_bytes;
     }
 
-    fn as_array(&self) -> [u32; 7] {
+    fn as_array(&self) -> [u32; 13] {
         [
             self.faults,
             self.rejected_other_fleet,
@@ -116,7 +242,31 @@ impl EventCounts {
             self.desynchronized,
             self.resynchronized,
             self.fallbacks,
+            self.reductions,
+            self.reacquisitions,
+            self.replays,
+            self.replayed_slots,
+            self.broadcasts,
+            self.broadcast_bytes,
         ]
+    }
+
+    fn from_array(a: [u32; 13]) -> EventCounts {
+        EventCounts {
+            faults: a[0],
+            rejected_other_fleet: a[1],
+            rejected_other: a[2],
+            missing: a[3],
+            desynchronized: a[4],
+            resynchronized: a[5],
+            fallbacks: a[6],
+            reductions: a[7],
+            reacquisitions: a[8],
+            replays: a[9],
+            replayed_slots: a[10],
+            broadcasts: a[11],
+            broadcast_bytes: a[12],
+        }
     }
 }
 
@@ -146,6 +296,10 @@ pub struct VehicleReport {
     pub frame_crc: Option<u32>,
     /// The slot's events, counted.
     pub events: EventCounts,
+    /// The slot's faults.
+    pub faults: Vec<FaultNote>,
+    /// The peers whose frames reach this vehicle (see [`ToWorld::Heard`]).
+    pub heard: Vec<(usize, u32)>,
     /// Wall time of `Node::step` `[µs]`.
     pub step_micros: u64,
     /// The fleet set in the `ccg_core::json` layout, when the world asked.
@@ -161,8 +315,18 @@ pub enum ToWorld {
         vehicle: usize,
         /// Its configuration's frame fingerprint ([`coopnav::frame::fingerprint`]).
         fingerprint: u32,
-        /// Its OS process id (for CPU/memory measurements).
+        /// Its OS process id: which incarnation of the vehicle this is.
         pid: u32,
+        /// The peers heard so far (see [`ToWorld::Heard`]).
+        heard: Vec<(usize, u32)>,
+    },
+    /// The peers (vehicle, process id) whose presence pings reached this
+    /// vehicle: their frames reach it too. Sent whenever the set grows.
+    Heard {
+        /// The vehicle (0-based).
+        vehicle: usize,
+        /// `(vehicle, pid)` of every peer heard.
+        heard: Vec<(usize, u32)>,
     },
     /// One slot's report.
     Report(Box<VehicleReport>),
@@ -211,6 +375,13 @@ impl W {
         for p in v {
             self.f64(p[0]);
             self.f64(p[1]);
+        }
+    }
+    fn heard(&mut self, h: &[(usize, u32)]) {
+        self.len(h.len());
+        for (v, pid) in h {
+            self.u8(vehicle_byte(*v));
+            self.u32(*pid);
         }
     }
 }
@@ -287,6 +458,10 @@ impl<'a> R<'a> {
     }
     fn vehicle(&mut self) -> Result<usize> {
         Ok(usize::from(self.u8()?))
+    }
+    fn heard(&mut self) -> Result<Vec<(usize, u32)>> {
+        let n = self.len(5)?;
+        (0..n).map(|_| Ok((self.vehicle()?, self.u32()?))).collect()
     }
     fn header(what: &'static str, b: &'a [u8]) -> Result<(R<'a>, u8)> {
         let mut r = R { what, b, at: 0 };
@@ -396,9 +571,23 @@ impl ToVehicle {
                 for m in &t.measurements {
                     put_measurement(&mut w, m);
                 }
-                w.len(t.received.len());
-                for f in &t.received {
-                    w.bytes(f);
+                match t.frame {
+                    None => w.u8(0),
+                    Some(v) => {
+                        w.u8(1);
+                        w.u8(vehicle_byte(v.sender));
+                        w.u32(v.crc);
+                        match v.delivery {
+                            Delivery::OnTime => w.u8(0),
+                            Delivery::Lost => w.u8(1),
+                            Delivery::Late => w.u8(2),
+                            Delivery::Corrupted { at, mask } => {
+                                w.u8(3);
+                                w.u64(at);
+                                w.u8(mask);
+                            }
+                        }
+                    }
                 }
                 w.0
             }
@@ -433,12 +622,31 @@ impl ToVehicle {
                 let measurements = (0..nm)
                     .map(|_| get_measurement(&mut r))
                     .collect::<Result<_>>()?;
-                let nf = r.len(4)?;
-                let received = (0..nf).map(|_| r.bytes()).collect::<Result<_>>()?;
-                ToVehicle::Slot(SlotTick {
+                let frame = if r.bool()? {
+                    let sender = r.vehicle()?;
+                    let crc = r.u32()?;
+                    let delivery = match r.u8()? {
+                        0 => Delivery::OnTime,
+                        1 => Delivery::Lost,
+                        2 => Delivery::Late,
+                        3 => Delivery::Corrupted {
+                            at: r.u64()?,
+                            mask: r.u8()?,
+                        },
+                        t => return Err(r.err(format!("delivery tag {t}"))),
+                    };
+                    Some(FrameVerdict {
+                        sender,
+                        crc,
+                        delivery,
+                    })
+                } else {
+                    None
+                };
+                ToVehicle::Slot(SlotMsg {
                     k,
                     measurements,
-                    received,
+                    frame,
                     want_set,
                 })
             }
@@ -457,11 +665,19 @@ impl ToWorld {
                 vehicle,
                 fingerprint,
                 pid,
+                heard,
             } => {
                 let mut w = W::new(TAG_HELLO);
                 w.u8(vehicle_byte(*vehicle));
                 w.u32(*fingerprint);
                 w.u32(*pid);
+                w.heard(heard);
+                w.0
+            }
+            ToWorld::Heard { vehicle, heard } => {
+                let mut w = W::new(TAG_HEARD);
+                w.u8(vehicle_byte(*vehicle));
+                w.heard(heard);
                 w.0
             }
             ToWorld::Bye {
@@ -499,6 +715,13 @@ impl ToWorld {
                 for c in rep.events.as_array() {
                     w.u32(c);
                 }
+                w.len(rep.faults.len());
+                for f in &rep.faults {
+                    w.u64(f.k);
+                    w.u8(f.source);
+                    w.u8(u8::from(f.certified));
+                }
+                w.heard(&rep.heard);
                 w.u64(rep.step_micros);
                 match &rep.set_json {
                     None => w.u8(0),
@@ -523,6 +746,11 @@ impl ToWorld {
                 vehicle: r.vehicle()?,
                 fingerprint: r.u32()?,
                 pid: r.u32()?,
+                heard: r.heard()?,
+            },
+            TAG_HEARD => ToWorld::Heard {
+                vehicle: r.vehicle()?,
+                heard: r.heard()?,
             },
             TAG_BYE => ToWorld::Bye {
                 vehicle: r.vehicle()?,
@@ -541,19 +769,22 @@ impl ToWorld {
                 let n_generators = r.u32()?;
                 let n_constraints = r.u32()?;
                 let frame_crc = if r.bool()? { Some(r.u32()?) } else { None };
-                let mut a = [0u32; 7];
+                let mut a = [0u32; 13];
                 for v in &mut a {
                     *v = r.u32()?;
                 }
-                let events = EventCounts {
-                    faults: a[0],
-                    rejected_other_fleet: a[1],
-                    rejected_other: a[2],
-                    missing: a[3],
-                    desynchronized: a[4],
-                    resynchronized: a[5],
-                    fallbacks: a[6],
-                };
+                let events = EventCounts::from_array(a);
+                let nf = r.len(10)?;
+                let faults = (0..nf)
+                    .map(|_| {
+                        Ok(FaultNote {
+                            k: r.u64()?,
+                            source: r.u8()?,
+                            certified: r.bool()?,
+                        })
+                    })
+                    .collect::<Result<_>>()?;
+                let heard = r.heard()?;
                 let step_micros = r.u64()?;
                 let set_json = if r.bool()? { Some(r.bytes()?) } else { None };
                 ToWorld::Report(Box::new(VehicleReport {
@@ -568,6 +799,8 @@ impl ToWorld {
                     n_constraints,
                     frame_crc,
                     events,
+                    faults,
+                    heard,
                     step_micros,
                     set_json,
                 }))
@@ -591,7 +824,7 @@ mod tests {
 
     #[test]
     fn messages_round_trip_bit_for_bit() {
-        let tick = ToVehicle::Slot(SlotTick {
+        let tick = ToVehicle::Slot(SlotMsg {
             k: 9,
             measurements: vec![
                 Measurement::RangeBearingTo {
@@ -615,11 +848,30 @@ mod tests {
                     },
                 },
             ],
-            received: vec![vec![1, 2, 3], vec![]],
+            frame: Some(FrameVerdict {
+                sender: 2,
+                crc: 0xFEED_F00D,
+                delivery: Delivery::Corrupted {
+                    at: u64::MAX,
+                    mask: 0x81,
+                },
+            }),
             want_set: true,
         });
         let b = tick.encode();
         assert_eq!(ToVehicle::decode(&b).ok(), Some(tick));
+        for delivery in [Delivery::OnTime, Delivery::Lost, Delivery::Late] {
+            let t = ToVehicle::Slot(SlotMsg {
+                k: 2,
+                frame: Some(FrameVerdict {
+                    sender: 0,
+                    crc: 1,
+                    delivery,
+                }),
+                ..SlotMsg::default()
+            });
+            assert_eq!(ToVehicle::decode(&t.encode()).ok(), Some(t));
+        }
         let join = ToVehicle::Join(JoinPrior {
             k: 6,
             boxes: vec![([1.0, -2.0], 0.5), ([3.0, 4.0], 100.0)],
@@ -639,8 +891,15 @@ mod tests {
             frame_crc: Some(0xDEAD_BEEF),
             events: EventCounts {
                 missing: 1,
+                broadcast_bytes: 192,
                 ..EventCounts::default()
             },
+            faults: vec![FaultNote {
+                k: 3,
+                source: 1,
+                certified: true,
+            }],
+            heard: vec![(0, 17), (2, 99)],
             step_micros: 1234,
             set_json: Some(b"{}".to_vec()),
         }));
@@ -649,8 +908,14 @@ mod tests {
             vehicle: 3,
             fingerprint: 42,
             pid: 7,
+            heard: vec![(1, 5)],
         };
         assert_eq!(ToWorld::decode(&hello.encode()).ok(), Some(hello));
+        let heard = ToWorld::Heard {
+            vehicle: 1,
+            heard: vec![(0, 5), (3, 6)],
+        };
+        assert_eq!(ToWorld::decode(&heard.encode()).ok(), Some(heard));
         let bye = ToWorld::Bye {
             vehicle: 2,
             slots: 8,
@@ -662,10 +927,14 @@ mod tests {
 
     #[test]
     fn garbage_is_an_error_not_a_panic() {
-        let good = ToVehicle::Slot(SlotTick {
+        let good = ToVehicle::Slot(SlotMsg {
             k: 1,
-            received: vec![vec![0; 10]],
-            ..SlotTick::default()
+            frame: Some(FrameVerdict {
+                sender: 1,
+                crc: 7,
+                delivery: Delivery::Late,
+            }),
+            ..SlotMsg::default()
         })
         .encode();
         for cut in 0..good.len() {
@@ -681,5 +950,11 @@ mod tests {
         huge.u8(0);
         huge.u32(u32::MAX);
         assert!(ToVehicle::decode(&huge.0).is_err());
+        let mut hello = W::new(TAG_HELLO);
+        hello.u8(0);
+        hello.u32(0);
+        hello.u32(0);
+        hello.u32(u32::MAX);
+        assert!(ToWorld::decode(&hello.0).is_err());
     }
 }

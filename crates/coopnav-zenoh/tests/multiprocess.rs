@@ -1,14 +1,17 @@
 //! Multi-process runs on 127.0.0.1: the `coopnav-zenoh` binary launches a
-//! world and one process per vehicle; the results are compared with the
-//! in-process harness `coopnav::sim::SimFleet`.
+//! world and one process per vehicle (frames go vehicle → vehicle); the
+//! results are compared with the in-process runs of the same experiment:
+//! the harness `coopnav::sim::SimFleet` with the `scenarios` truth, node by
+//! node and slot by slot, and `scenarios::run::run`, record by record.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
 use coopnav::sim::{Restart, SimFleet};
 use coopnav_zenoh::RunOptions;
 use coopnav_zenoh::world::{SlotRecord, Summary};
+use serde_json::Value;
 
 /// What the in-process harness gives per slot and node.
 #[derive(Debug, PartialEq)]
@@ -25,11 +28,14 @@ fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
     v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
 }
 
+/// The harness with the truth of `scenarios run` (vehicle models, sensors,
+/// noise, link), as the world builds it.
 fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> {
-    let mut setup = opts.setup().unwrap();
+    let resolved = opts.resolve().unwrap();
+    let (mut setup, dynamics) = resolved.world().unwrap();
     setup.restarts = restarts;
-    let mut fleet = SimFleet::new(setup).unwrap();
-    (0..opts.steps)
+    let mut fleet = SimFleet::with_dynamics(setup, dynamics).unwrap();
+    (0..resolved.steps())
         .map(|_| {
             let report = fleet.step().unwrap();
             report.outputs[0]
@@ -51,6 +57,16 @@ fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> 
         .collect()
 }
 
+/// `scenarios run` of the same experiment, as JSON (without its timing).
+fn scenarios_run(opts: &RunOptions) -> Value {
+    let resolved = opts.resolve().unwrap();
+    let valid = resolved.scenario.validated().unwrap();
+    let result = scenarios::run::run_valid(valid, &resolved.run, &mut |_| {}).unwrap();
+    let mut v = serde_json::to_value(&result).unwrap();
+    v.as_object_mut().unwrap().remove("timing");
+    v
+}
+
 /// Asserts equality slot by slot, showing the first difference only.
 fn assert_same(zenoh: &[Vec<NodeState>], sim: &[Vec<NodeState>]) {
     assert_eq!(zenoh.len(), sim.len(), "number of slots");
@@ -61,6 +77,34 @@ fn assert_same(zenoh: &[Vec<NodeState>], sim: &[Vec<NodeState>]) {
             "slot {}: over Zenoh (left) vs in-process (right)",
             k + 1
         );
+    }
+}
+
+/// Asserts that the multi-process run recorded what `scenarios run` did:
+/// truth, applied inputs, tracking, and every record of the observer
+/// (containment checks and failures, areas, events, synchronization, set
+/// sizes, frame bytes), except `skip` (fields that legitimately differ).
+fn assert_same_run(zenoh: &Value, scenarios: &Value, skip: &[&str]) {
+    let z = zenoh.as_object().unwrap();
+    let s = scenarios.as_object().unwrap();
+    for (key, value) in s {
+        if key == "timing" || skip.contains(&key.as_str()) {
+            continue;
+        }
+        if key == "variants" {
+            let (zv, sv) = (&z["variants"][0], &value[0]);
+            for (field, v) in sv.as_object().unwrap() {
+                if skip.contains(&field.as_str()) {
+                    continue;
+                }
+                assert_eq!(
+                    &zv[field], v,
+                    "variants[0].{field}: over Zenoh vs scenarios run"
+                );
+            }
+            continue;
+        }
+        assert_eq!(&z[key], value, "{key}: over Zenoh vs scenarios run");
     }
 }
 
@@ -83,24 +127,32 @@ fn over_zenoh(records: &[SlotRecord]) -> Vec<Vec<NodeState>> {
         .collect()
 }
 
-/// Runs `launch` with `extra` arguments; returns the per-slot records and the summary.
-fn launch(name: &str, opts: &RunOptions, extra: &[&str]) -> (Vec<SlotRecord>, Summary) {
+struct Launched {
+    records: Vec<SlotRecord>,
+    summary: Summary,
+    result: Value,
+    stdout: String,
+}
+
+/// Runs `launch` with `extra` arguments; returns the per-slot records, the
+/// summary and the `scenarios` record of the run.
+fn launch(name: &str, opts: &RunOptions, extra: &[&str]) -> Launched {
     let dir: PathBuf =
         std::env::temp_dir().join(format!("coopnav-zenoh-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let log = dir.join("slots.jsonl");
-    let summary = dir.join("summary.json");
+    let file = |f: &str| dir.join(f).to_str().unwrap().to_string();
     let started = Instant::now();
     let out = Command::new(env!("CARGO_BIN_EXE_coopnav-zenoh"))
         .arg("launch")
         .args(opts.to_args())
-        .args(["--log", log.to_str().unwrap()])
-        .args(["--summary", summary.to_str().unwrap()])
+        .args(["--log", &file("slots.jsonl")])
+        .args(["--summary", &file("summary.json")])
+        .args(["--result", &file("result.json")])
         .args(["--slot-timeout", "30", "--join-timeout", "20"])
         .args(extra)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
     eprintln!(
         "{name}: launch took {:.1} s\n{stdout}",
         started.elapsed().as_secs_f64()
@@ -111,22 +163,27 @@ fn launch(name: &str, opts: &RunOptions, extra: &[&str]) -> (Vec<SlotRecord>, Su
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
-    let records: Vec<SlotRecord> = std::fs::read_to_string(&log)
-        .unwrap()
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let records: Vec<SlotRecord> = read("slots.jsonl")
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let summary: Summary =
-        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let summary: Summary = serde_json::from_str(&read("summary.json")).unwrap();
+    let result: Value = serde_json::from_str(&read("result.json")).unwrap();
     // Best effort: the files are small.
     let _ = std::fs::remove_dir_all(&dir);
-    (records, summary)
+    Launched {
+        records,
+        summary,
+        result,
+        stdout,
+    }
 }
 
 fn auv(steps: u64) -> RunOptions {
     RunOptions {
-        steps,
-        seed: 11,
+        steps: Some(steps),
+        seed: Some(11),
         // Small sets keep the debug build fast; reduction still runs.
         n_max: Some(6),
         ..RunOptions::default()
@@ -134,52 +191,88 @@ fn auv(steps: u64) -> RunOptions {
 }
 
 #[test]
-fn lock_step_run_matches_the_in_process_harness_bit_for_bit() {
+fn lock_step_run_matches_the_in_process_run_bit_for_bit() {
     let opts = auv(8);
-    let (records, summary) = launch("paper", &opts, &[]);
-    assert_eq!(records.len(), 8);
-    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
-    assert_eq!(summary.started, vec![0, 1, 2, 3]);
-    assert!(summary.lost.is_empty());
-    assert_eq!(summary.synchronized_slots, 8);
-    assert_eq!(summary.containment_checks, 32);
-    assert_eq!(summary.containment_outside, 0);
-    assert_eq!(summary.frames_published, 8);
-    assert!(summary.frame_bytes_in > 0);
-    assert_eq!(summary.processes.len(), 5);
-    assert_eq!(summary.final_areas.len(), 4);
+    let run = launch("paper", &opts, &[]);
+    assert_eq!(run.records.len(), 8);
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+    let s = &run.summary;
+    assert_eq!(s.started, vec![0, 1, 2, 3]);
+    assert!(s.lost.is_empty());
+    assert_eq!(s.synchronized_slots, 8);
+    // Two checks per node and slot, slot 0 (the priors) included.
+    assert_eq!(s.containment_checks, 2 * 4 * 9);
+    assert_eq!(s.containment_outside, 0);
+    assert_eq!(s.frames_published, 8);
+    assert!(s.frame_bytes_in > 0);
+    assert_eq!(s.processes.len(), 5);
+    assert_eq!(s.final_areas.len(), 4);
     assert!(
-        summary
-            .final_areas
+        s.final_areas
             .iter()
             .all(|(_, a)| 0.0 < a[1] && a[0] <= a[1])
     );
+    // The summary of `scenarios run`.
+    assert!(run.stdout.contains("Containment: 100%"), "{}", run.stdout);
+    assert!(run.stdout.contains("| agent |"), "{}", run.stdout);
 }
 
 #[test]
-fn lossy_loss_tolerant_run_matches_the_in_process_harness_bit_for_bit() {
+fn lossy_run_matches_the_in_process_run_bit_for_bit() {
+    // 30 % independent loss: the loss-tolerant mode, as `scenarios run --loss 0.3`.
     let opts = RunOptions {
-        loss: 0.3,
-        loss_tolerant: true,
+        loss: Some(0.3),
         ..auv(8)
     };
-    let (records, summary) = launch("lossy", &opts, &[]);
-    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
-    assert!(summary.frames_lost > 0, "the link model lost nothing");
-    assert_eq!(summary.containment_outside, 0);
+    let run = launch("lossy", &opts, &[]);
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+    assert!(run.summary.frames_lost > 0, "the link model lost nothing");
+    assert_eq!(run.summary.containment_outside, 0);
+}
+
+#[test]
+fn the_whole_link_model_is_reproduced() {
+    // Bursty loss, corruption and late frames from a scenario file's [link].
+    let dir = std::env::temp_dir().join(format!("coopnav-zenoh-link-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path: &Path = &dir.join("auv-link.toml");
+    let toml = format!(
+        "{}\n[link]\ncorrupt = 0.2\nlate = 0.2\nmode = \"tolerant\"\n\
+         bursts = {{ good_to_bad = 0.3, bad_to_good = 0.5, loss_good = 0.0, loss_bad = 0.8 }}\n",
+        scenarios::config::AUV_TOML
+    );
+    std::fs::write(path, toml).unwrap();
+    let opts = RunOptions {
+        config: path.to_str().unwrap().to_string(),
+        ..auv(10)
+    };
+    let run = launch("link", &opts, &[]);
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+    assert!(
+        run.summary.events.rejected_other > 0,
+        "nothing corrupted or late"
+    );
+    assert_eq!(run.summary.containment_outside, 0);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn frames_of_another_fleet_are_rejected_not_applied() {
     let opts = auv(8);
-    let (records, summary) = launch("intruder", &opts, &["--intruder", "2"]);
+    let run = launch("intruder", &opts, &["--intruder", "2"]);
     assert!(
-        summary.events.rejected_other_fleet > 0,
-        "no foreign frame reached a node: {summary:?}"
+        run.summary.events.rejected_other_fleet > 0,
+        "no foreign frame reached a node: {:?}",
+        run.summary
     );
-    // Nothing of them was applied: the run is the harness's, bit for bit.
-    assert_same(&over_zenoh(&records), &in_process(&opts, Vec::new()));
-    assert_eq!(summary.containment_outside, 0);
+    // Nothing of them was applied: the run is the in-process one, bit for
+    // bit, but for the count of rejected frames.
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &["link", "counters"]);
+    assert_eq!(run.summary.containment_outside, 0);
 }
 
 #[test]
@@ -188,10 +281,10 @@ fn a_vehicle_that_never_starts_leaves_the_others_sound() {
         loss_tolerant: true,
         ..auv(8)
     };
-    let (records, summary) = launch("never", &opts, &["--skip", "3", "--join-timeout", "4"]);
-    assert_eq!(summary.never_started, vec![3]);
-    assert_eq!(summary.containment_outside, 0);
-    assert_eq!(summary.containment_checks, 24);
+    let run = launch("never", &opts, &["--skip", "3", "--join-timeout", "4"]);
+    assert_eq!(run.summary.never_started, vec![3]);
+    assert_eq!(run.summary.containment_outside, 0);
+    assert_eq!(run.summary.containment_checks, 2 * 3 * 9);
     let restart = Restart {
         vehicle: 3,
         down_from: 1,
@@ -199,7 +292,7 @@ fn a_vehicle_that_never_starts_leaves_the_others_sound() {
         own_radius: 1.0,
         area: ([0.0, 0.0], 100.0),
     };
-    assert_same(&over_zenoh(&records), &in_process(&opts, vec![restart]));
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, vec![restart]));
 }
 
 #[test]
@@ -210,41 +303,40 @@ fn realtime_run_keeps_the_slot_clock_and_stays_sound() {
         loss_tolerant: true,
         ..auv(6)
     };
-    let (records, summary) = launch("realtime", &opts, &["--realtime"]);
-    assert_eq!(records.len(), 6);
+    let run = launch("realtime", &opts, &["--realtime"]);
+    assert_eq!(run.records.len(), 6);
     // Six slots of 0.5 s: slot 6 starts 2.5 s after slot 1.
     assert!(
-        summary.wall_s >= 2.45,
+        run.summary.wall_s >= 2.45,
         "slots ran faster than the clock: {}",
-        summary.wall_s
+        run.summary.wall_s
     );
-    assert_eq!(summary.containment_outside, 0);
-    let late: usize = records.iter().map(|r| r.late.len()).sum();
-    assert_eq!(late as u64, summary.late_reports);
+    assert_eq!(run.summary.containment_outside, 0);
+    let late: usize = run.records.iter().map(|r| r.late.len()).sum();
+    assert_eq!(late as u64, run.summary.late_reports);
 }
 
 #[test]
-fn both_paper_experiments_match_the_in_process_harness() {
-    // The paper's configurations (n_max = 100 and 20), 20 slots each.
-    for (name, scenario) in [
-        ("auv20", coopnav_zenoh::Scenario::Auv),
-        ("drone20", coopnav_zenoh::Scenario::Drone),
-    ] {
+fn both_paper_experiments_match_the_in_process_run() {
+    // The paper's configurations (Medusa AUVs with n_max = 100, drones with
+    // n_max = 20), shortened to keep the debug test short; the full runs are
+    // in the README.
+    for (name, config, steps) in [("auv-paper", "auv", 8), ("drone-paper", "drone", 12)] {
         let opts = RunOptions {
-            scenario,
-            steps: 20,
-            seed: 3,
+            config: config.into(),
+            steps: Some(steps),
             ..RunOptions::default()
         };
-        let (records, summary) = launch(name, &opts, &["--check-every", "5"]);
+        let run = launch(name, &opts, &[]);
         assert_eq!(
-            over_zenoh(&records),
+            over_zenoh(&run.records),
             in_process(&opts, Vec::new()),
             "{name}"
         );
-        assert_eq!(summary.synchronized_slots, 20, "{name}");
-        assert_eq!(summary.containment_outside, 0, "{name}");
-        assert!(summary.containment_checks > 0, "{name}");
+        assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+        assert_eq!(run.summary.synchronized_slots, steps, "{name}");
+        assert_eq!(run.summary.containment_outside, 0, "{name}");
+        assert!(run.summary.containment_checks > 0, "{name}");
     }
 }
 
@@ -256,16 +348,20 @@ fn a_vehicle_killed_and_restarted_rejoins_soundly_and_resynchronizes() {
         loss_tolerant: true,
         ..auv(12)
     };
-    let (records, summary) = launch("restart", &opts, &["--restart", "2:4:7"]);
-    assert_eq!(summary.rejoined, vec![2]);
-    assert_eq!(summary.containment_outside, 0);
-    let reporting: Vec<Vec<usize>> = records
+    let run = launch("restart", &opts, &["--restart", "2:4:7"]);
+    assert_eq!(run.summary.rejoined, vec![2]);
+    assert_eq!(run.summary.containment_outside, 0);
+    let reporting: Vec<Vec<usize>> = run
+        .records
         .iter()
         .map(|r| r.vehicles.iter().map(|v| v.vehicle).collect())
         .collect();
     assert_eq!(reporting[3], vec![0, 1, 3], "vehicle 2 reported while down");
     assert_eq!(reporting[6], vec![0, 1, 2, 3], "vehicle 2 did not rejoin");
-    assert!(records.last().unwrap().synchronized, "no resynchronization");
+    assert!(
+        run.records.last().unwrap().synchronized,
+        "no resynchronization"
+    );
     let restart = Restart {
         vehicle: 2,
         down_from: 4,
@@ -273,5 +369,5 @@ fn a_vehicle_killed_and_restarted_rejoins_soundly_and_resynchronizes() {
         own_radius: 1.0,
         area: ([0.0, 0.0], 100.0),
     };
-    assert_same(&over_zenoh(&records), &in_process(&opts, vec![restart]));
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, vec![restart]));
 }

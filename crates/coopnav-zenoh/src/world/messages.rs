@@ -1,0 +1,244 @@
+//! The world's side of the protocol: incoming samples, the handshake (every
+//! live vehicle hears every other), the reports of a slot, and restarted
+//! vehicles rejoining.
+
+use std::time::Instant;
+
+use coopnav::JoinPrior;
+use coopnav::sim::{Dynamics, Restart};
+use rand::RngExt;
+
+use super::World;
+use super::record::ProcessUse;
+use crate::error::{Error, Result};
+use crate::keys;
+use crate::wire::{ToVehicle, ToWorld};
+
+impl World {
+    /// Handles one incoming sample, waiting at most until `deadline`.
+    /// Returns `false` on timeout.
+    pub(super) fn pump(&mut self, deadline: Instant) -> Result<bool> {
+        let wait = deadline.saturating_duration_since(Instant::now());
+        let sample = match self.rx.recv_timeout(wait) {
+            Ok(s) => s,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => return Ok(false),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(Error::Zenoh("subscriber closed".into()));
+            }
+        };
+        let from = keys::vehicle_of(&sample.key);
+        if sample.key.contains("/frame/") {
+            self.summary.frames_published += 1;
+            self.summary.frame_bytes_in += sample.bytes.len() as u64;
+            return Ok(true);
+        }
+        if sample.key.contains("/peer/") {
+            self.summary.ping_bytes += sample.bytes.len() as u64;
+            return Ok(true);
+        }
+        self.summary.report_bytes += sample.bytes.len() as u64;
+        let n = self.n();
+        match ToWorld::decode(&sample.bytes) {
+            Ok(ToWorld::Hello {
+                vehicle,
+                fingerprint,
+                pid,
+                heard,
+            }) if vehicle < n && from == Some(vehicle) => {
+                self.heard[vehicle] = heard.into_iter().collect();
+                if self.live[vehicle] {
+                    return Ok(true);
+                }
+                if self.k == 0 {
+                    if self.pid[vehicle] != pid {
+                        self.pid[vehicle] = pid;
+                        if fingerprint != self.fingerprint {
+                            self.summary.misconfigured.push(vehicle);
+                            self.say(&format!(
+                                "vehicle {vehicle}: configuration fingerprint {fingerprint:#010x} is not the world's {:#010x}",
+                                self.fingerprint
+                            ));
+                        }
+                        self.say(&format!("vehicle {vehicle} is up (pid {pid})"));
+                    }
+                } else {
+                    self.pid[vehicle] = pid;
+                    self.rejoin_hello[vehicle] = true;
+                }
+            }
+            Ok(ToWorld::Heard { vehicle, heard }) if vehicle < n && from == Some(vehicle) => {
+                self.heard[vehicle] = heard.into_iter().collect();
+            }
+            Ok(ToWorld::Report(rep)) => {
+                // Only this slot's report of a live vehicle, on its own key.
+                let known = rep.vehicle < n && self.live[rep.vehicle];
+                if known && rep.k == self.k && from == Some(rep.vehicle) {
+                    if let Some(set) = &rep.set_json {
+                        self.summary.set_json_bytes += set.len() as u64;
+                    }
+                    self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
+                    self.reports.insert(rep.vehicle, *rep);
+                }
+            }
+            Ok(ToWorld::Bye {
+                vehicle,
+                cpu_ms,
+                max_rss_kib,
+                ..
+            }) => self.summary.processes.push(ProcessUse {
+                vehicle: Some(vehicle),
+                cpu_ms,
+                max_rss_kib,
+            }),
+            Ok(_) => self.say(&format!("ignored a message on {}", sample.key)),
+            Err(e) => self.say(&format!("ignored a message on {}: {e}", sample.key)),
+        }
+        Ok(true)
+    }
+
+    /// Whether vehicle `i` hears every vehicle of `others` (their current
+    /// processes).
+    fn hears(&self, i: usize, others: &[usize]) -> bool {
+        others
+            .iter()
+            .filter(|&&j| j != i)
+            .all(|&j| self.heard[i].get(&j) == Some(&self.pid[j]))
+    }
+
+    /// Waits for the vehicles' hellos and for every vehicle to hear every
+    /// other (all of them, or until the join timeout); the vehicles that said
+    /// hello are then live.
+    ///
+    /// # Errors
+    /// A Zenoh failure, or no vehicle at all.
+    pub fn handshake(&mut self) -> Result<()> {
+        let deadline = Instant::now() + self.opts.join_timeout;
+        let n = self.n();
+        let meshed = |w: &World| {
+            let up: Vec<usize> = (0..n).filter(|&i| w.pid[i] != 0).collect();
+            up.len() == n && up.iter().all(|&i| w.hears(i, &up))
+        };
+        while !meshed(self) && self.pump(deadline)? {}
+        let up: Vec<usize> = (0..n).filter(|&i| self.pid[i] != 0).collect();
+        // Vehicles that came up late may still be meshing: give them the
+        // rest of a short grace period.
+        let grace = Instant::now() + std::time::Duration::from_secs(2);
+        while !up.iter().all(|&i| self.hears(i, &up)) && self.pump(grace)? {}
+        for &i in &up {
+            self.live[i] = true;
+            if !self.hears(i, &up) {
+                self.say(&format!(
+                    "vehicle {i} does not hear every other vehicle: frames may be missed"
+                ));
+            }
+        }
+        self.summary.started = up.clone();
+        self.summary.never_started = (0..n).filter(|i| !up.contains(i)).collect();
+        if self.summary.started.is_empty() {
+            return Err(Error::Timeout(format!(
+                "no vehicle said hello within {:?}",
+                self.opts.join_timeout
+            )));
+        }
+        for i in &self.summary.never_started {
+            self.say(&format!(
+                "vehicle {i} never started: it holds its initial input"
+            ));
+        }
+        Ok(())
+    }
+
+    /// Waits until `deadline` for the reports of `who` in the current slot.
+    /// Vehicles that miss it are late (real time) or declared lost
+    /// (lock-step).
+    pub(super) fn collect(&mut self, who: &[usize], deadline: Instant) -> Result<()> {
+        while !who.iter().all(|i| self.reports.contains_key(i)) {
+            if !self.pump(deadline)? {
+                break;
+            }
+        }
+        for &i in who {
+            if self.reports.contains_key(&i) {
+                continue;
+            }
+            if self.opts.realtime {
+                self.summary.late_reports += 1;
+                self.late_now.push(i);
+                self.say(&format!(
+                    "slot {}: vehicle {i} is late for its deadline: it holds its last input",
+                    self.k
+                ));
+            } else {
+                self.live[i] = false;
+                self.summary.lost.push(i);
+                self.say(&format!(
+                    "slot {}: vehicle {i} did not report within {:?}: lost, it holds its last input",
+                    self.k, self.opts.slot_timeout
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Brings a restarted vehicle back: `@start I` for `launch`, then its
+    /// hello, then every live vehicle hearing it and it hearing them, then
+    /// the join prior, drawn as [`coopnav::sim::SimFleet`] does.
+    pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
+        let v = r.vehicle;
+        println!("@start {v}");
+        self.rejoin_hello[v] = false;
+        let deadline = Instant::now() + self.opts.join_timeout;
+        while !self.rejoin_hello[v] && self.pump(deadline)? {}
+        if !self.rejoin_hello[v] {
+            self.say(&format!("vehicle {v} did not come back"));
+            return Ok(());
+        }
+        let mut mesh: Vec<usize> = (0..self.n()).filter(|&i| self.live[i]).collect();
+        mesh.push(v);
+        while !mesh.iter().all(|&i| self.hears(i, &mesh)) && self.pump(deadline)? {}
+        if !mesh.iter().all(|&i| self.hears(i, &mesh)) {
+            self.say(&format!(
+                "vehicle {v} and the fleet do not all hear each other: frames may be missed"
+            ));
+        }
+        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let (area_c, area_r) = r.area;
+        if truth
+            .iter()
+            .any(|p| (0..2).any(|a| (p[a] - area_c[a]).abs() > area_r))
+        {
+            return Err(Error::Args(
+                "a vehicle is outside the operating area of the join prior".into(),
+            ));
+        }
+        // The own prior: a box of the stated radius, off-centre by up to half of it.
+        let mut centre = truth[v];
+        for c in &mut centre {
+            let (lo, hi) = (-0.5 * r.own_radius, 0.5 * r.own_radius);
+            *c += if hi > lo {
+                self.link_rng.random_range(lo..=hi)
+            } else {
+                lo
+            };
+        }
+        let boxes = (0..self.n())
+            .map(|j| {
+                if j == v {
+                    (centre, r.own_radius)
+                } else {
+                    (area_c, area_r)
+                }
+            })
+            .collect();
+        let prior = JoinPrior {
+            k: self.k - 1,
+            boxes,
+            own_input: self.held[v],
+        };
+        self.send(v, &ToVehicle::Join(prior))?;
+        self.live[v] = true;
+        self.summary.rejoined.push(v);
+        self.say(&format!("vehicle {v} rejoins at slot {}", self.k));
+        Ok(())
+    }
+}

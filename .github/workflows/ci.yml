@@ -13,7 +13,13 @@ jobs:
         with:
           components: rustfmt, clippy
       - uses: Swatinem/rust-cache@v2
-      - name: fmt, clippy, tests (same as .ci/run)
+        with:
+          # The root workspace, and the Zenoh transport's own workspace in
+          # its own target directory (as .ci/run builds it).
+          workspaces: |
+            . -> target
+            crates/coopnav-zenoh -> ../../target/zenoh
+      - name: fmt, clippy, tests, Zenoh transport (same as .ci/run)
         run: .ci/run
       - name: main job (quick)
         run: cargo xtask reproduce-figures --quick --out figures-ci

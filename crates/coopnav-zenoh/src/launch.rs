@@ -190,10 +190,13 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         args.extend(opts.run.to_args());
         args.extend(["--listen".to_string(), vehicle_endpoints[i].clone()]);
         args.extend(["--connect".to_string(), endpoint.clone()]);
-        for (j, e) in vehicle_endpoints.iter().enumerate() {
-            if j != i {
-                args.extend(["--connect".to_string(), e.clone()]);
-            }
+        // One side of each vehicle pair connects (the higher id): links
+        // opened from both ends would be deduplicated by closing one, and
+        // a closed link is reconnected, so both ends would keep churning.
+        // A restarted vehicle connects to the lower ids, the higher ones
+        // reconnect to it.
+        for e in &vehicle_endpoints[..i] {
+            args.extend(["--connect".to_string(), e.clone()]);
         }
         if opts.realtime {
             // A frame later than this misses its slot anyway.

@@ -29,7 +29,7 @@ const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [option
            [--restart I:DOWN:UP]...
   vehicle  --id I [run options] [--listen tcp/HOST:PORT] --connect EP [--connect EP]...
            [--idle-timeout S] [--frame-timeout S] [--join]
-           (connect to the world and to every other vehicle's listen endpoint)
+           (connect to the world and to the listen endpoints of the lower ids)
   intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
 run options: --config auv|drone|FILE --variant ccg|cz|noncoop --seed S --steps K
              --loss P --loss-tolerant --n-max N --fleet-id F

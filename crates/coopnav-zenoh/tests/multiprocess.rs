@@ -154,8 +154,9 @@ fn launch(name: &str, opts: &RunOptions, extra: &[&str]) -> Launched {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
     eprintln!(
-        "{name}: launch took {:.1} s\n{stdout}",
-        started.elapsed().as_secs_f64()
+        "{name}: launch took {:.1} s\n{stdout}\n{}",
+        started.elapsed().as_secs_f64(),
+        String::from_utf8_lossy(&out.stderr)
     );
     assert!(
         out.status.success(),

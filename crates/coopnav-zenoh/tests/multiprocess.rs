@@ -372,3 +372,22 @@ fn a_vehicle_killed_and_restarted_rejoins_soundly_and_resynchronizes() {
     };
     assert_same(&over_zenoh(&run.records), &in_process(&opts, vec![restart]));
 }
+
+/// The full paper experiments with the files' settings (AUVs: 40 slots,
+/// `n_max` 100; drones: 20 slots), every set checked every slot, against
+/// `scenarios run` in this same build. A few minutes in a debug build:
+/// `cargo test --release --manifest-path crates/coopnav-zenoh/Cargo.toml -- --ignored`.
+#[test]
+#[ignore = "the full experiments: run by hand, preferably with --release"]
+fn full_paper_experiments_match_scenarios_run() {
+    for config in ["auv", "drone"] {
+        let opts = RunOptions {
+            config: config.into(),
+            ..RunOptions::default()
+        };
+        let run = launch(config, &opts, &["--quiet"]);
+        assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+        assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+        assert_eq!(run.summary.containment_outside, 0, "{config}");
+    }
+}

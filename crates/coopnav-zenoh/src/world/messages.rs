@@ -71,11 +71,11 @@ impl World {
             }
             Ok(ToWorld::Report(rep)) => {
                 // Only this slot's report of a live vehicle, on its own key.
+                if let Some(set) = &rep.set_json {
+                    self.summary.set_json_bytes += set.len() as u64;
+                }
                 let known = rep.vehicle < n && self.live[rep.vehicle];
                 if known && rep.k == self.k && from == Some(rep.vehicle) {
-                    if let Some(set) = &rep.set_json {
-                        self.summary.set_json_bytes += set.len() as u64;
-                    }
                     self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
                     self.reports.insert(rep.vehicle, *rep);
                 }

@@ -36,7 +36,8 @@
 //! to publish its frame and report; every receiver has until the end of the
 //! slot to report. A vehicle late for its deadline is reported, holds its
 //! last input, and the fleet goes on; the late vehicle itself steps the
-//! slots it was sent in order when it catches up.
+//! slots it was sent in order when it catches up. The world checks the sets
+//! after the last slot, so that its own checks never hold up the clock.
 //!
 //! # Files
 //! `messages` (incoming samples, handshake, reports, rejoining), `checks`
@@ -142,7 +143,12 @@ pub struct World {
     step_sum: f64,
     step_count: u64,
     query_s: f64,
+    /// Real time: the sets of every slot, checked after the run.
+    deferred: Vec<Deferred>,
 }
+
+/// A slot's sets (JSON, by vehicle) and truth, to be checked later.
+type Deferred = (u64, BTreeMap<usize, Vec<u8>>, Vec<[f64; 2]>);
 
 fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
     v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
@@ -217,6 +223,7 @@ impl World {
             step_sum: 0.0,
             step_count: 0,
             query_s: 0.0,
+            deferred: Vec::new(),
             setup,
         })
     }
@@ -300,6 +307,33 @@ impl World {
         let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
         self.scoreboard.check(0, &sets, &now)?;
         Ok(())
+    }
+
+    /// Parses and checks the sets of slot `k`; keeps the last area of each
+    /// vehicle for the summary.
+    fn check_slot(
+        &mut self,
+        k: u64,
+        json: &BTreeMap<usize, Vec<u8>>,
+        now: &[[f64; 2]],
+    ) -> Result<BTreeMap<usize, SetCheck>> {
+        let mut sets = BTreeMap::new();
+        for (&i, bytes) in json {
+            let set: Ccg = serde_json::from_slice(bytes)
+                .map_err(|e| Error::Protocol(format!("slot {k}: set of vehicle {i}: {e}")))?;
+            sets.insert(i, set);
+        }
+        let verdicts = self.scoreboard.check(k, &sets, now)?;
+        for (&i, c) in &verdicts {
+            if let Some(a) = c.area {
+                let a = [a.inner, a.outer];
+                match self.summary.final_areas.iter_mut().find(|(v, _)| *v == i) {
+                    Some(entry) => entry.1 = a,
+                    None => self.summary.final_areas.push((i, a)),
+                }
+            }
+        }
+        Ok(verdicts)
     }
 
     /// Runs one slot (lock-step, or on the real-time clock).
@@ -410,16 +444,18 @@ impl World {
         let latency = started.elapsed();
         // 5. Checks, tallies and the record.
         let t_checks = Instant::now();
-        let mut sets = BTreeMap::new();
-        for rep in self.reports.values() {
-            if let Some(json) = &rep.set_json {
-                let set: Ccg = serde_json::from_slice(json).map_err(|e| {
-                    Error::Protocol(format!("slot {k}: set of vehicle {}: {e}", rep.vehicle))
-                })?;
-                sets.insert(rep.vehicle, set);
-            }
-        }
-        let verdicts = self.scoreboard.check(k, &sets, &now)?;
+        let sets: BTreeMap<usize, Vec<u8>> = self
+            .reports
+            .values_mut()
+            .filter_map(|r| Some((r.vehicle, r.set_json.take()?)))
+            .collect();
+        let verdicts = if self.opts.realtime {
+            // The checks must not hold up the slot clock: after the run.
+            self.deferred.push((k, sets, now.clone()));
+            BTreeMap::new()
+        } else {
+            self.check_slot(k, &sets, &now)?
+        };
         let crc_known: Vec<Option<Delivery>> = (0..n).map(|i| crc.map(|_| deliveries[i])).collect();
         self.scoreboard
             .tally(k, &self.reports, &crc_known, applied, now.clone());
@@ -439,12 +475,6 @@ impl World {
                 }
             });
             let own_area = check.and_then(|c| c.area).map(|a| [a.inner, a.outer]);
-            if let Some(a) = own_area {
-                match self.summary.final_areas.iter_mut().find(|(v, _)| *v == i) {
-                    Some(entry) => entry.1 = a,
-                    None => self.summary.final_areas.push((i, a)),
-                }
-            }
             self.step_sum += rep.step_micros as f64 / 1000.0;
             self.step_count += 1;
             let events = EventCountsRecord::from(rep.events);
@@ -552,6 +582,11 @@ impl World {
             }
         }
         self.summary.wall_s = started.elapsed().as_secs_f64();
+        let t_checks = Instant::now();
+        for (k, sets, now) in std::mem::take(&mut self.deferred) {
+            self.check_slot(k, &sets, &now)?;
+        }
+        self.query_s += t_checks.elapsed().as_secs_f64();
         if let Some(mut log) = log {
             log.flush()?;
         }

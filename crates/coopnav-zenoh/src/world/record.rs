@@ -23,8 +23,11 @@ pub struct VehicleRecord {
     pub n_constraints: u32,
     /// The node believes it is synchronized.
     pub in_sync: bool,
-    /// Containment of the truth in the fleet set, when checked:
-    /// `inside`, `outside` or `undecided`.
+    /// Containment of the truth in the fleet set and of the own position in
+    /// the own-position set, when checked: `inside`, `outside` or
+    /// `undecided` (in real time the sets are checked after the run, so
+    /// that the checks do not hold up the slot clock, and only the summary
+    /// has them).
     pub contains: Option<String>,
     /// Bounds `[inner, outer]` on the area of the vehicle's own position set
     /// `[m²]`, when its set was checked (relative gap ≤ 5 %, ≤ 64 directions).

@@ -3,7 +3,7 @@
 //! | key | direction | payload |
 //! |---|---|---|
 //! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → every vehicle | the node's broadcast frame ([`coopnav::frame`]) |
-//! | `coopnav/<fleet_id>/peer/<vehicle>` | vehicle → every vehicle | presence ping (its process id), every 100 ms |
+//! | `coopnav/<fleet_id>/peer/<vehicle>` | vehicle → every vehicle | presence ping (its incarnation id), every 100 ms |
 //! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, the link's verdict on the slot's frame |
 //! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, peers heard, then per slot the applied input and status |
 //!

@@ -20,7 +20,7 @@
 //! the node only through the verdict.
 //!
 //! # Presence
-//! Every vehicle pings `coopnav/<fleet>/peer/<id>` (its process id) every
+//! Every vehicle pings `coopnav/<fleet>/peer/<id>` (its incarnation id) every
 //! 100 ms and tells the world which peers it has heard ([`ToWorld::Heard`]):
 //! a peer heard is a peer whose frames reach this vehicle, since the ping
 //! subscription is declared after the frame subscription. The world starts
@@ -149,6 +149,15 @@ pub struct VehicleOptions {
     pub launch: Option<Vec<[f64; 2]>>,
 }
 
+/// This process's incarnation id: its process id mixed with the clock, never
+/// 0 (a vehicle restarted on another machine may get its predecessor's pid).
+fn incarnation() -> u32 {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos() ^ (d.as_secs() as u32));
+    (std::process::id().rotate_left(16) ^ nanos).max(1)
+}
+
 /// Is `bytes` a frame of this fleet (so that only the link verdict may
 /// deliver it), as far as the node's own checks tell?
 fn of_this_fleet(config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
@@ -182,6 +191,7 @@ pub struct ZenohVehicleLink {
     /// CRCs of the frames this vehicle published (its own come back).
     own_crcs: Vec<u32>,
     greeted: bool,
+    incarnation: u32,
     opts: VehicleOptions,
     /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
@@ -211,7 +221,7 @@ impl ZenohVehicleLink {
             transport::subscribe(&session, &keys::frames(fleet), ftx)?,
         ];
         let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
-        let pid = std::process::id();
+        let me = incarnation();
         {
             let heard = Arc::clone(&heard);
             let s = session.clone();
@@ -224,13 +234,13 @@ impl ZenohVehicleLink {
                     let (Some(j), Ok(p)) = (from, <[u8; 4]>::try_from(&bytes[..])) else {
                         return;
                     };
-                    let peer_pid = u32::from_le_bytes(p);
+                    let peer = u32::from_le_bytes(p);
                     if j == vehicle {
                         return;
                     }
                     let snapshot = {
                         let Ok(mut h) = heard.lock() else { return };
-                        if h.insert(j, peer_pid) == Some(peer_pid) {
+                        if h.insert(j, peer) == Some(peer) {
                             return;
                         }
                         h.iter().map(|(&v, &p)| (v, p)).collect()
@@ -253,7 +263,7 @@ impl ZenohVehicleLink {
             let key = keys::peer(fleet, vehicle);
             std::thread::spawn(move || {
                 while !stop.load(Ordering::Relaxed) {
-                    if transport::put(&s, &key, pid.to_le_bytes().to_vec()).is_err() {
+                    if transport::put(&s, &key, me.to_le_bytes().to_vec()).is_err() {
                         break;
                     }
                     std::thread::sleep(Duration::from_millis(100));
@@ -276,6 +286,7 @@ impl ZenohVehicleLink {
             late: Vec::new(),
             own_crcs: Vec::new(),
             greeted: false,
+            incarnation: me,
             opts,
             bytes_out: 0,
         })
@@ -329,7 +340,7 @@ impl ZenohVehicleLink {
                 let hello = ToWorld::Hello {
                     vehicle: self.vehicle,
                     fingerprint: self.fingerprint,
-                    pid: std::process::id(),
+                    incarnation: self.incarnation,
                     heard: self.heard_now(),
                 };
                 self.send(&hello)?;

@@ -44,9 +44,9 @@ impl W {
     }
     pub(super) fn heard(&mut self, h: &[(usize, u32)]) {
         self.len(h.len());
-        for (v, pid) in h {
+        for (v, incarnation) in h {
             self.u8(vehicle_byte(*v));
-            self.u32(*pid);
+            self.u32(*incarnation);
         }
     }
 }
@@ -329,13 +329,13 @@ impl ToWorld {
             ToWorld::Hello {
                 vehicle,
                 fingerprint,
-                pid,
+                incarnation,
                 heard,
             } => {
                 let mut w = W::new(TAG_HELLO);
                 w.u8(vehicle_byte(*vehicle));
                 w.u32(*fingerprint);
-                w.u32(*pid);
+                w.u32(*incarnation);
                 w.heard(heard);
                 w.0
             }
@@ -410,7 +410,7 @@ impl ToWorld {
             TAG_HELLO => ToWorld::Hello {
                 vehicle: r.vehicle()?,
                 fingerprint: r.u32()?,
-                pid: r.u32()?,
+                incarnation: r.u32()?,
                 heard: r.heard()?,
             },
             TAG_HEARD => ToWorld::Heard {

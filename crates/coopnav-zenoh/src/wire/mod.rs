@@ -312,17 +312,19 @@ pub enum ToWorld {
         vehicle: usize,
         /// Its configuration's frame fingerprint ([`coopnav::frame::fingerprint`]).
         fingerprint: u32,
-        /// Its OS process id: which incarnation of the vehicle this is.
-        pid: u32,
+        /// Which incarnation of the vehicle this process is (its process id
+        /// mixed with its start time: a restarted vehicle differs from its
+        /// predecessor, on any machine).
+        incarnation: u32,
         /// The peers heard so far (see [`ToWorld::Heard`]).
         heard: Vec<(usize, u32)>,
     },
-    /// The peers (vehicle, process id) whose presence pings reached this
+    /// The peers (vehicle, incarnation) whose presence pings reached this
     /// vehicle: their frames reach it too. Sent whenever the set grows.
     Heard {
         /// The vehicle (0-based).
         vehicle: usize,
-        /// `(vehicle, pid)` of every peer heard.
+        /// `(vehicle, incarnation)` of every peer heard.
         heard: Vec<(usize, u32)>,
     },
     /// One slot's report.

@@ -90,7 +90,7 @@ fn messages_round_trip_bit_for_bit() {
     let hello = ToWorld::Hello {
         vehicle: 3,
         fingerprint: 42,
-        pid: 7,
+        incarnation: 7,
         heard: vec![(1, 5)],
     };
     assert_eq!(ToWorld::decode(&hello.encode()).ok(), Some(hello));

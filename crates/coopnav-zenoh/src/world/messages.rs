@@ -42,7 +42,7 @@ impl World {
             Ok(ToWorld::Hello {
                 vehicle,
                 fingerprint,
-                pid,
+                incarnation,
                 heard,
             }) if vehicle < n && from == Some(vehicle) => {
                 self.heard[vehicle] = heard.into_iter().collect();
@@ -50,8 +50,8 @@ impl World {
                     return Ok(true);
                 }
                 if self.k == 0 {
-                    if self.pid[vehicle] != pid {
-                        self.pid[vehicle] = pid;
+                    if self.incarnation[vehicle] != incarnation {
+                        self.incarnation[vehicle] = incarnation;
                         if fingerprint != self.fingerprint {
                             self.summary.misconfigured.push(vehicle);
                             self.say(&format!(
@@ -59,10 +59,10 @@ impl World {
                                 self.fingerprint
                             ));
                         }
-                        self.say(&format!("vehicle {vehicle} is up (pid {pid})"));
+                        self.say(&format!("vehicle {vehicle} is up"));
                     }
                 } else {
-                    self.pid[vehicle] = pid;
+                    self.incarnation[vehicle] = incarnation;
                     self.rejoin_hello[vehicle] = true;
                 }
             }
@@ -97,12 +97,12 @@ impl World {
     }
 
     /// Whether vehicle `i` hears every vehicle of `others` (their current
-    /// processes).
+    /// incarnations).
     fn hears(&self, i: usize, others: &[usize]) -> bool {
         others
             .iter()
             .filter(|&&j| j != i)
-            .all(|&j| self.heard[i].get(&j) == Some(&self.pid[j]))
+            .all(|&j| self.heard[i].get(&j) == Some(&self.incarnation[j]))
     }
 
     /// Waits for the vehicles' hellos and for every vehicle to hear every
@@ -115,11 +115,11 @@ impl World {
         let deadline = Instant::now() + self.opts.join_timeout;
         let n = self.n();
         let meshed = |w: &World| {
-            let up: Vec<usize> = (0..n).filter(|&i| w.pid[i] != 0).collect();
+            let up: Vec<usize> = (0..n).filter(|&i| w.incarnation[i] != 0).collect();
             up.len() == n && up.iter().all(|&i| w.hears(i, &up))
         };
         while !meshed(self) && self.pump(deadline)? {}
-        let up: Vec<usize> = (0..n).filter(|&i| self.pid[i] != 0).collect();
+        let up: Vec<usize> = (0..n).filter(|&i| self.incarnation[i] != 0).collect();
         // Vehicles that came up late may still be meshing: give them the
         // rest of a short grace period.
         let grace = Instant::now() + std::time::Duration::from_secs(2);

@@ -124,9 +124,9 @@ pub struct World {
     bad_state: Vec<bool>,
     held: Vec<[f64; 2]>,
     live: Vec<bool>,
-    /// Process id of every vehicle's current process (0: none yet).
-    pid: Vec<u32>,
-    /// Per vehicle, the peers `(vehicle → pid)` it hears.
+    /// Incarnation of every vehicle's current process (0: none yet).
+    incarnation: Vec<u32>,
+    /// Per vehicle, the peers `(vehicle → incarnation)` it hears.
     heard: Vec<BTreeMap<usize, u32>>,
     reports: BTreeMap<usize, VehicleReport>,
     k: u64,
@@ -209,7 +209,7 @@ impl World {
             bad_state: vec![false; n],
             held,
             live: vec![false; n],
-            pid: vec![0; n],
+            incarnation: vec![0; n],
             heard: vec![BTreeMap::new(); n],
             reports: BTreeMap::new(),
             k: 0,

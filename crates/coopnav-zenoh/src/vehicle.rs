@@ -67,26 +67,66 @@ pub trait SlotSink {
     fn report(&mut self, report: VehicleReport) -> Result<()>;
 }
 
-/// Steps `node` through one tick. Returns the report and the frame to
-/// publish, if the node broadcast.
+/// A slot the node has answered ([`Node::respond`]) but not yet settled.
+pub struct Answered {
+    tick_k: u64,
+    want_set: bool,
+    out: coopnav::SlotOutput,
+    respond_micros: u64,
+}
+
+impl Answered {
+    /// The frame to publish, if the node broadcast.
+    pub fn frame(&self) -> Option<&[u8]> {
+        self.out.broadcast.as_deref()
+    }
+}
+
+fn micros(since: Instant) -> u64 {
+    u64::try_from(since.elapsed().as_micros()).unwrap_or(u64::MAX)
+}
+
+/// Answers one tick: [`Node::respond`] (predict, broadcast or receive,
+/// measure, control), without the reduction.
 ///
 /// # Errors
 /// [`Error::Node`] if the node refuses the slot (out of order, …); the node is
 /// then unchanged.
-pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Option<Vec<u8>>)> {
-    let id = node.id();
-    let k = tick.k;
-    let want_set = tick.want_set;
+pub fn respond(node: &mut Node, tick: SlotTick) -> Result<Answered> {
     let started = Instant::now();
-    let out = node.step(SlotInput {
-        k,
+    let out = node.respond(SlotInput {
+        k: tick.k,
         received: tick.received,
         measurements: tick.measurements,
         // As in `coopnav::sim`: the node's own inputs of the last slot are
         // those its vehicle applied; the others' are known only at launch.
         applied_inputs: tick.applied_inputs,
     })?;
-    let step_micros = u64::try_from(started.elapsed().as_micros()).unwrap_or(u64::MAX);
+    Ok(Answered {
+        tick_k: tick.k,
+        want_set: tick.want_set,
+        out,
+        respond_micros: micros(started),
+    })
+}
+
+/// Settles an answered slot ([`Node::settle`]: the reduction) and builds
+/// its report, with the node's state and set after the whole slot (what
+/// the harness records).
+///
+/// # Errors
+/// [`Error::Protocol`] if the set cannot be written as JSON.
+pub fn settle(node: &mut Node, answered: Answered) -> Result<VehicleReport> {
+    let Answered {
+        tick_k: k,
+        want_set,
+        mut out,
+        respond_micros,
+    } = answered;
+    let started = Instant::now();
+    out.events.extend(node.settle());
+    let settle_micros = micros(started);
+    let id = node.id();
     let set = node.fleet_set();
     let set_json = if want_set {
         Some(serde_json::to_vec(set).map_err(|e| Error::Protocol(format!("set to JSON: {e}")))?)
@@ -94,7 +134,7 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
         None
     };
     let as_u32 = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
-    let report = VehicleReport {
+    Ok(VehicleReport {
         k,
         vehicle: id,
         input: out.inputs.get(id).copied().unwrap_or([0.0; 2]),
@@ -108,25 +148,39 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
         events: EventCounts::of(&out.events),
         faults: FaultNote::of(&out.events),
         heard: Vec::new(),
-        step_micros,
+        step_micros: respond_micros,
+        settle_micros,
         set_json,
-    };
-    Ok((report, out.broadcast))
+    })
+}
+
+/// Steps `node` through one tick ([`respond`], then [`settle`]). Returns the
+/// report and the frame to publish, if the node broadcast.
+///
+/// # Errors
+/// As [`respond`] and [`settle`].
+pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Option<Vec<u8>>)> {
+    let answered = respond(node, tick)?;
+    let frame = answered.frame().map(<[u8]>::to_vec);
+    Ok((settle(node, answered)?, frame))
 }
 
 /// Runs `node` until the source ends. Returns the number of slots run.
+/// The frame goes out as soon as the node has answered its slot, before the
+/// reduction ([`Node::settle`]); the report after it.
 ///
 /// # Errors
 /// The first error of the source, the node or the sink.
 pub fn drive<L: SlotSource + SlotSink>(node: &mut Node, link: &mut L) -> Result<u64> {
     let mut slots = 0;
     while let Some(tick) = link.next_slot()? {
-        let (report, frame) = step_node(node, tick)?;
+        let answered = respond(node, tick)?;
         // The frame first: the world tells the receivers about it once the
         // report says it was sent.
-        if let Some(frame) = frame {
-            link.publish_frame(frame)?;
+        if let Some(frame) = answered.frame() {
+            link.publish_frame(frame.to_vec())?;
         }
+        let report = settle(node, answered)?;
         link.report(report)?;
         slots += 1;
     }

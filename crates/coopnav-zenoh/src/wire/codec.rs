@@ -388,6 +388,7 @@ impl ToWorld {
                 }
                 w.heard(&rep.heard);
                 w.u64(rep.step_micros);
+                w.u64(rep.settle_micros);
                 match &rep.set_json {
                     None => w.u8(0),
                     Some(s) => {
@@ -451,6 +452,7 @@ impl ToWorld {
                     .collect::<Result<_>>()?;
                 let heard = r.heard()?;
                 let step_micros = r.u64()?;
+                let settle_micros = r.u64()?;
                 let set_json = if r.bool()? { Some(r.bytes()?) } else { None };
                 ToWorld::Report(Box::new(VehicleReport {
                     k,
@@ -467,6 +469,7 @@ impl ToWorld {
                     faults,
                     heard,
                     step_micros,
+                    settle_micros,
                     set_json,
                 }))
             }

@@ -297,8 +297,10 @@ pub struct VehicleReport {
     pub faults: Vec<FaultNote>,
     /// The peers whose frames reach this vehicle (see [`ToWorld::Heard`]).
     pub heard: Vec<(usize, u32)>,
-    /// Wall time of `Node::step` `[µs]`.
+    /// Wall time of `Node::respond` (the slot's answer) `[µs]`.
     pub step_micros: u64,
+    /// Wall time of `Node::settle` (the reduction after the answer) `[µs]`.
+    pub settle_micros: u64,
     /// The fleet set in the `ccg_core::json` layout, when the world asked.
     pub set_json: Option<Vec<u8>>,
 }

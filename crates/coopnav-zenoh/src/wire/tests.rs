@@ -84,6 +84,7 @@ fn messages_round_trip_bit_for_bit() {
         }],
         heard: vec![(0, 17), (2, 99)],
         step_micros: 1234,
+        settle_micros: 99,
         set_json: Some(b"{}".to_vec()),
     }));
     assert_eq!(ToWorld::decode(&rep.encode()).ok(), Some(rep));

@@ -11,8 +11,8 @@ use std::collections::BTreeMap;
 use ccg_core::{Ccg, CcgError, Containment};
 use coopnav::broadcaster;
 use scenarios::run::{
-    AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, RunResult, Timing,
-    TrackingSummary, VariantRun,
+    AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, NodeTime, NodeTimes,
+    RunResult, Timing, TrackingSummary, VariantRun,
 };
 
 use crate::error::{Error, Result};
@@ -79,6 +79,7 @@ pub struct Scoreboard {
     counters: HarnessCounters,
     truth: Vec<Vec<[f64; 2]>>,
     inputs: Vec<Vec<[f64; 2]>>,
+    node_times: NodeTimes,
     rel_gap: f64,
     max_directions: usize,
     stride: u64,
@@ -113,6 +114,7 @@ impl Scoreboard {
             counters: HarnessCounters::default(),
             truth: vec![truth0],
             inputs: Vec::new(),
+            node_times: NodeTimes::default(),
             rel_gap: r.scenario.area.rel_gap,
             max_directions: r.scenario.area.max_directions,
             stride: r.scenario.area.stride,
@@ -267,6 +269,18 @@ impl Scoreboard {
         if claiming.windows(2).any(|w| w[0] != w[1]) {
             self.counters.unreported_desync += 1;
         }
+        self.node_times.slots.push(
+            reports
+                .iter()
+                .map(|(&i, r)| NodeTime {
+                    node: i,
+                    broadcaster: i == s,
+                    respond: r.step_micros as f64 * 1e-6,
+                    settle: r.settle_micros as f64 * 1e-6,
+                    reduced: r.events.reductions > 0,
+                })
+                .collect(),
+        );
         self.inputs.push(applied);
         self.truth.push(now);
     }
@@ -295,6 +309,7 @@ impl Scoreboard {
             rate_limit: r.fleet.max_speed_change,
             counters: self.counters,
             timing,
+            node_times: self.node_times,
         })
     }
 }

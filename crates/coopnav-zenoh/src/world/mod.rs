@@ -475,7 +475,7 @@ impl World {
                 }
             });
             let own_area = check.and_then(|c| c.area).map(|a| [a.inner, a.outer]);
-            self.step_sum += rep.step_micros as f64 / 1000.0;
+            self.step_sum += (rep.step_micros + rep.settle_micros) as f64 / 1000.0;
             self.step_count += 1;
             let events = EventCountsRecord::from(rep.events);
             let e = &mut self.summary.events;
@@ -498,6 +498,7 @@ impl World {
                 own_area,
                 events,
                 step_micros: rep.step_micros,
+                settle_micros: rep.settle_micros,
             });
         }
         let synchronized = records

@@ -34,8 +34,10 @@ pub struct VehicleRecord {
     pub own_area: Option<[f64; 2]>,
     /// The slot's events.
     pub events: EventCountsRecord,
-    /// Wall time of the node's step `[µs]`.
+    /// Wall time of the node's answer (`Node::respond`) `[µs]`.
     pub step_micros: u64,
+    /// Wall time of its reduction after the answer (`Node::settle`) `[µs]`.
+    pub settle_micros: u64,
 }
 
 /// [`EventCounts`] as logged.

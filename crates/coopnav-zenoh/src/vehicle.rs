@@ -60,6 +60,13 @@ pub trait SlotSink {
     /// # Errors
     /// A transport failure.
     fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()>;
+    /// Tells the world that the broadcaster has answered slot `k` and
+    /// published the frame with CRC `frame_crc` (its report follows after
+    /// the reduction).
+    ///
+    /// # Errors
+    /// A transport failure.
+    fn answered(&mut self, k: u64, frame_crc: Option<u32>) -> Result<()>;
     /// Reports the slot's applied input and status.
     ///
     /// # Errors
@@ -179,6 +186,10 @@ pub fn drive<L: SlotSource + SlotSink>(node: &mut Node, link: &mut L) -> Result<
         // report says it was sent.
         if let Some(frame) = answered.frame() {
             link.publish_frame(frame.to_vec())?;
+        }
+        if coopnav::broadcaster(answered.tick_k, node.config().n_vehicles) == node.id() {
+            let crc = answered.frame().and_then(crate::wire::frame_crc);
+            link.answered(answered.tick_k, crc)?;
         }
         let report = settle(node, answered)?;
         link.report(report)?;
@@ -572,6 +583,13 @@ impl SlotSink for ZenohVehicleLink {
         self.bytes_out += transport::put(&self.session, &key, frame)? as u64;
         Ok(())
     }
+    fn answered(&mut self, k: u64, frame_crc: Option<u32>) -> Result<()> {
+        self.send(&ToWorld::Answered {
+            k,
+            vehicle: self.vehicle,
+            frame_crc,
+        })
+    }
     fn report(&mut self, mut report: VehicleReport) -> Result<()> {
         report.heard = self.heard_now();
         self.send(&ToWorld::Report(Box::new(report)))
@@ -632,6 +650,9 @@ mod tests {
     impl SlotSink for Memory {
         fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()> {
             self.frames.push(frame);
+            Ok(())
+        }
+        fn answered(&mut self, _k: u64, _frame_crc: Option<u32>) -> Result<()> {
             Ok(())
         }
         fn report(&mut self, report: VehicleReport) -> Result<()> {

@@ -339,6 +339,23 @@ impl ToWorld {
                 w.heard(heard);
                 w.0
             }
+            ToWorld::Answered {
+                k,
+                vehicle,
+                frame_crc,
+            } => {
+                let mut w = W::new(TAG_ANSWERED);
+                w.u64(*k);
+                w.u8(vehicle_byte(*vehicle));
+                match frame_crc {
+                    None => w.u8(0),
+                    Some(c) => {
+                        w.u8(1);
+                        w.u32(*c);
+                    }
+                }
+                w.0
+            }
             ToWorld::Heard { vehicle, heard } => {
                 let mut w = W::new(TAG_HEARD);
                 w.u8(vehicle_byte(*vehicle));
@@ -413,6 +430,11 @@ impl ToWorld {
                 fingerprint: r.u32()?,
                 incarnation: r.u32()?,
                 heard: r.heard()?,
+            },
+            TAG_ANSWERED => ToWorld::Answered {
+                k: r.u64()?,
+                vehicle: r.vehicle()?,
+                frame_crc: if r.bool()? { Some(r.u32()?) } else { None },
             },
             TAG_HEARD => ToWorld::Heard {
                 vehicle: r.vehicle()?,

@@ -26,6 +26,7 @@ const TAG_REPORT: u8 = 4;
 const TAG_BYE: u8 = 5;
 const TAG_JOIN: u8 = 6;
 const TAG_HEARD: u8 = 7;
+const TAG_ANSWERED: u8 = 8;
 
 /// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields, and
 /// what the node is stepped with.
@@ -328,6 +329,16 @@ pub enum ToWorld {
         vehicle: usize,
         /// `(vehicle, incarnation)` of every peer heard.
         heard: Vec<(usize, u32)>,
+    },
+    /// The broadcaster has answered its slot (`Node::respond`) and
+    /// published its frame; its report follows after the reduction.
+    Answered {
+        /// The slot.
+        k: u64,
+        /// The vehicle (0-based).
+        vehicle: usize,
+        /// CRC-32 of the frame it published ([`frame_crc`]), if any.
+        frame_crc: Option<u32>,
     },
     /// One slot's report.
     Report(Box<VehicleReport>),

@@ -100,6 +100,14 @@ fn messages_round_trip_bit_for_bit() {
         heard: vec![(0, 5), (3, 6)],
     };
     assert_eq!(ToWorld::decode(&heard.encode()).ok(), Some(heard));
+    for frame_crc in [None, Some(0xABCD_0123)] {
+        let answered = ToWorld::Answered {
+            k: 41,
+            vehicle: 3,
+            frame_crc,
+        };
+        assert_eq!(ToWorld::decode(&answered.encode()).ok(), Some(answered));
+    }
     let bye = ToWorld::Bye {
         vehicle: 2,
         slots: 8,

@@ -66,6 +66,15 @@ impl World {
                     self.rejoin_hello[vehicle] = true;
                 }
             }
+            Ok(ToWorld::Answered {
+                k,
+                vehicle,
+                frame_crc,
+            }) if vehicle < n && from == Some(vehicle) => {
+                if self.live[vehicle] && k == self.k {
+                    self.answered.insert(vehicle, (frame_crc, Instant::now()));
+                }
+            }
             Ok(ToWorld::Heard { vehicle, heard }) if vehicle < n && from == Some(vehicle) => {
                 self.heard[vehicle] = heard.into_iter().collect();
             }
@@ -77,6 +86,7 @@ impl World {
                 let known = rep.vehicle < n && self.live[rep.vehicle];
                 if known && rep.k == self.k && from == Some(rep.vehicle) {
                     self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
+                    self.report_at.insert(rep.vehicle, Instant::now());
                     self.reports.insert(rep.vehicle, *rep);
                 }
             }
@@ -148,17 +158,20 @@ impl World {
         Ok(())
     }
 
-    /// Waits until `deadline` for the reports of `who` in the current slot.
-    /// Vehicles that miss it are late (real time) or declared lost
-    /// (lock-step).
-    pub(super) fn collect(&mut self, who: &[usize], deadline: Instant) -> Result<()> {
-        while !who.iter().all(|i| self.reports.contains_key(i)) {
+    /// Waits until `deadline` for the reports of `who` in the current slot
+    /// (with `answer`, only for their [`ToWorld::Answered`]). Vehicles that
+    /// miss it are late (real time) or declared lost (lock-step).
+    pub(super) fn collect(&mut self, who: &[usize], answer: bool, deadline: Instant) -> Result<()> {
+        let has = |w: &World, i: &usize| {
+            w.reports.contains_key(i) || (answer && w.answered.contains_key(i))
+        };
+        while !who.iter().all(|i| has(self, i)) {
             if !self.pump(deadline)? {
                 break;
             }
         }
         for &i in who {
-            if self.reports.contains_key(&i) {
+            if has(self, &i) {
                 continue;
             }
             if self.opts.realtime {

@@ -25,9 +25,10 @@
 //! # Lock-step clock
 //! Slot `k`: the truth moves with the inputs the vehicles reported for
 //! `k − 1`; the broadcaster is sent its tick first and the world waits for
-//! its report (which carries its frame's CRC); then every receiver gets its
-//! tick (measurements and link verdict) and the world waits for all their
-//! reports. A vehicle that does not report within `slot_timeout` is declared
+//! its answer ([`crate::wire::ToWorld::Answered`], sent once `Node::respond`
+//! is done and the frame is out, with the frame's CRC), not for its
+//! reduction; then every receiver gets its tick (measurements and link
+//! verdict) and the world waits for everyone's reports. A vehicle that does not report within `slot_timeout` is declared
 //! lost, holds its last input, and the fleet goes on without it.
 //!
 //! # Real-time clock (`--realtime`)
@@ -129,6 +130,10 @@ pub struct World {
     /// Per vehicle, the peers `(vehicle → incarnation)` it hears.
     heard: Vec<BTreeMap<usize, u32>>,
     reports: BTreeMap<usize, VehicleReport>,
+    /// When this slot's reports arrived.
+    report_at: BTreeMap<usize, Instant>,
+    /// This slot's [`crate::wire::ToWorld::Answered`]: frame CRC and arrival.
+    answered: BTreeMap<usize, (Option<u32>, Instant)>,
     k: u64,
     /// Real time: the start of slot 1.
     t0: Option<Instant>,
@@ -212,6 +217,8 @@ impl World {
             incarnation: vec![0; n],
             heard: vec![BTreeMap::new(); n],
             reports: BTreeMap::new(),
+            report_at: BTreeMap::new(),
+            answered: BTreeMap::new(),
             k: 0,
             t0: None,
             late_now: Vec::new(),
@@ -361,6 +368,8 @@ impl World {
         // 1. Truth: each vehicle applies the input it reported for k − 1
         //    (its node's own input); one that did not report holds its last.
         let previous = std::mem::take(&mut self.reports);
+        self.report_at.clear();
+        self.answered.clear();
         let applied: Vec<[f64; 2]> = (0..n)
             .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
             .collect();
@@ -405,13 +414,14 @@ impl World {
                 want_set,
             };
             self.send(s, &ToVehicle::Slot(msg))?;
-            self.collect(&[s], broadcast_by)?;
+            // Its answer (the frame is out), not its reduction.
+            self.collect(&[s], true, broadcast_by)?;
         }
-        let crc = self.reports.get(&s).and_then(|r| r.frame_crc);
-        let frame_bytes = self
-            .reports
-            .get(&s)
-            .map_or(0, |r| r.events.broadcast_bytes as usize);
+        let answer = self.answered.get(&s).copied();
+        let crc = answer
+            .map(|a| a.0)
+            .or_else(|| self.reports.get(&s).map(|r| r.frame_crc))
+            .flatten();
         // 4. Every receiver, with its link's verdict on the frame.
         let receivers: Vec<usize> = (0..n).filter(|&i| i != s && self.live[i]).collect();
         for &i in &receivers {
@@ -440,8 +450,24 @@ impl World {
         } else {
             Instant::now() + self.opts.slot_timeout
         };
-        self.collect(&receivers, slot_end)?;
+        let mut everyone = receivers.clone();
+        if answer.is_some() || self.reports.contains_key(&s) {
+            everyone.push(s);
+        }
+        self.collect(&everyone, false, slot_end)?;
         let latency = started.elapsed();
+        let last_receiver = receivers
+            .iter()
+            .filter_map(|i| self.report_at.get(i).copied())
+            .max();
+        let frame_to_receivers = match (answer, last_receiver) {
+            (Some((_, a)), Some(r)) => Some(r.saturating_duration_since(a)),
+            _ => None,
+        };
+        let frame_bytes = self
+            .reports
+            .get(&s)
+            .map_or(0, |r| r.events.broadcast_bytes as usize);
         // 5. Checks, tallies and the record.
         let t_checks = Instant::now();
         let sets: BTreeMap<usize, Vec<u8>> = self
@@ -550,6 +576,8 @@ impl World {
             vehicles: records,
             synchronized,
             latency_micros: u64::try_from(latency.as_micros()).unwrap_or(u64::MAX),
+            frame_to_receivers_micros: frame_to_receivers
+                .map(|d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX)),
             frame_bytes,
             late: std::mem::take(&mut self.late_now),
         })

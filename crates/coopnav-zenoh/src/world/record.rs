@@ -88,6 +88,10 @@ pub struct SlotRecord {
     pub synchronized: bool,
     /// From the broadcaster's tick sent to the last report received `[µs]`.
     pub latency_micros: u64,
+    /// From the broadcaster's answer (its frame is out) received to the last
+    /// receiver's report received `[µs]`: the frame's hop and the receivers'
+    /// steps.
+    pub frame_to_receivers_micros: Option<u64>,
     /// Bytes of the broadcaster's frame (0: none).
     pub frame_bytes: usize,
     /// Real time: vehicles that missed their deadline in this slot.

@@ -32,12 +32,10 @@ use std::path::{Path, PathBuf};
 pub(crate) const MAX_LINES: usize = 800;
 
 /// Library files allowed over [`MAX_LINES`], and why one job needs them.
-pub(crate) const LONG_FILES: &[(&str, &str)] = &[
-    (
-        "crates/ccg-core/src/testkit.rs",
-        "test-only generators of random sets behind the `testkit` feature: one job, many shapes",
-    ),
-];
+pub(crate) const LONG_FILES: &[(&str, &str)] = &[(
+    "crates/ccg-core/src/testkit.rs",
+    "test-only generators of random sets behind the `testkit` feature: one job, many shapes",
+)];
 
 /// Name fragments of public functions that return approximations.
 const APPROXIMATING: &[&str] = &[

@@ -2,7 +2,8 @@
 //!
 //! | key | direction | payload |
 //! |---|---|---|
-//! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → every vehicle | the node's broadcast frame ([`coopnav::frame`]) |
+//! | `coopnav/<fleet_id>/frame/<vehicle>` | vehicle → every vehicle | the driving observer's node's broadcast frame ([`coopnav::frame`]) |
+//! | `coopnav/<fleet_id>/shadow/<f>/frame/<vehicle>` | vehicle → every vehicle | the frame of its node of shadow fleet `f ≥ 1` (the run's observer `f`) |
 //! | `coopnav/<fleet_id>/peer/<vehicle>` | vehicle → every vehicle | presence ping (its incarnation id), every 100 ms |
 //! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, the link's verdict on the slot's frame |
 //! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, peers heard, then per slot the applied input and status |
@@ -12,6 +13,10 @@
 //! published on this fleet's frame keys by something of another fleet or
 //! configuration is handed to the node, which rejects it
 //! ([`coopnav::frame::RejectReason::OtherFleet`]).
+//!
+//! Every observer of a run (the driving one and each shadow) is a fleet of
+//! its own with its own frame keys, so fleets never mix frames; the presence,
+//! sense and input keys are the vehicle's, shared by its nodes.
 
 /// `coopnav/<fleet>/frame/<vehicle>`.
 pub fn frame(fleet: u64, vehicle: usize) -> String {
@@ -21,6 +26,28 @@ pub fn frame(fleet: u64, vehicle: usize) -> String {
 /// `coopnav/<fleet>/frame/*`: every vehicle's frames.
 pub fn frames(fleet: u64) -> String {
     format!("coopnav/{fleet}/frame/*")
+}
+
+/// The frame key of `vehicle` in observer fleet `f` of the run: 0 the
+/// driving fleet ([`frame`]), `f ≥ 1` `coopnav/<fleet>/shadow/<f>/frame/<vehicle>`.
+pub fn observer_frame(fleet: u64, f: usize, vehicle: usize) -> String {
+    match f {
+        0 => frame(fleet, vehicle),
+        f => format!("coopnav/{fleet}/shadow/{f}/frame/{vehicle}"),
+    }
+}
+
+/// Every vehicle's frames of observer fleet `f` ([`observer_frame`]).
+pub fn observer_frames(fleet: u64, f: usize) -> String {
+    match f {
+        0 => frames(fleet),
+        f => format!("coopnav/{fleet}/shadow/{f}/frame/*"),
+    }
+}
+
+/// `coopnav/<fleet>/shadow/*/frame/*`: every shadow fleet's frames.
+pub fn shadow_frames(fleet: u64) -> String {
+    format!("coopnav/{fleet}/shadow/*/frame/*")
 }
 
 /// `coopnav/<fleet>/peer/<vehicle>`.
@@ -62,5 +89,9 @@ mod tests {
         assert_eq!(frame(7, 3), "coopnav/7/frame/3");
         assert_eq!(vehicle_of(&frame(7, 3)), Some(3));
         assert_eq!(vehicle_of("coopnav/7/frame/x"), None);
+        assert_eq!(observer_frame(7, 0, 3), frame(7, 3));
+        assert_eq!(observer_frame(7, 2, 3), "coopnav/7/shadow/2/frame/3");
+        assert_eq!(vehicle_of(&observer_frame(7, 2, 3)), Some(3));
+        assert_eq!(observer_frames(7, 1), "coopnav/7/shadow/1/frame/*");
     }
 }

@@ -5,8 +5,10 @@
 //! coopnav-zenoh world   [run options] --listen tcp/HOST:PORT [--log F] [--summary F] [--result F]
 //! coopnav-zenoh vehicle --id I [run options] --listen tcp/HOST:PORT --connect EP...
 //! coopnav-zenoh intrude [run options of the intruder] --target-fleet F --connect EP
-//! run options: --config auv|drone|FILE --variant ccg|cz|noncoop --seed S --steps K
+//! run options: --config auv|drone|FILE --variant ccg|cz|noncoop[,…]... --seed S --steps K
 //!              --loss P --loss-tolerant --n-max N --fleet-id F
+//! (the observers: the file's `variants` or `--variant`'s, the first driving,
+//! the others shadow fleets)
 //! ```
 
 use std::path::PathBuf;
@@ -31,9 +33,11 @@ const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [option
            [--idle-timeout S] [--frame-timeout S] [--join]
            (connect to the world and to the listen endpoints of the lower ids)
   intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
-run options: --config auv|drone|FILE --variant ccg|cz|noncoop --seed S --steps K
+run options: --config auv|drone|FILE --variant ccg|cz|noncoop[,...]... --seed S --steps K
              --loss P --loss-tolerant --n-max N --fleet-id F
-             (FILE: a scenarios TOML file; auv and drone are its built-in ones)";
+             (FILE: a scenarios TOML file; auv and drone are its built-in ones;
+             observers: the file's variants or --variant's, the first driving,
+             the others shadow fleets on the same trajectory)";
 
 fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
     let s: f64 = a.get(name)?.unwrap_or(default);
@@ -116,7 +120,11 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
         launch: setup.launch,
         ..opts
     };
-    let slots = run_vehicle(id, resolved.fleet, opts, join)?;
+    // One node per observer: the driving one, then the shadows.
+    let configs = (0..resolved.n_fleets())
+        .map(|f| resolved.fleet_config(f))
+        .collect();
+    let slots = run_vehicle(id, configs, opts, join)?;
     eprintln!("vehicle {id}: {slots} slots, done");
     Ok(())
 }

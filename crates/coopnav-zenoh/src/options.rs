@@ -28,9 +28,10 @@ pub struct RunOptions {
     /// The experiment: `auv`, `drone` (the built-in files of `scenarios`) or
     /// a path to a `scenarios` TOML file.
     pub config: String,
-    /// The observer variant (default: the file's first, the driving one;
-    /// the file's shadow observers are not run).
-    pub variant: Option<Variant>,
+    /// The observers (default: the file's `variants`): the first drives
+    /// the vehicles, the others run as shadow fleets on the same trajectory
+    /// (as `scenarios run --variant`).
+    pub variants: Vec<Variant>,
     /// Seed of the world's generators (default: the file's): truth `seed`,
     /// noise `seed ^ NOISE_SALT`, links `seed ^ LINK_SALT`, as in
     /// [`coopnav::sim`].
@@ -53,7 +54,7 @@ impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
             config: "auv".into(),
-            variant: None,
+            variants: Vec::new(),
             seed: None,
             steps: None,
             loss: None,
@@ -68,13 +69,15 @@ impl Default for RunOptions {
 /// validated, and what `scenarios run` derives from it.
 #[derive(Debug, Clone)]
 pub struct Resolved {
-    /// The scenario, with the options applied (one observer).
+    /// The scenario, with the options applied.
     pub scenario: ScenarioConfig,
     /// How `scenarios run` would run it (one thread: results do not depend
     /// on it).
     pub run: scenarios::RunOptions,
-    /// The nodes' configuration (with the fleet id).
+    /// The nodes' configuration of the driving observer (with the fleet id).
     pub fleet: FleetConfig,
+    /// The shadow observers, in the order of the file's `variants`.
+    pub shadows: Vec<Variant>,
     /// How summaries name the configuration.
     pub describe: String,
 }
@@ -85,6 +88,25 @@ impl Resolved {
         self.run.steps
     }
 
+    /// Number of fleets: the driving one and the shadows.
+    pub fn n_fleets(&self) -> usize {
+        1 + self.shadows.len()
+    }
+
+    /// The configuration of fleet `f` (0: driving, `f ≥ 1`: shadow `f`):
+    /// the driving one with the observer changed, as
+    /// [`coopnav::sim::SimFleet`] builds its shadow fleets.
+    pub fn fleet_config(&self, f: usize) -> FleetConfig {
+        let variant = match f {
+            0 => self.fleet.variant,
+            f => self.shadows[f - 1],
+        };
+        FleetConfig {
+            variant,
+            ..self.fleet.clone()
+        }
+    }
+
     /// The harness setup and the truth's vehicle models, exactly as
     /// `scenarios run` builds them ([`scenarios::run::harness_parts`]).
     ///
@@ -92,8 +114,14 @@ impl Resolved {
     /// [`Error::Args`] if a vehicle model cannot be built.
     pub fn world(&self) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
         let clock = Arc::new(AtomicU64::new(0));
-        scenarios::run::harness_parts(&self.scenario, &self.run, self.fleet.clone(), &[], &clock)
-            .map_err(|e| Error::Args(e.to_string()))
+        scenarios::run::harness_parts(
+            &self.scenario,
+            &self.run,
+            self.fleet.clone(),
+            &self.shadows,
+            &clock,
+        )
+        .map_err(|e| Error::Args(e.to_string()))
     }
 }
 
@@ -110,10 +138,13 @@ impl RunOptions {
         if let Some(seed) = self.seed {
             cfg.seed = seed;
         }
-        if let Some(v) = self.variant {
-            cfg.variants = vec![VariantName::parse(v.label()).map_err(bad)?];
-        } else {
-            cfg.variants.truncate(1);
+        if !self.variants.is_empty() {
+            cfg.variants = self
+                .variants
+                .iter()
+                .map(|v| VariantName::parse(v.label()))
+                .collect::<std::result::Result<_, _>>()
+                .map_err(bad)?;
         }
         if let Some(p) = self.loss {
             if !(0.0..=1.0).contains(&p) {
@@ -139,11 +170,13 @@ impl RunOptions {
         let mut run = scenarios::RunOptions::from_config(&cfg, false);
         run.threads = 1;
         run.set_step = None;
-        let variant = cfg
-            .variant_list()
-            .first()
-            .copied()
-            .ok_or_else(|| Error::Args("the configuration has no observer".into()))?;
+        let variants = cfg.variant_list();
+        let Some((&variant, shadows)) = variants.split_first() else {
+            return Err(Error::Args("the configuration has no observer".into()));
+        };
+        if shadows.len() > 15 {
+            return Err(Error::Args("at most 16 observers".into()));
+        }
         let mut fleet = cfg.run_fleet_config(variant).map_err(bad)?;
         fleet.fleet_id = self.fleet_id;
         fleet.validate().map_err(|e| Error::Args(e.to_string()))?;
@@ -151,6 +184,7 @@ impl RunOptions {
             scenario: cfg,
             run,
             fleet,
+            shadows: shadows.to_vec(),
             describe: source.describe(),
         })
     }
@@ -177,7 +211,10 @@ impl RunOptions {
                 a.push(v);
             }
         };
-        push("--variant", self.variant.map(|v| v.label().to_string()));
+        if !self.variants.is_empty() {
+            let names: Vec<&str> = self.variants.iter().map(|v| variant_arg(*v)).collect();
+            push("--variant", Some(names.join(",")));
+        }
         push("--seed", self.seed.map(|v| v.to_string()));
         push("--steps", self.steps.map(|v| v.to_string()));
         // `{:?}` of an f64 parses back to the same value.
@@ -187,6 +224,15 @@ impl RunOptions {
             a.push("--loss-tolerant".into());
         }
         a
+    }
+}
+
+/// The `--variant` name of an observer.
+fn variant_arg(v: Variant) -> &'static str {
+    match v {
+        Variant::Ccg => "ccg",
+        Variant::ConstrainedZonotope => "cz",
+        Variant::NonCooperative => "noncoop",
     }
 }
 
@@ -275,20 +321,25 @@ impl Args {
     /// [`Error::Args`] for an unknown variant or a value that does not parse.
     pub fn run_options(&mut self) -> Result<RunOptions> {
         let d = RunOptions::default();
-        let variant = match self.get::<String>("--variant")?.as_deref() {
-            None => None,
-            Some("ccg") => Some(Variant::Ccg),
-            Some("cz") => Some(Variant::ConstrainedZonotope),
-            Some("noncoop") => Some(Variant::NonCooperative),
-            Some(other) => {
-                return Err(Error::Args(format!(
-                    "unknown --variant `{other}` (ccg, cz or noncoop)"
-                )));
+        // Repeated or comma-separated, as `scenarios run --variant`.
+        let mut variants = Vec::new();
+        for v in self.all("--variant") {
+            for name in v.split(',').map(str::trim) {
+                variants.push(match name {
+                    "ccg" => Variant::Ccg,
+                    "cz" => Variant::ConstrainedZonotope,
+                    "noncoop" => Variant::NonCooperative,
+                    other => {
+                        return Err(Error::Args(format!(
+                            "unknown --variant `{other}` (ccg, cz or noncoop)"
+                        )));
+                    }
+                });
             }
-        };
+        }
         Ok(RunOptions {
             config: self.get("--config")?.unwrap_or(d.config),
-            variant,
+            variants,
             seed: self.get("--seed")?,
             steps: self.get("--steps")?,
             loss: self.get("--loss")?,
@@ -322,7 +373,7 @@ mod tests {
     fn options_round_trip_through_args() {
         let o = RunOptions {
             config: "drone".into(),
-            variant: Some(Variant::ConstrainedZonotope),
+            variants: vec![Variant::ConstrainedZonotope, Variant::NonCooperative],
             seed: Some(99),
             steps: Some(7),
             loss: Some(0.1 + 0.2),
@@ -338,6 +389,23 @@ mod tests {
         assert_eq!(r.fleet.n_max, 12);
         assert_eq!(r.steps(), 7);
         assert_eq!(r.run.seed, 99);
+        assert_eq!(r.fleet.variant, Variant::ConstrainedZonotope);
+        assert_eq!(r.shadows, vec![Variant::NonCooperative]);
+        // The file's observers by default, the first driving.
+        let r = RunOptions::default().resolve().unwrap();
+        assert_eq!(r.fleet.variant, Variant::Ccg);
+        assert_eq!(r.shadows, vec![Variant::ConstrainedZonotope]);
+        assert_eq!(r.fleet_config(1).variant, Variant::ConstrainedZonotope);
+        let mut a =
+            Args::parse(&strings(&["--variant", "cz", "--variant", "ccg,noncoop"])).unwrap();
+        assert_eq!(
+            a.run_options().unwrap().variants,
+            vec![
+                Variant::ConstrainedZonotope,
+                Variant::Ccg,
+                Variant::NonCooperative
+            ]
+        );
     }
 
     #[test]

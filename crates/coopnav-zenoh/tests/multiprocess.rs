@@ -92,15 +92,19 @@ fn assert_same_run(zenoh: &Value, scenarios: &Value, skip: &[&str]) {
             continue;
         }
         if key == "variants" {
-            let (zv, sv) = (&z["variants"][0], &value[0]);
-            for (field, v) in sv.as_object().unwrap() {
-                if skip.contains(&field.as_str()) {
-                    continue;
+            // Every observer: the driving one and the shadow fleets.
+            let (zs, ss) = (z["variants"].as_array().unwrap(), value.as_array().unwrap());
+            assert_eq!(zs.len(), ss.len(), "number of observers");
+            for (f, (zv, sv)) in zs.iter().zip(ss).enumerate() {
+                for (field, v) in sv.as_object().unwrap() {
+                    if skip.contains(&field.as_str()) {
+                        continue;
+                    }
+                    assert_eq!(
+                        &zv[field], v,
+                        "variants[{f}].{field}: over Zenoh vs scenarios run"
+                    );
                 }
-                assert_eq!(
-                    &zv[field], v,
-                    "variants[0].{field}: over Zenoh vs scenarios run"
-                );
             }
             continue;
         }

@@ -210,6 +210,64 @@ fn get_measurement(r: &mut R<'_>) -> Result<Measurement> {
     })
 }
 
+fn put_crc(w: &mut W, crc: Option<u32>) {
+    match crc {
+        None => w.u8(0),
+        Some(c) => {
+            w.u8(1);
+            w.u32(c);
+        }
+    }
+}
+
+fn get_crc(r: &mut R<'_>) -> Result<Option<u32>> {
+    Ok(if r.bool()? { Some(r.u32()?) } else { None })
+}
+
+fn put_verdict(w: &mut W, v: Option<&FrameVerdict>) {
+    match v {
+        None => w.u8(0),
+        Some(v) => {
+            w.u8(1);
+            w.u8(vehicle_byte(v.sender));
+            w.u32(v.crc);
+            match v.delivery {
+                Delivery::OnTime => w.u8(0),
+                Delivery::Lost => w.u8(1),
+                Delivery::Late => w.u8(2),
+                Delivery::Corrupted { at, mask } => {
+                    w.u8(3);
+                    w.u64(at);
+                    w.u8(mask);
+                }
+            }
+        }
+    }
+}
+
+fn get_verdict(r: &mut R<'_>) -> Result<Option<FrameVerdict>> {
+    if !r.bool()? {
+        return Ok(None);
+    }
+    let sender = r.vehicle()?;
+    let crc = r.u32()?;
+    let delivery = match r.u8()? {
+        0 => Delivery::OnTime,
+        1 => Delivery::Lost,
+        2 => Delivery::Late,
+        3 => Delivery::Corrupted {
+            at: r.u64()?,
+            mask: r.u8()?,
+        },
+        t => return Err(r.err(format!("delivery tag {t}"))),
+    };
+    Ok(Some(FrameVerdict {
+        sender,
+        crc,
+        delivery,
+    }))
+}
+
 impl ToVehicle {
     /// Encodes the message.
     pub fn encode(&self) -> Vec<u8> {
@@ -236,24 +294,12 @@ impl ToVehicle {
                 for m in &t.measurements {
                     put_measurement(&mut w, m);
                 }
-                match t.frame {
-                    None => w.u8(0),
-                    Some(v) => {
-                        w.u8(1);
-                        w.u8(vehicle_byte(v.sender));
-                        w.u32(v.crc);
-                        match v.delivery {
-                            Delivery::OnTime => w.u8(0),
-                            Delivery::Lost => w.u8(1),
-                            Delivery::Late => w.u8(2),
-                            Delivery::Corrupted { at, mask } => {
-                                w.u8(3);
-                                w.u64(at);
-                                w.u8(mask);
-                            }
-                        }
-                    }
+                put_verdict(&mut w, t.frame.as_ref());
+                w.len(t.shadows.len());
+                for v in &t.shadows {
+                    put_verdict(&mut w, v.as_ref());
                 }
+                w.pairs(&t.applied);
                 w.0
             }
         }
@@ -287,32 +333,19 @@ impl ToVehicle {
                 let measurements = (0..nm)
                     .map(|_| get_measurement(&mut r))
                     .collect::<Result<_>>()?;
-                let frame = if r.bool()? {
-                    let sender = r.vehicle()?;
-                    let crc = r.u32()?;
-                    let delivery = match r.u8()? {
-                        0 => Delivery::OnTime,
-                        1 => Delivery::Lost,
-                        2 => Delivery::Late,
-                        3 => Delivery::Corrupted {
-                            at: r.u64()?,
-                            mask: r.u8()?,
-                        },
-                        t => return Err(r.err(format!("delivery tag {t}"))),
-                    };
-                    Some(FrameVerdict {
-                        sender,
-                        crc,
-                        delivery,
-                    })
-                } else {
-                    None
-                };
+                let frame = get_verdict(&mut r)?;
+                let ns = r.len(1)?;
+                let shadows = (0..ns)
+                    .map(|_| get_verdict(&mut r))
+                    .collect::<Result<_>>()?;
+                let applied = r.pairs()?;
                 ToVehicle::Slot(SlotMsg {
                     k,
                     measurements,
                     frame,
                     want_set,
+                    shadows,
+                    applied,
                 })
             }
             t => return Err(r.err(format!("tag {t}"))),
@@ -343,16 +376,15 @@ impl ToWorld {
                 k,
                 vehicle,
                 frame_crc,
+                shadow_crcs,
             } => {
                 let mut w = W::new(TAG_ANSWERED);
                 w.u64(*k);
                 w.u8(vehicle_byte(*vehicle));
-                match frame_crc {
-                    None => w.u8(0),
-                    Some(c) => {
-                        w.u8(1);
-                        w.u32(*c);
-                    }
+                put_crc(&mut w, *frame_crc);
+                w.len(shadow_crcs.len());
+                for c in shadow_crcs {
+                    put_crc(&mut w, *c);
                 }
                 w.0
             }
@@ -379,6 +411,7 @@ impl ToWorld {
                 let mut w = W::new(TAG_REPORT);
                 w.u64(rep.k);
                 w.u8(vehicle_byte(rep.vehicle));
+                w.u8(rep.fleet);
                 w.f64(rep.input[0]);
                 w.f64(rep.input[1]);
                 w.pairs(&rep.x_hat);
@@ -434,7 +467,11 @@ impl ToWorld {
             TAG_ANSWERED => ToWorld::Answered {
                 k: r.u64()?,
                 vehicle: r.vehicle()?,
-                frame_crc: if r.bool()? { Some(r.u32()?) } else { None },
+                frame_crc: get_crc(&mut r)?,
+                shadow_crcs: {
+                    let n = r.len(1)?;
+                    (0..n).map(|_| get_crc(&mut r)).collect::<Result<_>>()?
+                },
             },
             TAG_HEARD => ToWorld::Heard {
                 vehicle: r.vehicle()?,
@@ -449,6 +486,7 @@ impl ToWorld {
             TAG_REPORT => {
                 let k = r.u64()?;
                 let vehicle = r.vehicle()?;
+                let fleet = r.u8()?;
                 let input = [r.f64()?, r.f64()?];
                 let x_hat = r.pairs()?;
                 let inputs = r.pairs()?;
@@ -479,6 +517,7 @@ impl ToWorld {
                 ToWorld::Report(Box::new(VehicleReport {
                     k,
                     vehicle,
+                    fleet,
                     input,
                     x_hat,
                     inputs,

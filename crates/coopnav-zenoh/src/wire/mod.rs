@@ -17,7 +17,7 @@ use coopnav::{JoinPrior, Measurement, NodeEvent};
 /// First byte of every world ↔ vehicle message.
 pub const WIRE_MAGIC: u8 = 0xC7;
 /// The layout this module writes and reads.
-pub const WIRE_VERSION: u8 = 2;
+pub const WIRE_VERSION: u8 = 3;
 
 const TAG_SLOT: u8 = 1;
 const TAG_END: u8 = 2;
@@ -89,6 +89,15 @@ pub struct SlotMsg {
     pub frame: Option<FrameVerdict>,
     /// Whether the world wants the node's fleet set in the report.
     pub want_set: bool,
+    /// The verdicts on the shadow fleets' frames (`shadows[f − 1]`: shadow
+    /// fleet `f`), drawn once with the driving fleet's: the same link
+    /// outcome, but a shadow frame drawn late is lost (as in
+    /// [`coopnav::sim::SimFleet`]).
+    pub shadows: Vec<Option<FrameVerdict>>,
+    /// The driving fleet's applied inputs over `k − 1 → k`, for the shadow
+    /// fleets ([`coopnav::SlotInput::applied_inputs`]); empty without
+    /// shadows.
+    pub applied: Vec<[f64; 2]>,
 }
 
 /// World → vehicle (`coopnav/<fleet>/sense/<vehicle>`).
@@ -275,6 +284,8 @@ pub struct VehicleReport {
     pub k: u64,
     /// The vehicle (0-based).
     pub vehicle: usize,
+    /// The observer's fleet: 0 the driving one, `f ≥ 1` shadow fleet `f`.
+    pub fleet: u8,
     /// The input `u_k^i` the vehicle applies over `k → k+1`.
     pub input: [f64; 2],
     /// The node's `x̂_k`.
@@ -339,6 +350,8 @@ pub enum ToWorld {
         vehicle: usize,
         /// CRC-32 of the frame it published ([`frame_crc`]), if any.
         frame_crc: Option<u32>,
+        /// The same for every shadow fleet (`shadow_crcs[f − 1]`).
+        shadow_crcs: Vec<Option<u32>>,
     },
     /// One slot's report.
     Report(Box<VehicleReport>),

@@ -40,6 +40,15 @@ fn messages_round_trip_bit_for_bit() {
             },
         }),
         want_set: true,
+        shadows: vec![
+            None,
+            Some(FrameVerdict {
+                sender: 2,
+                crc: 0x0BAD_CAFE,
+                delivery: Delivery::Lost,
+            }),
+        ],
+        applied: vec![[0.5, -0.0], [1.0e-12, 3.0]],
     });
     let b = tick.encode();
     assert_eq!(ToVehicle::decode(&b).ok(), Some(tick));
@@ -64,6 +73,7 @@ fn messages_round_trip_bit_for_bit() {
     let rep = ToWorld::Report(Box::new(VehicleReport {
         k: 3,
         vehicle: 1,
+        fleet: 2,
         input: [0.25, -0.125],
         x_hat: vec![[1.0, 2.0]; 4],
         inputs: vec![[0.1, 0.3]; 4],
@@ -105,6 +115,7 @@ fn messages_round_trip_bit_for_bit() {
             k: 41,
             vehicle: 3,
             frame_crc,
+            shadow_crcs: vec![frame_crc, None],
         };
         assert_eq!(ToWorld::decode(&answered.encode()).ok(), Some(answered));
     }

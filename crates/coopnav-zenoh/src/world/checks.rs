@@ -73,9 +73,10 @@ pub fn check_set(
     })
 }
 
-/// The run as `scenarios run` records it, filled slot by slot.
+/// The run as `scenarios run` records it, filled slot by slot: one record
+/// per observer fleet (`[0]` the driving one, then the shadows).
 pub struct Scoreboard {
-    record: VariantRun,
+    records: Vec<VariantRun>,
     counters: HarnessCounters,
     truth: Vec<Vec<[f64; 2]>>,
     inputs: Vec<Vec<[f64; 2]>>,
@@ -91,26 +92,27 @@ impl Scoreboard {
     /// An empty record of the run `r`, starting from the truth `truth0`.
     pub fn new(r: &Resolved, truth0: Vec<[f64; 2]>) -> Scoreboard {
         let steps = r.steps();
+        let record = |f: usize| VariantRun {
+            variant: r.fleet_config(f).variant,
+            drives: f == 0,
+            areas: Vec::with_capacity(steps as usize + 1),
+            checks: 0,
+            failures: Vec::new(),
+            undecided: 0,
+            synchronized: true,
+            link: LinkStats::default(),
+            first_desync: None,
+            faults: Vec::new(),
+            reductions: 0,
+            fallbacks: 0,
+            reacquisitions: 0,
+            max_generators: 0,
+            max_constraints: 0,
+            message_bytes: None,
+            sets: None,
+        };
         Scoreboard {
-            record: VariantRun {
-                variant: r.fleet.variant,
-                drives: true,
-                areas: Vec::with_capacity(steps as usize + 1),
-                checks: 0,
-                failures: Vec::new(),
-                undecided: 0,
-                synchronized: true,
-                link: LinkStats::default(),
-                first_desync: None,
-                faults: Vec::new(),
-                reductions: 0,
-                fallbacks: 0,
-                reacquisitions: 0,
-                max_generators: 0,
-                max_constraints: 0,
-                message_bytes: None,
-                sets: None,
-            },
+            records: (0..r.n_fleets()).map(record).collect(),
             counters: HarnessCounters::default(),
             truth: vec![truth0],
             inputs: Vec::new(),
@@ -123,9 +125,9 @@ impl Scoreboard {
         }
     }
 
-    /// The record so far.
+    /// The driving fleet's record so far.
     pub fn record(&self) -> &VariantRun {
-        &self.record
+        &self.records[0]
     }
 
     /// Whether slot `k` has areas (every `area.stride` slots and the last).
@@ -133,14 +135,16 @@ impl Scoreboard {
         k.is_multiple_of(self.stride) || k == self.steps
     }
 
-    /// Checks the sets of slot `k` (`sets[i]`: node `i`'s fleet set, `None`
-    /// if it sent none) against the truth `now`; returns the verdicts.
+    /// Checks the sets of fleet `f` in slot `k` (`sets[i]`: node `i`'s
+    /// fleet set, absent if it sent none) against the truth `now`; returns
+    /// the verdicts.
     ///
     /// # Errors
     /// A failed set query.
     pub fn check(
         &mut self,
         k: u64,
+        f: usize,
         sets: &BTreeMap<usize, Ccg>,
         now: &[[f64; 2]],
     ) -> Result<BTreeMap<usize, SetCheck>> {
@@ -148,19 +152,20 @@ impl Scoreboard {
         let area = self
             .wants_area(k)
             .then_some((self.rel_gap, self.max_directions));
+        let rec = &mut self.records[f];
         let mut out = BTreeMap::new();
         for (&i, set) in sets {
             let c = check_set(set, i, &state, now[i], area)
                 .map_err(|e| Error::Protocol(format!("slot {k}: set of vehicle {i}: {e}")))?;
             for (inside, own_position) in [(c.fleet_inside, false), (c.own_inside, true)] {
-                self.record.checks += 1;
+                rec.checks += 1;
                 match inside {
-                    Containment::Outside => self.record.failures.push(ContainmentFailure {
+                    Containment::Outside => rec.failures.push(ContainmentFailure {
                         k,
                         node: i + 1,
                         own_position,
                     }),
-                    Containment::Undecided { .. } => self.record.undecided += 1,
+                    Containment::Undecided { .. } => rec.undecided += 1,
                     _ => {}
                 }
             }
@@ -170,32 +175,59 @@ impl Scoreboard {
         let row: Option<Vec<AreaSample>> = (0..self.n)
             .map(|i| out.get(&i).and_then(|c| c.area))
             .collect();
-        self.record.areas.push(row);
+        rec.areas.push(row);
         Ok(out)
     }
 
-    /// Slot 0: the priors' sizes (their checks go through [`Scoreboard::check`]).
-    pub fn sizes(&mut self, sizes: impl IntoIterator<Item = (usize, usize)>) {
+    /// Slot 0: the priors' sizes of fleet `f` (their checks go through
+    /// [`Scoreboard::check`]).
+    pub fn sizes(&mut self, f: usize, sizes: impl IntoIterator<Item = (usize, usize)>) {
+        let rec = &mut self.records[f];
         for (g, c) in sizes {
-            self.record.max_generators = self.record.max_generators.max(g);
-            self.record.max_constraints = self.record.max_constraints.max(c);
+            rec.max_generators = rec.max_generators.max(g);
+            rec.max_constraints = rec.max_constraints.max(c);
         }
     }
 
-    /// Tallies the reports of slot `k` (events, synchronization, sizes, the
-    /// harness's frame counters); `delivery[i]` is receiver `i`'s verdict
-    /// (`None`: the broadcaster sent nothing), `applied` the inputs applied
-    /// over `k − 1 → k` and `now` the truth after them.
-    pub fn tally(
+    /// Records the slot's applied inputs (over `k − 1 → k`), the truth
+    /// `now` after them and the driving fleet's node times.
+    pub fn advance(
         &mut self,
         k: u64,
         reports: &BTreeMap<usize, VehicleReport>,
-        delivery: &[Option<Delivery>],
         applied: Vec<[f64; 2]>,
         now: Vec<[f64; 2]>,
     ) {
         let s = broadcaster(k, self.n);
-        let rec = &mut self.record;
+        self.node_times.slots.push(
+            reports
+                .iter()
+                .map(|(&i, r)| NodeTime {
+                    node: i,
+                    broadcaster: i == s,
+                    respond: r.step_micros as f64 * 1e-6,
+                    settle: r.settle_micros as f64 * 1e-6,
+                    reduced: r.events.reductions > 0,
+                })
+                .collect(),
+        );
+        self.inputs.push(applied);
+        self.truth.push(now);
+    }
+
+    /// Tallies the reports of fleet `f` in slot `k` (events,
+    /// synchronization, sizes; for the driving fleet the harness's frame
+    /// counters); `delivery[i]` is receiver `i`'s verdict (`None`: the
+    /// broadcaster sent nothing).
+    pub fn tally(
+        &mut self,
+        k: u64,
+        f: usize,
+        reports: &BTreeMap<usize, VehicleReport>,
+        delivery: &[Option<Delivery>],
+    ) {
+        let s = broadcaster(k, self.n);
+        let rec = &mut self.records[f];
         for (&i, rep) in reports {
             let e = &rep.events;
             for f in &rep.faults {
@@ -233,7 +265,7 @@ impl Scoreboard {
             }
             rec.max_generators = rec.max_generators.max(rep.n_generators as usize);
             rec.max_constraints = rec.max_constraints.max(rep.n_constraints as usize);
-            if i != s {
+            if f == 0 && i != s {
                 let c = &mut self.counters;
                 c.rejected += rejected;
                 if e.missing == 0 {
@@ -255,7 +287,9 @@ impl Scoreboard {
         let same = all.windows(2).all(|w| w[0] == w[1]);
         if same {
             rec.link.synchronized_slots += 1;
-            self.counters.synchronized_slots += 1;
+            if f == 0 {
+                self.counters.synchronized_slots += 1;
+            }
         } else {
             if reports.values().all(|r| r.in_sync) {
                 rec.link.unreported_desync += 1;
@@ -266,23 +300,9 @@ impl Scoreboard {
             }
         }
         let claiming: Vec<Vec<u64>> = reports.values().filter(|r| r.in_sync).map(bits).collect();
-        if claiming.windows(2).any(|w| w[0] != w[1]) {
+        if f == 0 && claiming.windows(2).any(|w| w[0] != w[1]) {
             self.counters.unreported_desync += 1;
         }
-        self.node_times.slots.push(
-            reports
-                .iter()
-                .map(|(&i, r)| NodeTime {
-                    node: i,
-                    broadcaster: i == s,
-                    respond: r.step_micros as f64 * 1e-6,
-                    settle: r.settle_micros as f64 * 1e-6,
-                    reduced: r.events.reductions > 0,
-                })
-                .collect(),
-        );
-        self.inputs.push(applied);
-        self.truth.push(now);
     }
 
     /// The run's [`RunResult`], as `scenarios run` would return it.
@@ -302,7 +322,7 @@ impl Scoreboard {
             w_max: cfg.w_max(),
             truth: self.truth,
             inputs: self.inputs,
-            variants: vec![self.record],
+            variants: self.records,
             tracking,
             link: cfg.link.clone(),
             loss_tolerant: cfg.link.tolerant(),

@@ -27,6 +27,11 @@ impl World {
             }
         };
         let from = keys::vehicle_of(&sample.key);
+        if sample.key.contains("/shadow/") && sample.key.contains("/frame/") {
+            self.summary.shadow_frames_published += 1;
+            self.summary.shadow_frame_bytes_in += sample.bytes.len() as u64;
+            return Ok(true);
+        }
         if sample.key.contains("/frame/") {
             self.summary.frames_published += 1;
             self.summary.frame_bytes_in += sample.bytes.len() as u64;
@@ -70,9 +75,11 @@ impl World {
                 k,
                 vehicle,
                 frame_crc,
+                shadow_crcs,
             }) if vehicle < n && from == Some(vehicle) => {
                 if self.live[vehicle] && k == self.k {
                     self.answered.insert(vehicle, (frame_crc, Instant::now()));
+                    self.shadow_crcs = shadow_crcs;
                 }
             }
             Ok(ToWorld::Heard { vehicle, heard }) if vehicle < n && from == Some(vehicle) => {
@@ -84,10 +91,15 @@ impl World {
                     self.summary.set_json_bytes += set.len() as u64;
                 }
                 let known = rep.vehicle < n && self.live[rep.vehicle];
+                let fleet = usize::from(rep.fleet);
                 if known && rep.k == self.k && from == Some(rep.vehicle) {
-                    self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
-                    self.report_at.insert(rep.vehicle, Instant::now());
-                    self.reports.insert(rep.vehicle, *rep);
+                    if fleet == 0 {
+                        self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
+                        self.report_at.insert(rep.vehicle, Instant::now());
+                        self.reports.insert(rep.vehicle, *rep);
+                    } else if let Some(shadow) = self.shadow_reports.get_mut(fleet - 1) {
+                        shadow.insert(rep.vehicle, *rep);
+                    }
                 }
             }
             Ok(ToWorld::Bye {

@@ -40,14 +40,27 @@
 //! slots it was sent in order when it catches up. The world checks the sets
 //! after the last slot, so that its own checks never hold up the clock.
 //!
+//! # Shadow observers
+//! The run's other observers (the file's `variants` after the first, as in
+//! `scenarios run`) run as shadow fleets: every vehicle process runs one node
+//! per observer, each shadow fleet on its own frame keys. The world sends
+//! every receiver, besides the driving fleet's verdict, one verdict per
+//! shadow fleet on that fleet's broadcaster frame, with the same link draw
+//! (a frame drawn late is lost to a shadow fleet, as in
+//! [`coopnav::sim::SimFleet`]), and every vehicle the driving fleet's
+//! applied inputs. The vehicles report each fleet's state; the world checks
+//! and tallies every fleet, so that its [`RunResult`] has every variant.
+//!
 //! # Files
 //! `messages` (incoming samples, handshake, reports, rejoining), `checks`
 //! (the checks and tallies of `scenarios run`), `record` (the slot log and
-//! the transport summary); this file owns the truth and runs the slots.
+//! the transport summary), `shadows` (the shadow fleets' verdicts, checks
+//! and tallies); this file owns the truth and runs the slots.
 
 mod checks;
 mod messages;
 mod record;
+mod shadows;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -130,6 +143,10 @@ pub struct World {
     /// Per vehicle, the peers `(vehicle → incarnation)` it hears.
     heard: Vec<BTreeMap<usize, u32>>,
     reports: BTreeMap<usize, VehicleReport>,
+    /// This slot's reports of the shadow fleets (`[f − 1]`: fleet `f`).
+    shadow_reports: Vec<BTreeMap<usize, VehicleReport>>,
+    /// This slot's CRCs of the shadow broadcasters' frames (`[f − 1]`).
+    shadow_crcs: Vec<Option<u32>>,
     /// When this slot's reports arrived.
     report_at: BTreeMap<usize, Instant>,
     /// This slot's [`crate::wire::ToWorld::Answered`]: frame CRC and arrival.
@@ -152,8 +169,9 @@ pub struct World {
     deferred: Vec<Deferred>,
 }
 
-/// A slot's sets (JSON, by vehicle) and truth, to be checked later.
-type Deferred = (u64, BTreeMap<usize, Vec<u8>>, Vec<[f64; 2]>);
+/// A slot's sets (JSON, per fleet and by vehicle) and truth, to be checked
+/// later.
+type Deferred = (u64, Vec<BTreeMap<usize, Vec<u8>>>, Vec<[f64; 2]>);
 
 fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
     v.iter().map(|p| [p[0].to_bits(), p[1].to_bits()]).collect()
@@ -188,6 +206,7 @@ impl World {
         let subs = vec![
             transport::subscribe(&session, &keys::inputs(fleet), tx.clone())?,
             transport::subscribe(&session, &keys::frames(fleet), tx.clone())?,
+            transport::subscribe(&session, &keys::shadow_frames(fleet), tx.clone())?,
             transport::subscribe(&session, &keys::peers(fleet), tx)?,
         ];
         let seed = setup.seed;
@@ -201,6 +220,13 @@ impl World {
         let fingerprint = coopnav::frame::fingerprint(&setup.config);
         let truth0 = vehicles.iter().map(Dynamics::position).collect();
         let scoreboard = Scoreboard::new(&resolved, truth0);
+        let n_shadows = resolved.shadows.len();
+        let summary = Summary {
+            observers: (0..resolved.n_fleets())
+                .map(|f| resolved.fleet_config(f).variant.label().to_string())
+                .collect(),
+            ..Summary::default()
+        };
         Ok(World {
             opts,
             resolved,
@@ -217,6 +243,8 @@ impl World {
             incarnation: vec![0; n],
             heard: vec![BTreeMap::new(); n],
             reports: BTreeMap::new(),
+            shadow_reports: vec![BTreeMap::new(); n_shadows],
+            shadow_crcs: Vec::new(),
             report_at: BTreeMap::new(),
             answered: BTreeMap::new(),
             k: 0,
@@ -225,7 +253,7 @@ impl World {
             rejoin_hello: vec![false; n],
             fingerprint,
             scoreboard,
-            summary: Summary::default(),
+            summary,
             latency_sum: 0.0,
             step_sum: 0.0,
             step_count: 0,
@@ -299,28 +327,32 @@ impl World {
     /// checked) the checks of the priors `X_0` of the vehicles that started
     /// (every node builds the same one from the shared configuration).
     fn check_priors(&mut self) -> Result<()> {
-        let mut sets = BTreeMap::new();
-        for &i in &self.summary.started {
-            let node = coopnav::Node::new(i, self.setup.config.clone())?;
-            sets.insert(i, node.fleet_set().clone());
-        }
-        self.scoreboard.sizes(
-            sets.values()
-                .map(|s: &Ccg| (s.n_generators(), s.n_constraints())),
-        );
-        if self.opts.check_every == 0 {
-            sets.clear();
-        }
         let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
-        self.scoreboard.check(0, &sets, &now)?;
+        for f in 0..self.resolved.n_fleets() {
+            let mut sets = BTreeMap::new();
+            for &i in &self.summary.started {
+                let node = coopnav::Node::new(i, self.resolved.fleet_config(f))?;
+                sets.insert(i, node.fleet_set().clone());
+            }
+            self.scoreboard.sizes(
+                f,
+                sets.values()
+                    .map(|s: &Ccg| (s.n_generators(), s.n_constraints())),
+            );
+            if self.opts.check_every == 0 {
+                sets.clear();
+            }
+            self.scoreboard.check(0, f, &sets, &now)?;
+        }
         Ok(())
     }
 
-    /// Parses and checks the sets of slot `k`; keeps the last area of each
-    /// vehicle for the summary.
+    /// Parses and checks the sets of fleet `f` in slot `k`; keeps the last
+    /// area of each vehicle of the driving fleet for the summary.
     fn check_slot(
         &mut self,
         k: u64,
+        f: usize,
         json: &BTreeMap<usize, Vec<u8>>,
         now: &[[f64; 2]],
     ) -> Result<BTreeMap<usize, SetCheck>> {
@@ -330,7 +362,10 @@ impl World {
                 .map_err(|e| Error::Protocol(format!("slot {k}: set of vehicle {i}: {e}")))?;
             sets.insert(i, set);
         }
-        let verdicts = self.scoreboard.check(k, &sets, now)?;
+        let verdicts = self.scoreboard.check(k, f, &sets, now)?;
+        if f > 0 {
+            return Ok(verdicts);
+        }
         for (&i, c) in &verdicts {
             if let Some(a) = c.area {
                 let a = [a.inner, a.outer];
@@ -368,6 +403,10 @@ impl World {
         // 1. Truth: each vehicle applies the input it reported for k − 1
         //    (its node's own input); one that did not report holds its last.
         let previous = std::mem::take(&mut self.reports);
+        for r in &mut self.shadow_reports {
+            r.clear();
+        }
+        self.shadow_crcs.clear();
         self.report_at.clear();
         self.answered.clear();
         let applied: Vec<[f64; 2]> = (0..n)
@@ -406,12 +445,20 @@ impl World {
             (t, t)
         };
         let started = Instant::now();
+        // The shadow fleets are told the driving fleet's applied inputs.
+        let applied_msg = if self.shadow_reports.is_empty() {
+            Vec::new()
+        } else {
+            applied.clone()
+        };
         if self.live[s] {
             let msg = SlotMsg {
                 k,
                 measurements: std::mem::take(&mut measurements[s]),
                 frame: None,
                 want_set,
+                shadows: Vec::new(),
+                applied: applied_msg.clone(),
             };
             self.send(s, &ToVehicle::Slot(msg))?;
             // Its answer (the frame is out), not its reduction.
@@ -442,6 +489,8 @@ impl World {
                 measurements: std::mem::take(&mut measurements[i]),
                 frame,
                 want_set,
+                shadows: self.shadow_verdicts(s, deliveries[i]),
+                applied: applied_msg.clone(),
             };
             self.send(i, &ToVehicle::Slot(msg))?;
         }
@@ -475,16 +524,27 @@ impl World {
             .values_mut()
             .filter_map(|r| Some((r.vehicle, r.set_json.take()?)))
             .collect();
+        let mut all_sets = vec![sets];
+        all_sets.extend(self.shadow_sets());
         let verdicts = if self.opts.realtime {
             // The checks must not hold up the slot clock: after the run.
-            self.deferred.push((k, sets, now.clone()));
+            self.deferred.push((k, all_sets, now.clone()));
             BTreeMap::new()
         } else {
-            self.check_slot(k, &sets, &now)?
+            let mut driving = BTreeMap::new();
+            for (f, sets) in all_sets.iter().enumerate() {
+                let v = self.check_slot(k, f, sets, &now)?;
+                if f == 0 {
+                    driving = v;
+                }
+            }
+            driving
         };
         let crc_known: Vec<Option<Delivery>> = (0..n).map(|i| crc.map(|_| deliveries[i])).collect();
+        self.scoreboard.tally(k, 0, &self.reports, &crc_known);
+        self.tally_shadows(k);
         self.scoreboard
-            .tally(k, &self.reports, &crc_known, applied, now.clone());
+            .advance(k, &self.reports, applied, now.clone());
         self.query_s += t_checks.elapsed().as_secs_f64();
         let mut records = Vec::new();
         for rep in self.reports.values() {
@@ -613,7 +673,9 @@ impl World {
         self.summary.wall_s = started.elapsed().as_secs_f64();
         let t_checks = Instant::now();
         for (k, sets, now) in std::mem::take(&mut self.deferred) {
-            self.check_slot(k, &sets, &now)?;
+            for (f, sets) in sets.iter().enumerate() {
+                self.check_slot(k, f, sets, &now)?;
+            }
         }
         self.query_s += t_checks.elapsed().as_secs_f64();
         if let Some(mut log) = log {

@@ -112,6 +112,10 @@ pub struct ProcessUse {
 /// What a run ends with.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Summary {
+    /// The run's observers (`ccg`, `cz`, `noncoop`): the first drives the
+    /// vehicles, the others ran as shadow fleets. The rest of the summary is
+    /// the driving fleet's, but for the shadow frame counts.
+    pub observers: Vec<String>,
     /// Slots run.
     pub slots: u64,
     /// Vehicles that said hello before slot 1.
@@ -140,6 +144,10 @@ pub struct Summary {
     pub events: EventCountsRecord,
     /// Frames published on the fleet's frame keys.
     pub frames_published: u64,
+    /// Frames published on the shadow fleets' frame keys.
+    pub shadow_frames_published: u64,
+    /// Payload bytes of those.
+    pub shadow_frame_bytes_in: u64,
     /// Frame copies the link verdict delivered (on time, late or corrupted).
     pub frames_delivered: u64,
     /// Frame copies the link verdict lost.
@@ -174,6 +182,13 @@ pub struct Summary {
 /// run` has no counterpart for: processes, bytes on the wire, latency).
 pub fn print_summary(s: &Summary, n: usize) {
     println!("== processes and transport ==");
+    if s.observers.len() > 1 {
+        println!(
+            "observers: {} driving, {} as shadow fleets (below: the driving fleet's, but for the shadow frames)",
+            s.observers[0],
+            s.observers[1..].join(", ")
+        );
+    }
     println!(
         "slots {}  vehicles {} of {n} started{}{}",
         s.slots,
@@ -212,6 +227,14 @@ pub fn print_summary(s: &Summary, n: usize) {
         s.events.rejected_other
     );
     let slots = s.slots.max(1) as f64;
+    if s.shadow_frames_published > 0 {
+        println!(
+            "shadow fleets: {} frames published, {} bytes ({:.0} per slot)",
+            s.shadow_frames_published,
+            s.shadow_frame_bytes_in,
+            s.shadow_frame_bytes_in as f64 / slots
+        );
+    }
     println!(
         "bytes (payload): frames {} ({:.0} per slot, vehicle → vehicle), pings {}, world → vehicles {} ({:.0} per slot), vehicles → world {} (of which sets {}; {:.0} per slot without them)",
         s.frame_bytes_in,

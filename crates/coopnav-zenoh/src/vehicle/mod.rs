@@ -1,4 +1,5 @@
-//! A vehicle process: one [`coopnav::Node`] driven by a [`SlotSource`].
+//! A vehicle process: one [`coopnav::Node`] per observer of the run (the
+//! driving one and the shadows), driven by a [`SlotSource`].
 //!
 //! The node knows only what a real vehicle would: its own configuration, its
 //! measurements and the frames that reached it. The slot tick and the
@@ -19,6 +20,15 @@
 //! as they arrive, and the node rejects them; this fleet's own frames reach
 //! the node only through the verdict.
 //!
+//! # Shadow observers
+//! A run's other observers (the file's `variants` after the first) run as
+//! shadow fleets, as in [`coopnav::sim::SimFleet`]: every vehicle process
+//! runs one node per observer, on the same measurements; each shadow fleet
+//! has its own frame keys ([`keys::observer_frame`]), the world's verdict on
+//! its broadcaster's frame (the same link draw as the driving fleet's) and
+//! the driving fleet's applied inputs. The vehicle applies the driving
+//! node's input only.
+//!
 //! # Presence
 //! Every vehicle pings `coopnav/<fleet>/peer/<id>` (its incarnation id) every
 //! 100 ms and tells the world which peers it has heard ([`ToWorld::Heard`]):
@@ -32,41 +42,42 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
-use coopnav::frame::RejectReason;
 use coopnav::{FleetConfig, JoinPrior, Node, SlotInput};
 use zenoh::{Session, Wait};
 
 use crate::error::{Error, Result};
 use crate::transport::{self, Received};
-use crate::wire::{
-    Delivery, EventCounts, FaultNote, SlotMsg, SlotTick, ToVehicle, ToWorld, VehicleReport,
-};
+use crate::wire::{EventCounts, FaultNote, SlotTick, ToVehicle, ToWorld, VehicleReport};
 use crate::{keys, procstat};
+
+mod inbox;
+use inbox::FrameInbox;
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
 /// slot, and the frames delivered in it.
 pub trait SlotSource {
-    /// Blocks until the next slot; `None` when the run is over.
+    /// Blocks until the next slot: one tick per observer fleet (`[0]` the
+    /// driving one); `None` when the run is over.
     ///
     /// # Errors
     /// A transport failure or a timeout.
-    fn next_slot(&mut self) -> Result<Option<SlotTick>>;
+    fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>>;
 }
 
 /// Where a vehicle's outputs go.
 pub trait SlotSink {
-    /// Publishes the node's broadcast frame.
+    /// Publishes the broadcast frame of the node of fleet `fleet`.
     ///
     /// # Errors
     /// A transport failure.
-    fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()>;
+    fn publish_frame(&mut self, fleet: usize, frame: Vec<u8>) -> Result<()>;
     /// Tells the world that the broadcaster has answered slot `k` and
-    /// published the frame with CRC `frame_crc` (its report follows after
-    /// the reduction).
+    /// published the frames with CRCs `frame_crcs` (per fleet; its reports
+    /// follow after the reduction).
     ///
     /// # Errors
     /// A transport failure.
-    fn answered(&mut self, k: u64, frame_crc: Option<u32>) -> Result<()>;
+    fn answered(&mut self, k: u64, frame_crcs: Vec<Option<u32>>) -> Result<()>;
     /// Reports the slot's applied input and status.
     ///
     /// # Errors
@@ -144,6 +155,7 @@ pub fn settle(node: &mut Node, answered: Answered) -> Result<VehicleReport> {
     Ok(VehicleReport {
         k,
         vehicle: id,
+        fleet: 0,
         input: out.inputs.get(id).copied().unwrap_or([0.0; 2]),
         x_hat: node.x_hat().to_vec(),
         inputs: out.inputs.clone(),
@@ -172,27 +184,58 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
     Ok((settle(node, answered)?, frame))
 }
 
-/// Runs `node` until the source ends. Returns the number of slots run.
-/// The frame goes out as soon as the node has answered its slot, before the
-/// reduction ([`Node::settle`]); the report after it.
+/// Runs `nodes` (one per observer fleet, `[0]` the driving one) until the
+/// source ends. Returns the number of slots run. The frames go out as soon
+/// as the nodes have answered their slot, before the reduction
+/// ([`Node::settle`]); the reports after it, the shadow fleets' first and
+/// the driving fleet's last (the world takes the driving report as the end
+/// of the vehicle's slot).
 ///
 /// # Errors
-/// The first error of the source, the node or the sink.
-pub fn drive<L: SlotSource + SlotSink>(node: &mut Node, link: &mut L) -> Result<u64> {
+/// The first error of the source, the nodes or the sink; a slot with
+/// another number of ticks than nodes.
+pub fn drive<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Result<u64> {
     let mut slots = 0;
-    while let Some(tick) = link.next_slot()? {
-        let answered = respond(node, tick)?;
-        // The frame first: the world tells the receivers about it once the
-        // report says it was sent.
-        if let Some(frame) = answered.frame() {
-            link.publish_frame(frame.to_vec())?;
+    while let Some(ticks) = link.next_slot()? {
+        if ticks.len() != nodes.len() {
+            return Err(Error::Protocol(format!(
+                "{} ticks for {} observers",
+                ticks.len(),
+                nodes.len()
+            )));
         }
-        if coopnav::broadcaster(answered.tick_k, node.config().n_vehicles) == node.id() {
-            let crc = answered.frame().and_then(crate::wire::frame_crc);
-            link.answered(answered.tick_k, crc)?;
+        let mut answers = Vec::with_capacity(nodes.len());
+        for (f, (node, tick)) in nodes.iter_mut().zip(ticks).enumerate() {
+            let answered = respond(node, tick)?;
+            // The frame first: the world tells the receivers about it once
+            // the broadcaster says it was sent.
+            if let Some(frame) = answered.frame() {
+                link.publish_frame(f, frame.to_vec())?;
+            }
+            answers.push(answered);
         }
-        let report = settle(node, answered)?;
-        link.report(report)?;
+        let Some(first) = nodes.first() else {
+            return Ok(slots);
+        };
+        let k = answers[0].tick_k;
+        if coopnav::broadcaster(k, first.config().n_vehicles) == first.id() {
+            let crcs = answers
+                .iter()
+                .map(|a| a.frame().and_then(crate::wire::frame_crc))
+                .collect();
+            link.answered(k, crcs)?;
+        }
+        let mut reports = Vec::with_capacity(nodes.len());
+        for (f, (node, answered)) in nodes.iter_mut().zip(answers).enumerate() {
+            let mut report = settle(node, answered)?;
+            report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
+            reports.push(report);
+        }
+        // The driving fleet's report last.
+        reports.rotate_left(1);
+        for report in reports {
+            link.report(report)?;
+        }
         slots += 1;
     }
     Ok(slots)
@@ -223,38 +266,20 @@ fn incarnation() -> u32 {
     (std::process::id().rotate_left(16) ^ nanos).max(1)
 }
 
-/// Is `bytes` a frame of this fleet (so that only the link verdict may
-/// deliver it), as far as the node's own checks tell?
-fn of_this_fleet(config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
-    !matches!(
-        coopnav::frame::decode(config, k, bytes),
-        Err(RejectReason::Length(_)
-            | RejectReason::Header(_)
-            | RejectReason::Checksum { .. }
-            | RejectReason::OtherFleet { .. })
-    )
-}
-
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
     session: Session,
     vehicle: usize,
     fleet: u64,
-    config: FleetConfig,
     fingerprint: u32,
     rx: mpsc::Receiver<Received>,
-    frames_rx: mpsc::Receiver<Received>,
+    /// Per observer fleet (`[0]` the driving one), its frames.
+    inboxes: Vec<FrameInbox>,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
     heard: Arc<Mutex<BTreeMap<usize, u32>>>,
     stop: Arc<AtomicBool>,
     pinger: Option<std::thread::JoinHandle<()>>,
-    /// Frames received and not used yet: `(sender key, bytes)`.
-    pending: Vec<(Option<usize>, Vec<u8>)>,
-    /// Frames the link delivers one slot late.
-    late: Vec<Vec<u8>>,
-    /// CRCs of the frames this vehicle published (its own come back).
-    own_crcs: Vec<u32>,
     greeted: bool,
     incarnation: u32,
     opts: VehicleOptions,
@@ -264,27 +289,42 @@ pub struct ZenohVehicleLink {
 
 impl ZenohVehicleLink {
     /// Opens a peer session (listening on `opts.listen`, connected to
-    /// `opts.connect`), subscribes to its sense key, the fleet's frames and
-    /// the presence pings, and starts pinging.
+    /// `opts.connect`), subscribes to its sense key, the frames of every
+    /// observer fleet of `configs` (`[0]` the driving one) and the presence
+    /// pings, and starts pinging.
     ///
     /// # Errors
-    /// [`Error::Zenoh`] or [`Error::Args`] from [`transport::open`].
+    /// [`Error::Zenoh`] or [`Error::Args`] from [`transport::open`]; no
+    /// configuration at all.
     pub fn connect(
         vehicle: usize,
-        config: &FleetConfig,
+        configs: &[FleetConfig],
         opts: VehicleOptions,
     ) -> Result<ZenohVehicleLink> {
+        let config = configs
+            .first()
+            .ok_or_else(|| Error::Args("a vehicle needs an observer".into()))?;
         let fleet = config.fleet_id;
         let fingerprint = coopnav::frame::fingerprint(config);
         let session = transport::open(&opts.listen, &opts.connect)?;
         let (tx, rx) = mpsc::channel();
-        let (ftx, frames_rx) = mpsc::channel();
-        let mut subs = vec![
-            transport::subscribe(&session, &keys::sense(fleet, vehicle), tx)?,
-            // Frames before pings: a peer that hears our pings knows our
-            // frame subscription too.
-            transport::subscribe(&session, &keys::frames(fleet), ftx)?,
-        ];
+        let mut subs = vec![transport::subscribe(
+            &session,
+            &keys::sense(fleet, vehicle),
+            tx,
+        )?];
+        // Frames before pings: a peer that hears our pings knows our frame
+        // subscriptions too.
+        let mut inboxes = Vec::with_capacity(configs.len());
+        for (f, c) in configs.iter().enumerate() {
+            let (ftx, frames_rx) = mpsc::channel();
+            subs.push(transport::subscribe(
+                &session,
+                &keys::observer_frames(fleet, f),
+                ftx,
+            )?);
+            inboxes.push(FrameInbox::new(c.clone(), vehicle, frames_rx));
+        }
         let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
         let me = incarnation();
         {
@@ -339,17 +379,13 @@ impl ZenohVehicleLink {
             session,
             vehicle,
             fleet,
-            config: config.clone(),
             fingerprint,
             rx,
-            frames_rx,
+            inboxes,
             _subs: subs,
             heard,
             stop,
             pinger: Some(pinger),
-            pending: Vec::new(),
-            late: Vec::new(),
-            own_crcs: Vec::new(),
             greeted: false,
             incarnation: me,
             opts,
@@ -453,114 +489,39 @@ impl ZenohVehicleLink {
             ))),
         }
     }
-
-    /// Moves every frame that arrived into `pending`, waiting at most until
-    /// `until` for the first if `block`.
-    fn take_frames(&mut self, until: Option<Instant>) -> Result<()> {
-        if let Some(until) = until {
-            let wait = until.saturating_duration_since(Instant::now());
-            match self.frames_rx.recv_timeout(wait) {
-                Ok(f) => self.keep(f),
-                Err(mpsc::RecvTimeoutError::Timeout) => {}
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(Error::Zenoh("frame subscriber closed".into()));
-                }
-            }
-        }
-        while let Ok(f) = self.frames_rx.try_recv() {
-            self.keep(f);
-        }
-        Ok(())
-    }
-
-    fn keep(&mut self, f: Received) {
-        let own = crate::wire::frame_crc(&f.bytes).is_some_and(|c| self.own_crcs.contains(&c));
-        if !own {
-            self.pending.push((keys::vehicle_of(&f.key), f.bytes));
-        }
-    }
-
-    /// The frames of slot `msg.k` for the node: those the link delivers
-    /// late from the last slot, the broadcaster's per the verdict, and
-    /// anything on the fleet's keys that is not this fleet's.
-    fn frames_for(&mut self, msg: &SlotMsg) -> Result<Vec<Vec<u8>>> {
-        let k = msg.k;
-        let mut received = std::mem::take(&mut self.late);
-        if coopnav::broadcaster(k, self.config.n_vehicles) == self.vehicle {
-            // As the harness: a frame late into the slot its receiver
-            // broadcasts in is not delivered.
-            received.clear();
-        }
-        self.take_frames(None)?;
-        if let Some(v) = msg.frame.filter(|v| v.delivery != Delivery::Lost) {
-            let deadline = Instant::now() + self.opts.frame_timeout;
-            let is_it = |(from, b): &(Option<usize>, Vec<u8>)| {
-                *from == Some(v.sender) && crate::wire::frame_crc(b) == Some(v.crc)
-            };
-            loop {
-                if let Some(pos) = self.pending.iter().position(is_it) {
-                    let (_, mut bytes) = self.pending.remove(pos);
-                    match v.delivery {
-                        Delivery::OnTime => received.push(bytes),
-                        Delivery::Late => self.late.push(bytes),
-                        Delivery::Corrupted { at, mask } => {
-                            if !bytes.is_empty() {
-                                let idx = usize::try_from(at % bytes.len() as u64).unwrap_or(0);
-                                bytes[idx] ^= mask;
-                            }
-                            received.push(bytes);
-                        }
-                        Delivery::Lost => {}
-                    }
-                    break;
-                }
-                if Instant::now() >= deadline {
-                    eprintln!(
-                        "vehicle {}: slot {k}: the frame of vehicle {} did not arrive within {:?}",
-                        self.vehicle, v.sender, self.opts.frame_timeout
-                    );
-                    break;
-                }
-                self.take_frames(Some(deadline))?;
-            }
-        }
-        // Not this fleet's: to the node, which rejects it. This fleet's
-        // frames of this or earlier slots the link did not deliver: dropped.
-        let config = &self.config;
-        let mut keep = Vec::new();
-        for (from, bytes) in std::mem::take(&mut self.pending) {
-            if !of_this_fleet(config, k, &bytes) {
-                received.push(bytes);
-            } else if matches!(
-                coopnav::frame::decode(config, k, &bytes),
-                Err(RejectReason::Future { .. })
-            ) {
-                keep.push((from, bytes));
-            }
-        }
-        self.pending = keep;
-        Ok(received)
-    }
 }
 
 impl SlotSource for ZenohVehicleLink {
-    fn next_slot(&mut self) -> Result<Option<SlotTick>> {
+    fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
         loop {
             match self.next_message()? {
                 ToVehicle::Slot(msg) => {
-                    let received = self.frames_for(&msg)?;
-                    let applied_inputs = if msg.k == 1 {
-                        self.opts.launch.clone()
-                    } else {
-                        None
-                    };
-                    return Ok(Some(SlotTick {
-                        k: msg.k,
-                        measurements: msg.measurements,
-                        received,
-                        want_set: msg.want_set,
-                        applied_inputs,
-                    }));
+                    let k = msg.k;
+                    let timeout = self.opts.frame_timeout;
+                    let mut ticks = Vec::with_capacity(self.inboxes.len());
+                    for (f, inbox) in self.inboxes.iter_mut().enumerate() {
+                        let verdict = match f {
+                            0 => msg.frame,
+                            f => msg.shadows.get(f - 1).copied().flatten(),
+                        };
+                        let received = inbox.frames_for(k, verdict, timeout)?;
+                        // As in `coopnav::sim`: the driving fleet knows the
+                        // others' inputs only at launch, a shadow fleet is
+                        // told the driving fleet's applied inputs.
+                        let applied_inputs = match f {
+                            0 if k == 1 => self.opts.launch.clone(),
+                            0 => None,
+                            _ => (!msg.applied.is_empty()).then(|| msg.applied.clone()),
+                        };
+                        ticks.push(SlotTick {
+                            k,
+                            measurements: msg.measurements.clone(),
+                            received,
+                            want_set: msg.want_set,
+                            applied_inputs,
+                        });
+                    }
+                    return Ok(Some(ticks));
                 }
                 ToVehicle::End => return Ok(None),
                 ToVehicle::Join(_) => {
@@ -572,22 +533,27 @@ impl SlotSource for ZenohVehicleLink {
 }
 
 impl SlotSink for ZenohVehicleLink {
-    fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()> {
-        if let Some(c) = crate::wire::frame_crc(&frame) {
-            self.own_crcs.push(c);
-            if self.own_crcs.len() > 64 {
-                self.own_crcs.remove(0);
-            }
-        }
-        let key = keys::frame(self.fleet, self.vehicle);
+    fn publish_frame(&mut self, fleet: usize, frame: Vec<u8>) -> Result<()> {
+        let inbox = self
+            .inboxes
+            .get_mut(fleet)
+            .ok_or_else(|| Error::Protocol(format!("no observer fleet {fleet}")))?;
+        inbox.published(&frame);
+        let key = keys::observer_frame(self.fleet, fleet, self.vehicle);
         self.bytes_out += transport::put(&self.session, &key, frame)? as u64;
         Ok(())
     }
-    fn answered(&mut self, k: u64, frame_crc: Option<u32>) -> Result<()> {
+    fn answered(&mut self, k: u64, mut frame_crcs: Vec<Option<u32>>) -> Result<()> {
+        let frame_crc = if frame_crcs.is_empty() {
+            None
+        } else {
+            frame_crcs.remove(0)
+        };
         self.send(&ToWorld::Answered {
             k,
             vehicle: self.vehicle,
             frame_crc,
+            shadow_crcs: frame_crcs,
         })
     }
     fn report(&mut self, mut report: VehicleReport) -> Result<()> {
@@ -596,30 +562,40 @@ impl SlotSink for ZenohVehicleLink {
     }
 }
 
-/// Runs vehicle `id` of the fleet `config`, until the world ends the run.
-/// With `join`, the vehicle restarts into a running fleet: it waits for the
-/// world's [`ToVehicle::Join`] prior and builds its node with [`Node::join`]
-/// (loss-tolerant mode only). Returns the number of slots run.
+/// Runs vehicle `id` with one node per observer fleet of `configs` (`[0]`
+/// the driving one, then the shadows), until the world ends the run. With
+/// `join`, the vehicle restarts into a running fleet: it waits for the
+/// world's [`ToVehicle::Join`] prior and builds its nodes with
+/// [`Node::join`] (loss-tolerant mode only). Returns the number of slots
+/// run.
 ///
 /// # Errors
 /// An invalid configuration or id, a transport failure, a timeout, or a node
 /// error.
 pub fn run_vehicle(
     id: usize,
-    config: FleetConfig,
+    configs: Vec<FleetConfig>,
     opts: VehicleOptions,
     join: bool,
 ) -> Result<u64> {
     // Checked before connecting: a bad id or configuration fails at once.
-    let mut node = Node::new(id, config.clone())?;
-    let mut link = ZenohVehicleLink::connect(id, &config, opts)?;
+    let mut nodes = configs
+        .iter()
+        .map(|c| Node::new(id, c.clone()))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
     if join {
         match link.wait_join()? {
-            Some(prior) => node = Node::join(id, config, &prior)?,
+            Some(prior) => {
+                nodes = configs
+                    .into_iter()
+                    .map(|c| Node::join(id, c, &prior))
+                    .collect::<std::result::Result<Vec<_>, _>>()?;
+            }
             None => return link.close().map(|()| 0),
         }
     }
-    let slots = drive(&mut node, &mut link)?;
+    let slots = drive(&mut nodes, &mut link)?;
     link.bye(slots)?;
     // Give the last message time to leave before the session closes.
     std::thread::sleep(Duration::from_millis(100));
@@ -639,20 +615,20 @@ mod tests {
         reports: Vec<VehicleReport>,
     }
     impl SlotSource for Memory {
-        fn next_slot(&mut self) -> Result<Option<SlotTick>> {
+        fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
             Ok(if self.ticks.is_empty() {
                 None
             } else {
-                Some(self.ticks.remove(0))
+                Some(vec![self.ticks.remove(0)])
             })
         }
     }
     impl SlotSink for Memory {
-        fn publish_frame(&mut self, frame: Vec<u8>) -> Result<()> {
+        fn publish_frame(&mut self, _fleet: usize, frame: Vec<u8>) -> Result<()> {
             self.frames.push(frame);
             Ok(())
         }
-        fn answered(&mut self, _k: u64, _frame_crc: Option<u32>) -> Result<()> {
+        fn answered(&mut self, _k: u64, _frame_crcs: Vec<Option<u32>>) -> Result<()> {
             Ok(())
         }
         fn report(&mut self, report: VehicleReport) -> Result<()> {
@@ -677,7 +653,7 @@ mod tests {
             frames: Vec::new(),
             reports: Vec::new(),
         };
-        assert_eq!(drive(&mut node, &mut m).unwrap(), 3);
+        assert_eq!(drive(std::slice::from_mut(&mut node), &mut m).unwrap(), 3);
         // Vehicle 0 broadcasts in slot 1 only (N = 4).
         assert_eq!(m.frames.len(), 1);
         assert_eq!(m.reports[0].frame_crc, crate::wire::frame_crc(&m.frames[0]));
@@ -694,6 +670,6 @@ mod tests {
             frames: Vec::new(),
             reports: Vec::new(),
         };
-        assert!(drive(&mut node, &mut bad).is_err());
+        assert!(drive(std::slice::from_mut(&mut node), &mut bad).is_err());
     }
 }

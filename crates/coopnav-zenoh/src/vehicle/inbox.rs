@@ -1,0 +1,157 @@
+//! The frames one fleet's node of a vehicle receives: those on the fleet's
+//! frame keys, held until the world's verdict names them.
+
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use coopnav::FleetConfig;
+use coopnav::frame::RejectReason;
+
+use crate::error::{Error, Result};
+use crate::keys;
+use crate::transport::Received;
+use crate::wire::{Delivery, FrameVerdict};
+
+/// Is `bytes` a frame of this fleet (so that only the link verdict may
+/// deliver it), as far as the node's own checks tell?
+fn of_this_fleet(config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
+    !matches!(
+        coopnav::frame::decode(config, k, bytes),
+        Err(RejectReason::Length(_)
+            | RejectReason::Header(_)
+            | RejectReason::Checksum { .. }
+            | RejectReason::OtherFleet { .. })
+    )
+}
+
+/// One observer fleet's frames at one vehicle.
+pub(super) struct FrameInbox {
+    config: FleetConfig,
+    vehicle: usize,
+    rx: mpsc::Receiver<Received>,
+    /// Frames received and not used yet: `(sender key, bytes)`.
+    pending: Vec<(Option<usize>, Vec<u8>)>,
+    /// Frames the link delivers one slot late.
+    late: Vec<Vec<u8>>,
+    /// CRCs of the frames this vehicle published (its own come back).
+    own_crcs: Vec<u32>,
+}
+
+impl FrameInbox {
+    pub(super) fn new(
+        config: FleetConfig,
+        vehicle: usize,
+        rx: mpsc::Receiver<Received>,
+    ) -> FrameInbox {
+        FrameInbox {
+            config,
+            vehicle,
+            rx,
+            pending: Vec::new(),
+            late: Vec::new(),
+            own_crcs: Vec::new(),
+        }
+    }
+
+    /// Remembers the CRC of a frame this vehicle publishes.
+    pub(super) fn published(&mut self, frame: &[u8]) {
+        if let Some(c) = crate::wire::frame_crc(frame) {
+            self.own_crcs.push(c);
+            if self.own_crcs.len() > 64 {
+                self.own_crcs.remove(0);
+            }
+        }
+    }
+
+    /// Moves every frame that arrived into `pending`, waiting at most until
+    /// `until` for the first.
+    fn take_frames(&mut self, until: Option<Instant>) -> Result<()> {
+        if let Some(until) = until {
+            let wait = until.saturating_duration_since(Instant::now());
+            match self.rx.recv_timeout(wait) {
+                Ok(f) => self.keep(f),
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Zenoh("frame subscriber closed".into()));
+                }
+            }
+        }
+        while let Ok(f) = self.rx.try_recv() {
+            self.keep(f);
+        }
+        Ok(())
+    }
+
+    fn keep(&mut self, f: Received) {
+        let own = crate::wire::frame_crc(&f.bytes).is_some_and(|c| self.own_crcs.contains(&c));
+        if !own {
+            self.pending.push((keys::vehicle_of(&f.key), f.bytes));
+        }
+    }
+
+    /// The frames of slot `k` for the node: those the link delivers late
+    /// from the last slot, the broadcaster's per `verdict`, and anything on
+    /// the fleet's keys that is not this fleet's.
+    pub(super) fn frames_for(
+        &mut self,
+        k: u64,
+        verdict: Option<FrameVerdict>,
+        frame_timeout: Duration,
+    ) -> Result<Vec<Vec<u8>>> {
+        let mut received = std::mem::take(&mut self.late);
+        if coopnav::broadcaster(k, self.config.n_vehicles) == self.vehicle {
+            // As the harness: a frame late into the slot its receiver
+            // broadcasts in is not delivered.
+            received.clear();
+        }
+        self.take_frames(None)?;
+        if let Some(v) = verdict.filter(|v| v.delivery != Delivery::Lost) {
+            let deadline = Instant::now() + frame_timeout;
+            let is_it = |(from, b): &(Option<usize>, Vec<u8>)| {
+                *from == Some(v.sender) && crate::wire::frame_crc(b) == Some(v.crc)
+            };
+            loop {
+                if let Some(pos) = self.pending.iter().position(is_it) {
+                    let (_, mut bytes) = self.pending.remove(pos);
+                    match v.delivery {
+                        Delivery::OnTime => received.push(bytes),
+                        Delivery::Late => self.late.push(bytes),
+                        Delivery::Corrupted { at, mask } => {
+                            if !bytes.is_empty() {
+                                let idx = usize::try_from(at % bytes.len() as u64).unwrap_or(0);
+                                bytes[idx] ^= mask;
+                            }
+                            received.push(bytes);
+                        }
+                        Delivery::Lost => {}
+                    }
+                    break;
+                }
+                if Instant::now() >= deadline {
+                    eprintln!(
+                        "vehicle {}: slot {k}: the frame of vehicle {} did not arrive within {:?}",
+                        self.vehicle, v.sender, frame_timeout
+                    );
+                    break;
+                }
+                self.take_frames(Some(deadline))?;
+            }
+        }
+        // Not this fleet's: to the node, which rejects it. This fleet's
+        // frames of this or earlier slots the link did not deliver: dropped.
+        let config = &self.config;
+        let mut keep = Vec::new();
+        for (from, bytes) in std::mem::take(&mut self.pending) {
+            if !of_this_fleet(config, k, &bytes) {
+                received.push(bytes);
+            } else if matches!(
+                coopnav::frame::decode(config, k, &bytes),
+                Err(RejectReason::Future { .. })
+            ) {
+                keep.push((from, bytes));
+            }
+        }
+        self.pending = keep;
+        Ok(received)
+    }
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use coopnav::Variant;
 use coopnav::sim::{Restart, SimFleet};
 use coopnav_zenoh::RunOptions;
 use coopnav_zenoh::world::{SlotRecord, Summary};
@@ -112,6 +113,16 @@ fn assert_same_run(zenoh: &Value, scenarios: &Value, skip: &[&str]) {
     }
 }
 
+/// The observers of a recorded run, driving first.
+fn observers(result: &Value) -> Vec<String> {
+    result["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["variant"].as_str().unwrap().to_string())
+        .collect()
+}
+
 fn over_zenoh(records: &[SlotRecord]) -> Vec<Vec<NodeState>> {
     records
         .iter()
@@ -201,6 +212,9 @@ fn lock_step_run_matches_the_in_process_run_bit_for_bit() {
     let run = launch("paper", &opts, &[]);
     assert_eq!(run.records.len(), 8);
     assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    // The file's observers: CCG drives, CZ runs as a shadow fleet; every
+    // variant's record is that of `scenarios run`.
+    assert_eq!(observers(&run.result), ["ccg", "cz"]);
     assert_same_run(&run.result, &scenarios_run(&opts), &[]);
     let s = &run.summary;
     assert_eq!(s.started, vec![0, 1, 2, 3]);
@@ -210,7 +224,9 @@ fn lock_step_run_matches_the_in_process_run_bit_for_bit() {
     assert_eq!(s.containment_checks, 2 * 4 * 9);
     assert_eq!(s.containment_outside, 0);
     assert_eq!(s.frames_published, 8);
+    assert_eq!(s.shadow_frames_published, 8);
     assert!(s.frame_bytes_in > 0);
+    assert_eq!(s.observers, ["ccg", "cz"]);
     assert_eq!(s.processes.len(), 5);
     assert_eq!(s.final_areas.len(), 4);
     assert!(
@@ -221,17 +237,25 @@ fn lock_step_run_matches_the_in_process_run_bit_for_bit() {
     // The summary of `scenarios run`.
     assert!(run.stdout.contains("Containment: 100%"), "{}", run.stdout);
     assert!(run.stdout.contains("| agent |"), "{}", run.stdout);
+    assert!(
+        run.stdout.contains("CCG/CZ mean-area ratio"),
+        "{}",
+        run.stdout
+    );
 }
 
 #[test]
 fn lossy_run_matches_the_in_process_run_bit_for_bit() {
-    // 30 % independent loss: the loss-tolerant mode, as `scenarios run --loss 0.3`.
+    // 30 % independent loss: the loss-tolerant mode, as `scenarios run --loss 0.3`;
+    // `--variant cz,ccg`: CZ drives, CCG is the shadow fleet.
     let opts = RunOptions {
         loss: Some(0.3),
+        variants: vec![Variant::ConstrainedZonotope, Variant::Ccg],
         ..auv(8)
     };
     let run = launch("lossy", &opts, &[]);
     assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_eq!(observers(&run.result), ["cz", "ccg"]);
     assert_same_run(&run.result, &scenarios_run(&opts), &[]);
     assert!(run.summary.frames_lost > 0, "the link model lost nothing");
     assert_eq!(run.summary.containment_outside, 0);
@@ -340,6 +364,11 @@ fn both_paper_experiments_match_the_in_process_run() {
         );
         assert_same_run(&run.result, &scenarios_run(&opts), &[]);
         assert_eq!(run.summary.synchronized_slots, steps, "{name}");
+        if config == "drone" {
+            // CCG drives; CZ and the non-cooperative observer are shadows.
+            assert_eq!(observers(&run.result), ["ccg", "cz", "noncoop"]);
+            assert!(run.stdout.contains("Cooperative gain"), "{}", run.stdout);
+        }
         assert_eq!(run.summary.containment_outside, 0, "{name}");
         assert!(run.summary.containment_checks > 0, "{name}");
     }

@@ -9,8 +9,9 @@
 //!   [`coopnav::sim::SimFleet`], so that a lock-step run gives bit for bit
 //!   the in-process run's results;
 //! * one **vehicle** process per vehicle ([`vehicle`]), each running one node
-//!   and knowing only its configuration, its measurements and the frames that
-//!   reached it.
+//!   per observer of the run (the driving one and the shadow fleets, as in
+//!   `scenarios run`) and knowing only its configuration, its measurements
+//!   and the frames that reached it.
 //!
 //! The vehicle takes its slots from a [`SlotSource`] (here the world's
 //! messages) and sends its frame and report to a [`SlotSink`]. Key

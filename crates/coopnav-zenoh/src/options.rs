@@ -3,10 +3,11 @@
 //!
 //! A run is one of `scenarios`' experiments (`--config auv|drone|FILE`, the
 //! same built-in files and TOML format as `scenarios run --config`), with the
-//! same few changes `scenarios run` allows: seed, driving observer, length,
-//! independent loss. The world builds the truth from it exactly as
-//! `scenarios run` does ([`scenarios::run::harness_parts`]); each vehicle
-//! takes only its fleet configuration and launch plan from it.
+//! same few changes `scenarios run` allows: seed, observers (the first
+//! driving, the others shadow fleets), length, independent loss. The world
+//! builds the truth from it exactly as `scenarios run` does
+//! ([`scenarios::run::harness_parts`]); each vehicle takes only its fleet
+//! configurations (one per observer) and launch plan from it.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicU64;

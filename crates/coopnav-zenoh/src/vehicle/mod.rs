@@ -266,6 +266,16 @@ fn incarnation() -> u32 {
     (std::process::id().rotate_left(16) ^ nanos).max(1)
 }
 
+/// The fingerprint a vehicle says hello with: the frame fingerprint
+/// ([`coopnav::frame::fingerprint`]) of the driving fleet's configuration,
+/// mixed with the shadow fleets' (so that the world also notices a vehicle
+/// started with other observers); without shadows, the driving one's.
+pub fn observers_fingerprint(configs: &[FleetConfig]) -> u32 {
+    configs
+        .iter()
+        .fold(0, |h, c| h.rotate_left(7) ^ coopnav::frame::fingerprint(c))
+}
+
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
@@ -305,7 +315,7 @@ impl ZenohVehicleLink {
             .first()
             .ok_or_else(|| Error::Args("a vehicle needs an observer".into()))?;
         let fleet = config.fleet_id;
-        let fingerprint = coopnav::frame::fingerprint(config);
+        let fingerprint = observers_fingerprint(configs);
         let session = transport::open(&opts.listen, &opts.connect)?;
         let (tx, rx) = mpsc::channel();
         let mut subs = vec![transport::subscribe(

@@ -324,7 +324,8 @@ pub enum ToWorld {
     Hello {
         /// The vehicle (0-based).
         vehicle: usize,
-        /// Its configuration's frame fingerprint ([`coopnav::frame::fingerprint`]).
+        /// Its configuration's frame fingerprint ([`coopnav::frame::fingerprint`]),
+        /// mixed with its shadow fleets' ([`crate::vehicle::observers_fingerprint`]).
         fingerprint: u32,
         /// Which incarnation of the vehicle this process is (its process id
         /// mixed with its start time: a restarted vehicle differs from its

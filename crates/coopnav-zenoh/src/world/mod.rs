@@ -217,7 +217,10 @@ impl World {
                 .inputs()
                 .to_vec(),
         };
-        let fingerprint = coopnav::frame::fingerprint(&setup.config);
+        let configs: Vec<_> = (0..resolved.n_fleets())
+            .map(|f| resolved.fleet_config(f))
+            .collect();
+        let fingerprint = crate::vehicle::observers_fingerprint(&configs);
         let truth0 = vehicles.iter().map(Dynamics::position).collect();
         let scoreboard = Scoreboard::new(&resolved, truth0);
         let n_shadows = resolved.shadows.len();

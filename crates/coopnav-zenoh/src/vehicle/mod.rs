@@ -12,8 +12,9 @@
 //! the other vehicles' frames directly. The world still plays the radio
 //! channel, so that a lossy run is reproducible from its seed: per slot it
 //! tells each receiver only its link's verdict on the broadcaster's frame
-//! ([`Delivery`], drawn as [`coopnav::sim::SimFleet`] draws it, naming the
-//! frame by its CRC). The vehicle then waits (bounded) for that frame on the
+//! ([`Delivery`](crate::wire::Delivery), drawn as
+//! [`coopnav::sim::SimFleet`] draws it, naming the frame by its CRC). The
+//! vehicle then waits (bounded) for that frame on the
 //! broadcaster's key and applies the verdict: on time, lost, one slot late,
 //! or with one byte flipped. Frames on the fleet's keys that are not of this
 //! fleet (another fingerprint, or not frames at all) are handed to the node

@@ -11,8 +11,7 @@ use std::collections::BTreeMap;
 use ccg_core::{Ccg, CcgError, Containment};
 use coopnav::broadcaster;
 use scenarios::run::{
-    AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, NodeTime, NodeTimes,
-    RunResult, Timing, TrackingSummary, VariantRun,
+    AreaSample, FaultRecord, HarnessCounters, NodeTime, NodeTimes, RunResult, Timing, VariantRun,
 };
 
 use crate::error::{Error, Result};
@@ -92,25 +91,7 @@ impl Scoreboard {
     /// An empty record of the run `r`, starting from the truth `truth0`.
     pub fn new(r: &Resolved, truth0: Vec<[f64; 2]>) -> Scoreboard {
         let steps = r.steps();
-        let record = |f: usize| VariantRun {
-            variant: r.fleet_config(f).variant,
-            drives: f == 0,
-            areas: Vec::with_capacity(steps as usize + 1),
-            checks: 0,
-            failures: Vec::new(),
-            undecided: 0,
-            synchronized: true,
-            link: LinkStats::default(),
-            first_desync: None,
-            faults: Vec::new(),
-            reductions: 0,
-            fallbacks: 0,
-            reacquisitions: 0,
-            max_generators: 0,
-            max_constraints: 0,
-            message_bytes: None,
-            sets: None,
-        };
+        let record = |f: usize| VariantRun::new(r.fleet_config(f).variant, f == 0, steps);
         Scoreboard {
             records: (0..r.n_fleets()).map(record).collect(),
             counters: HarnessCounters::default(),
@@ -157,18 +138,7 @@ impl Scoreboard {
         for (&i, set) in sets {
             let c = check_set(set, i, &state, now[i], area)
                 .map_err(|e| Error::Protocol(format!("slot {k}: set of vehicle {i}: {e}")))?;
-            for (inside, own_position) in [(c.fleet_inside, false), (c.own_inside, true)] {
-                rec.checks += 1;
-                match inside {
-                    Containment::Outside => rec.failures.push(ContainmentFailure {
-                        k,
-                        node: i + 1,
-                        own_position,
-                    }),
-                    Containment::Undecided { .. } => rec.undecided += 1,
-                    _ => {}
-                }
-            }
+            rec.record_checks(k, i, c.fleet_inside, c.own_inside);
             out.insert(i, c);
         }
         // A row of areas only when every node gave one (as `scenarios`).
@@ -310,7 +280,8 @@ impl Scoreboard {
     /// # Errors
     /// A tracking error that cannot be computed.
     pub fn result(self, r: &Resolved, timing: Timing) -> Result<RunResult> {
-        let tracking = tracking(&self.truth, &self.inputs, r.fleet.dt)?;
+        let tracking = scenarios::run::tracking(&self.truth, &self.inputs, r.fleet.dt)
+            .map_err(|e| Error::Protocol(format!("tracking error: {e}")))?;
         let cfg = &r.scenario;
         Ok(RunResult {
             kind: cfg.kind,
@@ -332,27 +303,4 @@ impl Scoreboard {
             node_times: self.node_times,
         })
     }
-}
-
-/// The tracking error of every vehicle against the single-integrator model
-/// (eq. 12), as `scenarios run` computes it.
-fn tracking(
-    truth: &[Vec<[f64; 2]>],
-    inputs: &[Vec<[f64; 2]>],
-    dt: f64,
-) -> Result<Vec<TrackingSummary>> {
-    let n = truth.first().map_or(0, Vec::len);
-    (0..n)
-        .map(|i| {
-            let positions: Vec<[f64; 2]> = truth.iter().map(|row| row[i]).collect();
-            let applied: Vec<[f64; 2]> = inputs.iter().map(|row| row[i]).collect();
-            let stats = vehicles::tracking_error(&positions, &applied, dt)
-                .map_err(|e| Error::Protocol(format!("tracking error of vehicle {i}: {e}")))?;
-            Ok(TrackingSummary {
-                max: stats.max,
-                mean: stats.mean,
-                argmax: stats.argmax,
-            })
-        })
-        .collect()
 }

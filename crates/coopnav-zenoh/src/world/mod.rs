@@ -70,11 +70,12 @@ use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
 use coopnav::sim::{
-    Dynamics, LINK_SALT, Loss, MeasurementModel, NOISE_SALT, Restart, SimSetup, draw_measurements,
+    Delivery as SimDelivery, Dynamics, LINK_SALT, MeasurementModel, NOISE_SALT, Restart, SimSetup,
+    draw_measurements,
 };
 use coopnav::{Measurement, broadcaster};
+use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::{RngExt, SeedableRng};
 use scenarios::run::{RunResult, Timing, VehicleDynamics};
 use zenoh::Session;
 
@@ -297,33 +298,19 @@ impl World {
     /// Receiver `i`'s link outcome in this slot: the harness's draws, in
     /// its order (loss, then late, then corruption).
     fn draw_delivery(&mut self, i: usize) -> Delivery {
-        let link = self.setup.link;
-        let rng = &mut self.link_rng;
-        let lost = match link.loss {
-            Loss::None => false,
-            Loss::Independent(p) => p > 0.0 && rng.random_bool(p.clamp(0.0, 1.0)),
-            Loss::Bursts(ge) => {
-                let bad = &mut self.bad_state[i];
-                let flip = if *bad { ge.bad_to_good } else { ge.good_to_bad };
-                if rng.random_bool(flip.clamp(0.0, 1.0)) {
-                    *bad = !*bad;
-                }
-                let p = if *bad { ge.loss_bad } else { ge.loss_good };
-                rng.random_bool(p.clamp(0.0, 1.0))
-            }
-        };
-        if lost {
-            return Delivery::Lost;
+        match self
+            .setup
+            .link
+            .draw(&mut self.bad_state[i], &mut self.link_rng)
+        {
+            SimDelivery::OnTime => Delivery::OnTime,
+            SimDelivery::Lost => Delivery::Lost,
+            SimDelivery::Late => Delivery::Late,
+            SimDelivery::Corrupted(at, mask) => Delivery::Corrupted {
+                at: at as u64,
+                mask,
+            },
         }
-        if link.late > 0.0 && rng.random_bool(link.late.clamp(0.0, 1.0)) {
-            return Delivery::Late;
-        }
-        if link.corrupt > 0.0 && rng.random_bool(link.corrupt.clamp(0.0, 1.0)) {
-            let at = rng.random_range(0..usize::MAX) as u64;
-            let mask = rng.random_range(1..=255u8);
-            return Delivery::Corrupted { at, mask };
-        }
-        Delivery::OnTime
     }
 
     /// Slot 0, as `scenarios run` records it: the sizes and (when sets are

@@ -60,18 +60,26 @@ impl Link {
 
 /// What a receiver's link did with one frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Delivery {
+pub enum Delivery {
+    /// Delivered in its slot, unchanged.
     OnTime,
+    /// Not delivered.
     Lost,
+    /// Delivered in its slot with byte `at % len` XOR-ed with `mask` (≠ 0).
     Corrupted(usize, u8),
+    /// Delivered one slot late (and rejected there as stale).
     Late,
 }
 
 impl Link {
     /// What this link does with one frame to a receiver whose burst state
     /// is `bad` (updated here under [`Loss::Bursts`]), drawn from `rng` in
-    /// a fixed order: loss, then late delivery, then corruption.
-    pub(super) fn draw(&self, bad: &mut bool, rng: &mut StdRng) -> Delivery {
+    /// a fixed order: loss, then late delivery, then corruption. The fleet
+    /// harness draws every receiver's outcome of a slot with it from the link
+    /// generator (`seed ^` [`LINK_SALT`](super::LINK_SALT)), in receiver
+    /// order; a process that plays the radio channel for real nodes draws the
+    /// same way to reproduce a run.
+    pub fn draw(&self, bad: &mut bool, rng: &mut StdRng) -> Delivery {
         let lost = match self.loss {
             Loss::None => false,
             Loss::Independent(p) => p > 0.0 && rng.random_bool(p.clamp(0.0, 1.0)),

@@ -47,7 +47,7 @@ use crate::node::{Node, SlotOutput};
 
 pub use dynamics::{DisturbancePattern, Dynamics, SingleIntegrator};
 pub use jobs::par_for_each;
-pub use link::{GilbertElliott, Link, Loss};
+pub use link::{Delivery, GilbertElliott, Link, Loss};
 pub use restart::Restart;
 pub use sensors::{
     FaultInjection, MeasurementModel, NoiseMode, Sensors, draw_measurements, measure_position,

@@ -7,7 +7,7 @@ use coopnav::Node;
 use coopnav::sim::par_for_each;
 
 use super::options::RunOptions;
-use super::record::{AreaSample, ContainmentFailure, RecordedSets, VariantRun};
+use super::record::{AreaSample, RecordedSets, VariantRun};
 use crate::config::ScenarioConfig;
 use crate::error::{Result, ScenarioError};
 
@@ -91,18 +91,7 @@ impl Checks {
                 .unwrap_or_else(|| Err(ScenarioError::config("threads", "query was not run")))?;
             let (f, i) = (job.fleet, job.i);
             let rec = &mut records[f];
-            for (inside, own_position) in [(out.fleet_inside, false), (out.own_inside, true)] {
-                rec.checks += 1;
-                match inside {
-                    Containment::Outside => rec.failures.push(ContainmentFailure {
-                        k,
-                        node: i + 1,
-                        own_position,
-                    }),
-                    Containment::Undecided { .. } => rec.undecided += 1,
-                    _ => {}
-                }
-            }
+            rec.record_checks(k, i, out.fleet_inside, out.own_inside);
             areas[f][i] = out.area;
             if let Some(p) = out.polygon {
                 polygons[f][i] = p;

@@ -69,7 +69,7 @@ pub use record::{
     RunResult, TrackingSummary, VariantRun,
 };
 pub use timing::{NodeTime, NodeTimeWindow, NodeTimes, Timing, process_cpu_seconds};
-pub use vehicles::VehicleDynamics;
+pub use vehicles::{VehicleDynamics, tracking};
 
 use crate::config::{Launch, ScenarioConfig, Valid, map_node_error};
 use crate::error::{Result, ScenarioError};

@@ -169,7 +169,7 @@ fn ser_variant<S: serde::Serializer>(v: &Variant, s: S) -> std::result::Result<S
 
 impl VariantRun {
     /// An empty record of `variant` for a run of `steps` slots.
-    pub(super) fn new(variant: Variant, drives: bool, steps: u64) -> VariantRun {
+    pub fn new(variant: Variant, drives: bool, steps: u64) -> VariantRun {
         VariantRun {
             variant,
             drives,
@@ -188,6 +188,29 @@ impl VariantRun {
             max_constraints: 0,
             message_bytes: None,
             sets: None,
+        }
+    }
+
+    /// Records node `i`'s two containment checks of slot `k`: the true fleet
+    /// state in its fleet set, and its own position in its own set.
+    pub fn record_checks(
+        &mut self,
+        k: u64,
+        i: usize,
+        fleet_inside: ccg_core::Containment,
+        own_inside: ccg_core::Containment,
+    ) {
+        for (inside, own_position) in [(fleet_inside, false), (own_inside, true)] {
+            self.checks += 1;
+            match inside {
+                ccg_core::Containment::Outside => self.failures.push(ContainmentFailure {
+                    k,
+                    node: i + 1,
+                    own_position,
+                }),
+                ccg_core::Containment::Undecided { .. } => self.undecided += 1,
+                _ => {}
+            }
         }
     }
 

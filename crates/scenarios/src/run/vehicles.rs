@@ -96,7 +96,7 @@ pub(super) fn build_vehicles(
 
 /// The tracking error of every vehicle against the single-integrator model
 /// (eq. 12): `truth[k][i]` for `k = 0..=K`, `inputs[k][i]` for `k < K`.
-pub(super) fn tracking(
+pub fn tracking(
     truth: &[Vec<[f64; 2]>],
     inputs: &[Vec<[f64; 2]>],
     dt: f64,

@@ -408,10 +408,9 @@ fn a_vehicle_killed_and_restarted_rejoins_soundly_and_resynchronizes() {
 
 /// The full paper experiments with the files' settings (AUVs: 40 slots,
 /// `n_max` 100; drones: 20 slots), every set checked every slot, against
-/// `scenarios run` in this same build. A few minutes in a debug build:
-/// `cargo test --release --manifest-path crates/coopnav-zenoh/Cargo.toml -- --ignored`.
+/// `scenarios run` in this same build: the "Done when", run by CI.
+/// About a minute in the test profile (the numerics at opt-level 3).
 #[test]
-#[ignore = "the full experiments: run by hand, preferably with --release"]
 fn full_paper_experiments_match_scenarios_run() {
     for config in ["auv", "drone"] {
         let opts = RunOptions {

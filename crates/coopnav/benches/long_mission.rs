@@ -33,6 +33,15 @@ fn warmed(setup: SimSetup, warm: usize) -> Vec<coopnav::Node> {
     fleet.nodes().into_iter().cloned().collect()
 }
 
+/// Which part of a node's slot a benchmark times.
+#[derive(Clone, Copy)]
+enum Part {
+    /// `Node::step`: the whole slot.
+    Step,
+    /// `Node::respond`: the slot without its reduction.
+    Respond,
+}
+
 fn bench_long_mission(c: &mut Criterion) {
     let mut group = c.benchmark_group("long_mission");
     group.sample_size(10);
@@ -74,78 +83,46 @@ fn bench_long_mission(c: &mut Criterion) {
             [a[0] - b[0], a[1] - b[1]]
         };
         let y = ccg_core::measure::RangeBearing::of_position(rel);
-        group.bench_function(format!("{label}/receive"), |bench| {
-            bench.iter_batched(
-                || nodes[receiver].clone(),
-                |mut node| {
-                    black_box(
-                        node.step(coopnav::SlotInput {
-                            k,
-                            received: vec![frame.clone()],
-                            measurements: vec![coopnav::Measurement::RangeBearingTo {
-                                other: s,
-                                y,
-                            }],
-                            applied_inputs: None,
-                        })
-                        .is_ok(),
+        let receive_input = coopnav::SlotInput {
+            k,
+            received: vec![frame],
+            measurements: vec![coopnav::Measurement::RangeBearingTo { other: s, y }],
+            applied_inputs: None,
+        };
+        let broadcast_input = coopnav::SlotInput {
+            k,
+            ..Default::default()
+        };
+        // `Node::step` always; `Node::respond` (what the slot waits for) at
+        // the real-time settings.
+        let parts: &[Part] = if real_time {
+            &[Part::Step, Part::Respond]
+        } else {
+            &[Part::Step]
+        };
+        for &part in parts {
+            let suffix = match part {
+                Part::Step => "",
+                Part::Respond => "_respond",
+            };
+            let mut bench_node = |name: &str, node: &coopnav::Node, input: &coopnav::SlotInput| {
+                group.bench_function(format!("{label}/{name}{suffix}"), |bench| {
+                    bench.iter_batched(
+                        || node.clone(),
+                        |mut node| {
+                            let out = match part {
+                                Part::Step => node.step(input.clone()),
+                                Part::Respond => node.respond(input.clone()),
+                            };
+                            black_box(out.is_ok())
+                        },
+                        BatchSize::LargeInput,
                     )
-                },
-                BatchSize::LargeInput,
-            )
-        });
-        if real_time {
-            group.bench_function(format!("{label}/receive_respond"), |bench| {
-                bench.iter_batched(
-                    || nodes[receiver].clone(),
-                    |mut node| {
-                        black_box(
-                            node.respond(coopnav::SlotInput {
-                                k,
-                                received: vec![frame.clone()],
-                                measurements: vec![coopnav::Measurement::RangeBearingTo {
-                                    other: s,
-                                    y,
-                                }],
-                                applied_inputs: None,
-                            })
-                            .is_ok(),
-                        )
-                    },
-                    BatchSize::LargeInput,
-                )
-            });
-            group.bench_function(format!("{label}/broadcast_respond"), |bench| {
-                bench.iter_batched(
-                    || nodes[s].clone(),
-                    |mut node| {
-                        black_box(
-                            node.respond(coopnav::SlotInput {
-                                k,
-                                ..Default::default()
-                            })
-                            .is_ok(),
-                        )
-                    },
-                    BatchSize::LargeInput,
-                )
-            });
+                });
+            };
+            bench_node("receive", &nodes[receiver], &receive_input);
+            bench_node("broadcast", &nodes[s], &broadcast_input);
         }
-        group.bench_function(format!("{label}/broadcast"), |bench| {
-            bench.iter_batched(
-                || nodes[s].clone(),
-                |mut node| {
-                    black_box(
-                        node.step(coopnav::SlotInput {
-                            k,
-                            ..Default::default()
-                        })
-                        .is_ok(),
-                    )
-                },
-                BatchSize::LargeInput,
-            )
-        });
     }
     let stored: ccg_core::Ccg =
         serde_json::from_str(include_str!("../tests/cases/pivot-growth-auv-k41.json"))

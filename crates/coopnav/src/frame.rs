@@ -3,8 +3,9 @@
 //!
 //! A frame wraps the compact polygon message of [`ccg_reduce::message`]
 //! (the paper's `6 n_transmit − 4` numbers, unchanged) with what the receivers
-//! need to know that the frame is meant for them, and with the
-//! synchronization data of the fleet's [`SyncMode`]:
+//! need to know that the frame is meant for them, the synchronization data of
+//! the fleet's [`SyncMode`], and a 64-bit tag ([`crate::auth`]) that binds all
+//! of it to the fleet key, the mission and the configuration:
 //!
 //! * **paper mode** ([`SyncMode::Lossless`]): a 4-byte digest of the sender's
 //!   controller state `(x̂_k, u_{k−1})`. Every receiver compares it with its
@@ -22,64 +23,75 @@
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 1 | magic `0xCF` ([`FRAME_MAGIC`]) |
-//! | 1 | 1 | frame version `1` ([`FRAME_VERSION`]) |
+//! | 1 | 1 | frame version `2` ([`FRAME_VERSION`]) |
 //! | 2 | 1 | mode: `0` paper, `1` loss-tolerant |
 //! | 3 | 1 | sender (0-based vehicle index) |
 //! | 4 | 4 | slot `k` (`u32`) |
-//! | 8 | 4 | fleet fingerprint (`u32`, [`fingerprint`]) |
-//! | 12 | 2 | polygon message length `L` (`u16`) |
-//! | 14 | L | polygon message ([`ccg_reduce::message`], with its own CRC) |
-//! | 14 + L | … | sync section (below) |
-//! | end − 4 | 4 | CRC-32 (IEEE) of every preceding byte |
+//! | 8 | 2 | polygon message length `L` (`u16`) |
+//! | 10 | L | polygon message ([`ccg_reduce::message`], with its own CRC) |
+//! | 10 + L | … | sync section (below) |
+//! | end − 8 | 8 | tag ([`crate::auth::FrameAuth::tag`], [`Domain::Frame`]) of every preceding byte |
 //!
 //! Sync section, paper mode: the digest (`u32`). Loss-tolerant mode: `N`
 //! (`u8`), flags (`u8`, bit 0: authoritative), `x̂_k` as `2N` f32, `u_k` as `2N` f32, the history length `h`
 //! (`u8`), then the sender's own applied inputs at slots `k − h, …, k − 1`,
 //! `2h` f32.
+//!
+//! # What a receiver checks, and in which order
+//! 1. **Length** against the largest frame the configuration allows
+//!    ([`max_frame_bytes`]), before a single byte is hashed: a frame of any
+//!    other size costs one comparison.
+//! 2. **Magic and version**.
+//! 3. **The tag**, in constant time. Nothing of a frame whose tag fails counts
+//!    for anything, so a forged frame never displaces the genuine one.
+//! 4. **Mode, slot and sender**: the slot must be the receiver's (a replay of
+//!    an earlier slot of the same mission is stale) and the sender its
+//!    broadcaster.
+//! 5. **Content against the configuration** ([`ContentLimits`]): precision
+//!    and side count of the polygon, `N`, history length, every value finite
+//!    and within the limiter's and the operating bounds.
+//!
+//! A frame that passes them all is what a holder of the fleet key sent in
+//! this slot of this mission, and describes nothing the configuration rules
+//! out.
 
 use ccg_reduce::message;
 use ccg_reduce::planar::Polygon;
 use thiserror::Error;
 
+use crate::auth::{Domain, FrameAuth, TAG_BYTES};
 use crate::config::{FleetConfig, SyncMode};
 
 /// First byte of every frame.
 pub const FRAME_MAGIC: u8 = 0xCF;
 /// The frame layout this module writes and reads.
-pub const FRAME_VERSION: u8 = 1;
+pub const FRAME_VERSION: u8 = 2;
 /// Bytes before the polygon message.
-pub const FRAME_HEADER_BYTES: usize = 14;
-/// Bytes of the trailing CRC-32.
-pub const FRAME_CRC_BYTES: usize = 4;
+pub const FRAME_HEADER_BYTES: usize = 10;
+/// Bytes of the trailing tag.
+pub const FRAME_TAG_BYTES: usize = TAG_BYTES;
+
+/// The largest position coordinate `[m]` a frame may carry when the
+/// configuration names no operating area: far beyond any fleet, and far below
+/// where the f32 grid (`2⁻²⁴` relative) or the set algebra lose meaning.
+pub const POSITION_LIMIT: f64 = 1e9;
 
 /// Why a received frame was not applied. Nothing of a rejected frame reaches
 /// the node's sets or its controller.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[non_exhaustive]
 pub enum RejectReason {
-    /// Fewer bytes than the layout needs, or more than it describes.
+    /// Fewer bytes than the layout needs, or more than it describes or the
+    /// configuration allows.
     #[error("frame has a wrong length: {0}")]
     Length(String),
     /// Not a frame of this layout (magic byte or version).
     #[error("not a frame of this layout: {0}")]
     Header(String),
-    /// The CRC-32 does not match: corrupted in transit.
-    #[error("checksum mismatch: computed {computed:#010x}, carried {carried:#010x}")]
-    Checksum {
-        /// CRC-32 of the received bytes.
-        computed: u32,
-        /// CRC-32 the frame carried.
-        carried: u32,
-    },
-    /// The fingerprint is not this fleet's: another fleet, or another
-    /// configuration of this one.
-    #[error("frame of another fleet or configuration (fingerprint {got:#010x}, ours {ours:#010x})")]
-    OtherFleet {
-        /// This node's fingerprint.
-        ours: u32,
-        /// The frame's.
-        got: u32,
-    },
+    /// The tag does not verify: forged, corrupted in transit, or sent under
+    /// another fleet key, mission or configuration.
+    #[error("tag does not verify under this fleet's key, mission and configuration")]
+    Authentication,
     /// The frame is of the other synchronization mode.
     #[error("frame of the other synchronization mode")]
     Mode,
@@ -110,6 +122,10 @@ pub enum RejectReason {
     /// The polygon message or the sync section is ill-formed.
     #[error("malformed content: {0}")]
     Malformed(String),
+    /// Well-formed content that the configuration rules out (side count,
+    /// precision, a value beyond the limiter or the operating bounds).
+    #[error("content outside the configuration: {0}")]
+    OutOfBounds(String),
 }
 
 /// The synchronization data carried by a frame.
@@ -132,6 +148,32 @@ pub enum SyncData {
     },
 }
 
+impl SyncData {
+    /// Equal bit for bit (`PartialEq` on f64 would take `0.0 == −0.0`).
+    fn same_bits(&self, other: &SyncData) -> bool {
+        let bits =
+            |v: &[[f64; 2]]| -> Vec<u64> { v.iter().flatten().map(|x| x.to_bits()).collect() };
+        match (self, other) {
+            (SyncData::Digest(a), SyncData::Digest(b)) => a == b,
+            (
+                SyncData::State {
+                    authoritative: a0,
+                    x_hat: a1,
+                    inputs: a2,
+                    history: a3,
+                },
+                SyncData::State {
+                    authoritative: b0,
+                    x_hat: b1,
+                    inputs: b2,
+                    history: b3,
+                },
+            ) => a0 == b0 && bits(a1) == bits(b1) && bits(a2) == bits(b2) && bits(a3) == bits(b3),
+            _ => false,
+        }
+    }
+}
+
 /// A decoded, checked frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
@@ -145,16 +187,10 @@ pub struct Frame {
     pub sync: SyncData,
 }
 
-/// CRC-32 (IEEE 802.3), the checksum every frame ends with.
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut h = crc32fast::Hasher::new();
-    h.update(bytes);
-    h.finalize()
-}
-
 /// FNV-1a over 64-bit words, folded to 32 bits: the digest of a controller
 /// state. Equal states give equal digests; any difference in any bit changes
-/// the digest with probability `1 − 2⁻³²`.
+/// the digest with probability `1 − 2⁻³²`. A check of *agreement* between
+/// honest nodes, not of authenticity (that is the tag's job).
 fn fnv1a(words: impl Iterator<Item = u64>) -> u32 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for w in words {
@@ -171,23 +207,15 @@ pub fn state_digest(x_hat: &[[f64; 2]], inputs: &[[f64; 2]]) -> u32 {
     fnv1a(x_hat.iter().chain(inputs).flatten().map(|v| v.to_bits()))
 }
 
-/// The fleet fingerprint: a digest of every field of the configuration (and of
-/// the frame version), so that nodes configured differently, or of another
-/// fleet (`fleet_id`), never apply each other's frames.
-pub fn fingerprint(config: &FleetConfig) -> u32 {
-    let mut words: Vec<u64> = vec![u64::from(FRAME_VERSION), config.fleet_id];
-    words.extend(config.canonical_words());
-    fnv1a(words.into_iter())
-}
-
 fn push_f32(out: &mut Vec<u8>, v: f64) {
     out.extend_from_slice(&(v as f32).to_le_bytes());
 }
 
-/// Encodes a frame. Values in [`SyncData::State`] are written as f32: the
-/// sender must hold them already rounded to f32 (see [`round_f32`]) for the
-/// receivers to adopt exactly its state.
+/// Encodes and tags a frame. Values in [`SyncData::State`] are written as
+/// f32: the sender must hold them already rounded to f32 (see [`round_f32`])
+/// for the receivers to adopt exactly its state.
 pub fn encode(
+    auth: &FrameAuth,
     config: &FleetConfig,
     sender: usize,
     k: u64,
@@ -203,7 +231,6 @@ pub fn encode(
     });
     out.push(sender.min(255) as u8);
     out.extend_from_slice(&(k.min(u64::from(u32::MAX)) as u32).to_le_bytes());
-    out.extend_from_slice(&fingerprint(config).to_le_bytes());
     out.extend_from_slice(&(polygon_bytes.len().min(usize::from(u16::MAX)) as u16).to_le_bytes());
     out.extend_from_slice(polygon_bytes);
     match sync {
@@ -225,8 +252,8 @@ pub fn encode(
             }
         }
     }
-    let crc = crc32(&out);
-    out.extend_from_slice(&crc.to_le_bytes());
+    let tag = auth.tag(Domain::Frame, &out);
+    out.extend_from_slice(&tag);
     out
 }
 
@@ -287,19 +314,154 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// Decodes and checks a frame received in slot `now` by a node of `config`.
-/// Never panics.
+/// What a frame's content may hold under a configuration: the checks of
+/// step 5 in the [module documentation](self).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContentLimits {
+    /// Sides of the polygon: at least 3, at most `2 n_transmit − 2`
+    /// (fewer when the sender fell back to its interval hull).
+    pub max_sides: usize,
+    /// The precision byte of the polygon message (8 or 4).
+    pub precision_bytes: usize,
+    /// `|x| ≤ position_limit` for every coordinate of a position or a
+    /// polygon vertex `[m]`.
+    pub position_limit: f64,
+    /// `‖u‖₂ ≤ max_speed` for every input (the limiter), widened by the f32
+    /// rounding of the carried values.
+    pub max_speed: f64,
+    /// Largest change per axis between consecutive own applied inputs of the
+    /// history (the rate limit), widened by the f32 rounding.
+    pub max_speed_change: f64,
+    /// Largest history length `h` (the configuration's `input_history`).
+    pub max_history: usize,
+}
+
+impl ContentLimits {
+    /// The limits a configuration implies.
+    pub fn of(config: &FleetConfig) -> ContentLimits {
+        // f32 rounding of a value v moves it by at most 2⁻²⁴|v|; widen by
+        // twice that and an absolute grain, so no honest frame is refused.
+        let widen = |v: f64| v * (1.0 + 2.0f64.powi(-22)) + 1e-30;
+        ContentLimits {
+            max_sides: config.broadcast_sides(),
+            precision_bytes: config.precision.bytes(),
+            position_limit: POSITION_LIMIT,
+            max_speed: widen(config.max_speed),
+            // A difference of two rounded inputs: the rounding of both, relative
+            // to the speed limit, on top of the rate limit.
+            max_speed_change: (config.max_speed_change
+                + 2.0f64.powi(-21) * config.max_speed
+                + 1e-30)
+                .min(widen(2.0 * config.max_speed)),
+            max_history: match config.sync {
+                SyncMode::Lossless => 0,
+                SyncMode::LossTolerant { input_history } => input_history,
+            },
+        }
+    }
+
+    fn check_polygon(&self, p: &Polygon) -> Result<(), RejectReason> {
+        if p.sides() > self.max_sides {
+            return Err(RejectReason::OutOfBounds(format!(
+                "a polygon of {} sides, the configuration sends at most {}",
+                p.sides(),
+                self.max_sides
+            )));
+        }
+        // Certified supports along ±e₁, ±e₂: the polygon's bounding box.
+        let reach = [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]
+            .iter()
+            .map(|d| p.support(*d))
+            .fold(0.0f64, f64::max);
+        if reach <= self.position_limit {
+            Ok(())
+        } else {
+            Err(RejectReason::OutOfBounds(format!(
+                "a polygon reaching {reach:e} m, beyond ±{:e} m",
+                self.position_limit
+            )))
+        }
+    }
+
+    fn check_position(&self, what: &str, p: [f64; 2]) -> Result<(), RejectReason> {
+        if p.iter().all(|v| v.abs() <= self.position_limit) {
+            Ok(())
+        } else {
+            Err(RejectReason::OutOfBounds(format!(
+                "{what} ({:e}, {:e}) beyond ±{:e} m",
+                p[0], p[1], self.position_limit
+            )))
+        }
+    }
+
+    fn check_input(&self, what: &str, u: [f64; 2]) -> Result<(), RejectReason> {
+        if u[0].hypot(u[1]) <= self.max_speed {
+            Ok(())
+        } else {
+            Err(RejectReason::OutOfBounds(format!(
+                "{what} ({:e}, {:e}) beyond the speed limit {:e} m/s",
+                u[0], u[1], self.max_speed
+            )))
+        }
+    }
+
+    fn check_sync(&self, sync: &SyncData) -> Result<(), RejectReason> {
+        let SyncData::State {
+            x_hat,
+            inputs,
+            history,
+            ..
+        } = sync
+        else {
+            return Ok(());
+        };
+        if history.len() > self.max_history {
+            return Err(RejectReason::OutOfBounds(format!(
+                "a history of {} inputs, the configuration carries at most {}",
+                history.len(),
+                self.max_history
+            )));
+        }
+        for p in x_hat {
+            self.check_position("x̂ entry", *p)?;
+        }
+        for u in inputs {
+            self.check_input("input", *u)?;
+        }
+        for u in history {
+            self.check_input("history input", *u)?;
+        }
+        for w in history.windows(2) {
+            let step = (w[1][0] - w[0][0]).abs().max((w[1][1] - w[0][1]).abs());
+            if step > self.max_speed_change {
+                return Err(RejectReason::OutOfBounds(format!(
+                    "consecutive history inputs {step:e} m/s apart, beyond the rate limit"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Decodes and checks a frame received in slot `now` by a node of `config`
+/// holding `auth`. Never panics; the work is bounded by
+/// [`max_frame_bytes`] whatever arrives.
 ///
 /// # Errors
-/// The [`RejectReason`] of the first check that fails, in this order: length
-/// and header, checksum, fleet fingerprint, mode, slot (stale or future),
-/// sender (must be `broadcaster(k)`), content.
-pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, RejectReason> {
-    if bytes.len() < FRAME_HEADER_BYTES + FRAME_CRC_BYTES {
+/// The [`RejectReason`] of the first check that fails, in the order of the
+/// [module documentation](self).
+pub fn decode(
+    auth: &FrameAuth,
+    config: &FleetConfig,
+    now: u64,
+    bytes: &[u8],
+) -> Result<Frame, RejectReason> {
+    let min = FRAME_HEADER_BYTES + FRAME_TAG_BYTES;
+    let max = max_frame_bytes(config);
+    if bytes.len() < min || bytes.len() > max {
         return Err(RejectReason::Length(format!(
-            "{} bytes, a frame has at least {}",
+            "{} bytes, a frame of this configuration has {min} to {max}",
             bytes.len(),
-            FRAME_HEADER_BYTES + FRAME_CRC_BYTES
         )));
     }
     if bytes[0] != FRAME_MAGIC || bytes[1] != FRAME_VERSION {
@@ -308,21 +470,14 @@ pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, Rej
             bytes[0], bytes[1]
         )));
     }
-    let (body, tail) = bytes.split_at(bytes.len() - FRAME_CRC_BYTES);
-    let carried = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
-    let computed = crc32(body);
-    if carried != computed {
-        return Err(RejectReason::Checksum { computed, carried });
+    let (body, tag) = bytes.split_at(bytes.len() - FRAME_TAG_BYTES);
+    if !auth.verify(Domain::Frame, body, tag) {
+        return Err(RejectReason::Authentication);
     }
     let mut r = Reader { bytes: body, at: 2 };
     let mode = r.u8()?;
     let sender = usize::from(r.u8()?);
     let k = u64::from(r.u32()?);
-    let got = r.u32()?;
-    let ours = fingerprint(config);
-    if got != ours {
-        return Err(RejectReason::OtherFleet { ours, got });
-    }
     let lossless = matches!(config.sync, SyncMode::Lossless);
     if (mode == 0) != lossless || mode > 1 {
         return Err(RejectReason::Mode);
@@ -340,9 +495,20 @@ pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, Rej
             got: sender,
         });
     }
+    let limits = ContentLimits::of(config);
     let len = usize::from(r.u16()?);
+    let polygon_bytes = r.take(len)?;
+    if let Some(&p) = polygon_bytes.get(2)
+        && usize::from(p) != limits.precision_bytes
+    {
+        return Err(RejectReason::OutOfBounds(format!(
+            "a polygon of {p}-byte numbers, the configuration sends {}-byte numbers",
+            limits.precision_bytes
+        )));
+    }
     let polygon =
-        message::decode(r.take(len)?).map_err(|e| RejectReason::Malformed(e.to_string()))?;
+        message::decode(polygon_bytes).map_err(|e| RejectReason::Malformed(e.to_string()))?;
+    limits.check_polygon(&polygon)?;
     let n = config.n_vehicles;
     let sync = if lossless {
         SyncData::Digest(r.u32()?)
@@ -361,6 +527,12 @@ pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, Rej
         let x_hat = r.f32_pairs(n)?;
         let inputs = r.f32_pairs(n)?;
         let h = usize::from(r.u8()?);
+        if h > limits.max_history {
+            return Err(RejectReason::OutOfBounds(format!(
+                "a history of {h} inputs, the configuration carries at most {}",
+                limits.max_history
+            )));
+        }
         let history = r.f32_pairs(h)?;
         SyncData::State {
             authoritative,
@@ -375,6 +547,7 @@ pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, Rej
             body.len() - r.at
         )));
     }
+    limits.check_sync(&sync)?;
     Ok(Frame {
         sender,
         k,
@@ -383,13 +556,63 @@ pub fn decode(config: &FleetConfig, now: u64, bytes: &[u8]) -> Result<Frame, Rej
     })
 }
 
-/// Bytes of a frame: header, polygon message, sync section and CRC, for a
-/// polygon message of `polygon_bytes` bytes.
+/// Why a sender withheld its own frame ([`check_own`]).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[non_exhaustive]
+pub enum SelfCheckError {
+    /// The frame does not pass the receivers' checks.
+    #[error("the frame would be rejected: {0}")]
+    Rejected(RejectReason),
+    /// The frame decodes to something other than the sender's state and set.
+    #[error("the frame does not carry the sender's state bit for bit: {0}")]
+    Differs(&'static str),
+}
+
+/// The sender's check of its own frame: it decodes `bytes` as a receiver of
+/// slot `k` would and compares the result with what it meant to send,
+/// bit for bit. A frame corrupted between the state and the radio (a flipped
+/// bit in memory before the tag was computed) is caught here, since the tag
+/// alone would vouch for it.
+///
+/// # Errors
+/// [`SelfCheckError`] saying what did not match.
+pub fn check_own(
+    auth: &FrameAuth,
+    config: &FleetConfig,
+    bytes: &[u8],
+    meant: &Frame,
+) -> Result<(), SelfCheckError> {
+    let got = decode(auth, config, meant.k, bytes).map_err(SelfCheckError::Rejected)?;
+    if got.sender != meant.sender || got.k != meant.k {
+        return Err(SelfCheckError::Differs("sender or slot"));
+    }
+    let precision = config.precision;
+    if message::encode(&got.polygon, precision) != message::encode(&meant.polygon, precision) {
+        return Err(SelfCheckError::Differs("polygon"));
+    }
+    if !got.sync.same_bits(&meant.sync) {
+        return Err(SelfCheckError::Differs("synchronization data"));
+    }
+    Ok(())
+}
+
+/// Bytes of a frame: header, polygon message, sync section and tag, for a
+/// polygon message of `polygon_bytes` bytes and the longest history.
 pub fn frame_bytes(config: &FleetConfig, polygon_bytes: usize) -> usize {
     let n = config.n_vehicles;
     let sync = match config.sync {
         SyncMode::Lossless => 4,
         SyncMode::LossTolerant { input_history, .. } => 2 + 16 * n + 1 + 8 * input_history,
     };
-    FRAME_HEADER_BYTES + polygon_bytes + sync + FRAME_CRC_BYTES
+    FRAME_HEADER_BYTES + polygon_bytes + sync + FRAME_TAG_BYTES
+}
+
+/// The largest frame a node of `config` sends or accepts: a polygon of
+/// `2 n_transmit − 2` sides at the configured precision and the longest
+/// history. Anything longer is refused before it is hashed.
+pub fn max_frame_bytes(config: &FleetConfig) -> usize {
+    frame_bytes(
+        config,
+        message::message_bits(config.n_transmit, config.precision) / 8,
+    )
 }

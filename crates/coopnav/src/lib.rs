@@ -34,6 +34,7 @@
 //! Layering: depends on `ccg-core` and `ccg-reduce`; never touches a clock, a
 //! socket or the file system.
 
+pub mod auth;
 mod config;
 mod directions;
 mod error;

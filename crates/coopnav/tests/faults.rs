@@ -34,7 +34,12 @@ fn a_corrupt_message_is_rejected_at_the_boundary() {
 #[test]
 fn contract_violations_are_errors_and_leave_the_node_unchanged() {
     let config: FleetConfig = SimSetup::auv_paper(Variant::Ccg, 0).config;
-    let mut node = Node::new(1, config.clone()).unwrap();
+    let mut node = Node::new(
+        1,
+        config.clone(),
+        &coopnav::auth::Credentials::for_simulation(0),
+    )
+    .unwrap();
     let before = node.fleet_set().clone();
     let err = node
         .step(SlotInput {
@@ -63,7 +68,7 @@ fn contract_violations_are_errors_and_leave_the_node_unchanged() {
     let mut broken = config;
     broken.offsets.pop();
     assert!(matches!(
-        Node::new(0, broken),
+        Node::new(0, broken, &coopnav::auth::Credentials::for_simulation(0)),
         Err(NodeError::Config {
             field: "offsets",
             ..

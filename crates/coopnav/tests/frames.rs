@@ -2,14 +2,24 @@
 //! that nothing of a rejected frame is applied.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
+use coopnav::auth::{Credentials, FrameAuth};
 use coopnav::frame::{self, RejectReason};
 use coopnav::sim::{SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeEvent, SlotInput, Variant};
 use proptest::prelude::*;
 
+/// The credentials every node of these tests holds.
+fn creds() -> Credentials {
+    Credentials::for_simulation(0)
+}
+
+fn auth(config: &FleetConfig) -> FrameAuth {
+    FrameAuth::new(&creds(), config)
+}
+
 /// A node of vehicle 1 at slot 0 and the frame vehicle 0 broadcasts in slot 1.
 fn frame_of_slot_one(config: &FleetConfig) -> (Node, Vec<u8>) {
-    let mut sender = Node::new(0, config.clone()).unwrap();
+    let mut sender = Node::new(0, config.clone(), &creds()).unwrap();
     let out = sender
         .step(SlotInput {
             k: 1,
@@ -17,7 +27,7 @@ fn frame_of_slot_one(config: &FleetConfig) -> (Node, Vec<u8>) {
         })
         .unwrap();
     (
-        Node::new(1, config.clone()).unwrap(),
+        Node::new(1, config.clone(), &creds()).unwrap(),
         out.broadcast.unwrap(),
     )
 }
@@ -53,7 +63,7 @@ fn both_modes_round_trip_and_report_their_size() {
         let (receiver, bytes) = frame_of_slot_one(&config);
         // The input history is still short in slot 1: at most the full size.
         assert!(bytes.len() <= coopnav::broadcast_bytes(&config));
-        let decoded = frame::decode(&config, 1, &bytes).unwrap();
+        let decoded = frame::decode(&auth(&config), &config, 1, &bytes).unwrap();
         assert_eq!(decoded.sender, 0);
         assert_eq!(decoded.k, 1);
         let (_, out) = step_with(&receiver, 1, bytes);
@@ -83,7 +93,7 @@ fn frames_of_another_fleet_configuration_slot_or_sender_are_rejected_and_not_app
     let (node, out) = step_with(&receiver, 1, foreign);
     assert!(matches!(
         rejections(&out)[..],
-        [RejectReason::OtherFleet { .. }]
+        [RejectReason::Authentication]
     ));
     assert!(unchanged(&node));
 
@@ -96,20 +106,20 @@ fn frames_of_another_fleet_configuration_slot_or_sender_are_rejected_and_not_app
     let (node, out) = step_with(&receiver, 1, foreign);
     assert!(matches!(
         rejections(&out)[..],
-        [RejectReason::OtherFleet { .. }]
+        [RejectReason::Authentication]
     ));
     assert!(unchanged(&node));
 
     // The paper's mode.
     let (_, paper) = frame_of_slot_one(&FleetConfig::auv_paper(Variant::Ccg));
     assert!(matches!(
-        frame::decode(&config, 1, &paper),
-        Err(RejectReason::OtherFleet { .. })
+        frame::decode(&auth(&config), &config, 1, &paper),
+        Err(RejectReason::Authentication)
     ));
 
     // Stale and future slots: slot 1's frame offered in slot 2, and a slot-2
     // frame offered in slot 1.
-    let third = Node::new(2, config.clone()).unwrap();
+    let third = Node::new(2, config.clone(), &creds()).unwrap();
     let (at_one, _) = step_with(&third, 1, bytes.clone());
     let (_, out) = step_with(&at_one, 2, bytes.clone());
     assert!(matches!(
@@ -122,17 +132,21 @@ fn frames_of_another_fleet_configuration_slot_or_sender_are_rejected_and_not_app
             .any(|e| matches!(e, NodeEvent::MessageMissing { k: 2, from: 1 }))
     );
     assert!(matches!(
-        frame::decode(&config, 0, &bytes),
+        frame::decode(&auth(&config), &config, 0, &bytes),
         Err(RejectReason::Future { .. })
     ));
 
     // Wrong sender: vehicle 2's node broadcasting out of turn in slot 1.
     let polygon = ccg_reduce::message::encode(
-        &frame::decode(&config, 1, &bytes).unwrap().polygon,
+        &frame::decode(&auth(&config), &config, 1, &bytes)
+            .unwrap()
+            .polygon,
         config.precision,
     );
-    let sync = frame::decode(&config, 1, &bytes).unwrap().sync;
-    let spoofed = frame::encode(&config, 2, 1, &polygon, &sync);
+    let sync = frame::decode(&auth(&config), &config, 1, &bytes)
+        .unwrap()
+        .sync;
+    let spoofed = frame::encode(&auth(&config), &config, 2, 1, &polygon, &sync);
     let (node, out) = step_with(&receiver, 1, spoofed);
     assert!(matches!(
         rejections(&out)[..],
@@ -158,7 +172,7 @@ fn frames_of_another_fleet_configuration_slot_or_sender_are_rejected_and_not_app
     let (node, out) = step_with(&receiver, 1, flipped);
     assert!(matches!(
         rejections(&out)[..],
-        [RejectReason::Checksum { .. }]
+        [RejectReason::Authentication]
     ));
     assert!(unchanged(&node));
 
@@ -224,12 +238,12 @@ proptest! {
         let mut flipped = bytes.clone();
         let i = at % flipped.len();
         flipped[i] ^= mask;
-        prop_assert!(frame::decode(&config, 1, &flipped).is_err());
+        prop_assert!(frame::decode(&auth(&config), &config, 1, &flipped).is_err());
         let cut = cut % bytes.len();
-        prop_assert!(frame::decode(&config, 1, &bytes[..cut]).is_err());
+        prop_assert!(frame::decode(&auth(&config), &config, 1, &bytes[..cut]).is_err());
         let mut longer = bytes.clone();
         longer.push(mask);
-        prop_assert!(frame::decode(&config, 1, &longer).is_err());
+        prop_assert!(frame::decode(&auth(&config), &config, 1, &longer).is_err());
     }
 }
 
@@ -243,14 +257,14 @@ fn a_frame_reports_only_inputs_an_f32_carries_exactly() {
         boxes: vec![([0.0, 0.0], 20.0); 4],
         own_input: [0.1, 0.2],
     };
-    let mut node = Node::join(0, config.clone(), &prior).unwrap();
+    let mut node = Node::join(0, config.clone(), &creds(), &prior).unwrap();
     let out = node
         .step(SlotInput {
             k: 1,
             ..SlotInput::default()
         })
         .unwrap();
-    let frame = frame::decode(&config, 1, &out.broadcast.unwrap()).unwrap();
+    let frame = frame::decode(&auth(&config), &config, 1, &out.broadcast.unwrap()).unwrap();
     let frame::SyncData::State { history, .. } = frame.sync else {
         panic!("a loss-tolerant frame");
     };

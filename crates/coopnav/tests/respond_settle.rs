@@ -38,7 +38,14 @@ fn compare(
     let config = setup.config.clone();
     let n = config.n_vehicles;
     let mut a: Vec<Node> = (0..n)
-        .map(|i| Node::new(i, config.clone()).unwrap())
+        .map(|i| {
+            Node::new(
+                i,
+                config.clone(),
+                &coopnav::auth::Credentials::for_simulation(0),
+            )
+            .unwrap()
+        })
         .collect();
     let mut b = a.clone();
     let model = MeasurementModel::of(setup);

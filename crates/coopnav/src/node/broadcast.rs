@@ -11,7 +11,7 @@ use super::{Node, NodeEvent};
 use crate::config::FleetConfig;
 use crate::error::Result;
 use crate::formation::formation_inputs;
-use crate::frame::{self, SyncData};
+use crate::frame::{self, Frame, SyncData};
 
 /// What the broadcaster's step leaves for the rest of the slot.
 pub(super) struct Sent {
@@ -100,7 +100,22 @@ impl Node {
                 sync
             }
         };
-        let bytes = frame::encode(&self.config, self.id, k, &bytes, &sync);
+        let bytes = frame::encode(&self.auth, &self.config, self.id, k, &bytes, &sync);
+        // Send only what decodes, as the receivers will decode it, to this
+        // node's own state and polygon bit for bit.
+        let meant = Frame {
+            sender: self.id,
+            k,
+            polygon: sent,
+            sync,
+        };
+        if let Err(reason) = frame::check_own(&self.auth, &self.config, &bytes, &meant) {
+            events.push(NodeEvent::FrameWithheld { k, reason });
+            return Ok(Sent {
+                bytes: None,
+                inputs: next_inputs,
+            });
+        }
         events.push(NodeEvent::Broadcast { bytes: bytes.len() });
         Ok(Sent {
             bytes: Some(bytes),
@@ -109,11 +124,9 @@ impl Node {
     }
 }
 
-/// Bytes of one broadcast frame for a configuration (headers, polygon
-/// message, synchronization data and checksums).
+/// Bytes of one broadcast frame for a configuration (header, polygon
+/// message, synchronization data and tag): the largest, with the longest
+/// history ([`frame::max_frame_bytes`]).
 pub fn broadcast_bytes(config: &FleetConfig) -> usize {
-    frame::frame_bytes(
-        config,
-        message::message_bits(config.n_transmit, config.precision) / 8,
-    )
+    frame::max_frame_bytes(config)
 }

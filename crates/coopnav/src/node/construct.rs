@@ -7,6 +7,7 @@ use ccg_reduce::nd::NdReduceOptions;
 use super::rate_limit::round_all;
 use super::replay::Tolerant;
 use super::{FaultCounts, JoinPrior, Node};
+use crate::auth::{Credentials, FrameAuth};
 use crate::config::{FleetConfig, SyncMode};
 use crate::directions::fleet_directions;
 use crate::error::{NodeError, Result};
@@ -14,12 +15,14 @@ use crate::formation::formation_inputs;
 use crate::tolerant::{InputBook, ReplayLog};
 
 impl Node {
-    /// A node for vehicle `id` (0-based) with the fleet-wide `config`.
+    /// A node for vehicle `id` (0-based) with the fleet-wide `config`, taking
+    /// part in the mission of `credentials` ([`crate::auth`]): it tags its
+    /// frames with the fleet key and applies no frame whose tag fails.
     /// `X_0` is the product of the boxes `initial_guess ± initial_radius`.
     ///
     /// # Errors
     /// [`NodeError::Config`] for an invalid configuration or `id ≥ N`.
-    pub fn new(id: usize, config: FleetConfig) -> Result<Node> {
+    pub fn new(id: usize, config: FleetConfig, credentials: &Credentials) -> Result<Node> {
         config.validate()?;
         let n = config.n_vehicles;
         if id >= n {
@@ -68,6 +71,7 @@ impl Node {
         };
         Ok(Node {
             id,
+            auth: FrameAuth::new(credentials, &config),
             config,
             set,
             x_hat,
@@ -96,8 +100,13 @@ impl Node {
     /// [`NodeError::Config`] for an invalid configuration, `id ≥ N` or the
     /// paper mode; [`NodeError::Input`] for a prior of the wrong size or with
     /// non-finite or negative values.
-    pub fn join(id: usize, config: FleetConfig, prior: &JoinPrior) -> Result<Node> {
-        let mut node = Node::new(id, config)?;
+    pub fn join(
+        id: usize,
+        config: FleetConfig,
+        credentials: &Credentials,
+        prior: &JoinPrior,
+    ) -> Result<Node> {
+        let mut node = Node::new(id, config, credentials)?;
         let n = node.config.n_vehicles;
         let SyncMode::LossTolerant { input_history } = node.config.sync else {
             return Err(NodeError::Config {

@@ -2,7 +2,7 @@
 //! synchronization and which update a fault was found in) and the running
 //! [`FaultCounts`].
 
-use crate::frame::RejectReason;
+use crate::frame::{RejectReason, SelfCheckError};
 
 /// Why a node considers its controller state out of step with the fleet's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -73,6 +73,15 @@ pub enum NodeEvent {
         k: u64,
         /// Why.
         reason: RejectReason,
+    },
+    /// The node's own frame failed its self-check ([`crate::frame::check_own`]):
+    /// it did not decode to the node's state and polygon bit for bit (a fault
+    /// between the state and the radio). Nothing was sent in this slot.
+    FrameWithheld {
+        /// The slot.
+        k: u64,
+        /// What did not match.
+        reason: SelfCheckError,
     },
     /// The node's controller state may differ from the fleet's (paper mode:
     /// the lossless assumption is broken and the sets are no longer

@@ -26,6 +26,7 @@ mod step;
 use ccg_core::Ccg;
 use ccg_reduce::nd::NdReduceOptions;
 
+use crate::auth::FrameAuth;
 use crate::config::FleetConfig;
 use crate::error::{NodeError, Result};
 
@@ -89,6 +90,9 @@ use replay::Tolerant;
 pub struct Node {
     id: usize,
     config: FleetConfig,
+    /// The keys of the node's mission and configuration: every frame it
+    /// sends is tagged with them, every frame it applies verified.
+    auth: FrameAuth,
     set: Ccg,
     x_hat: Vec<[f64; 2]>,
     inputs: Vec<[f64; 2]>,

@@ -25,7 +25,7 @@ impl Node {
                     got: bytes.get(3).map_or(usize::MAX, |b| usize::from(*b)),
                 })
             } else {
-                frame::decode(&self.config, k, bytes)
+                frame::decode(&self.auth, &self.config, k, bytes)
             };
             match verdict {
                 Ok(f) if accepted.is_none() => accepted = Some(f),

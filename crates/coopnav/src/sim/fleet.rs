@@ -70,7 +70,7 @@ impl<D: Dynamics> SimFleet<D> {
                     if down_at_start {
                         Ok(None)
                     } else {
-                        Node::new(i, config.clone())
+                        Node::new(i, config.clone(), &setup.credentials)
                             .map(Some)
                             .map_err(SimError::from)
                     }
@@ -81,7 +81,7 @@ impl<D: Dynamics> SimFleet<D> {
         for &v in &setup.shadows {
             fleets.push(build(v)?);
         }
-        let reference = Node::new(0, setup.config.clone())?;
+        let reference = Node::new(0, setup.config.clone(), &setup.credentials)?;
         let held = setup
             .launch
             .clone()

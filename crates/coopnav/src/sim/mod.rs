@@ -41,6 +41,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, RngExt};
 use thiserror::Error;
 
+use crate::auth::Credentials;
 use crate::config::{FleetConfig, Variant};
 use crate::error::NodeError;
 use crate::node::{Node, SlotOutput};
@@ -91,6 +92,10 @@ pub struct SimSetup {
     /// Worker threads for the node steps (1 = sequential; results do not
     /// depend on it).
     pub threads: usize,
+    /// The fleet key and mission every node signs and verifies its frames
+    /// with (default: [`Credentials::for_simulation`] of the seed, which is
+    /// no secret).
+    pub credentials: Credentials,
 }
 
 impl SimSetup {
@@ -135,6 +140,7 @@ impl SimSetup {
             shadows: Vec::new(),
             launch: None,
             threads: 1,
+            credentials: Credentials::for_simulation(seed),
         }
     }
 

@@ -62,12 +62,14 @@ impl<D: Dynamics> SimFleet<D> {
                 variant,
                 ..self.setup.config.clone()
             };
-            let node = Node::join(r.vehicle, config, &prior).map_err(|source| SimError::Node {
-                fleet: f,
-                node: r.vehicle,
-                k: self.k,
-                source,
-            })?;
+            let node = Node::join(r.vehicle, config, &self.setup.credentials, &prior).map_err(
+                |source| SimError::Node {
+                    fleet: f,
+                    node: r.vehicle,
+                    k: self.k,
+                    source,
+                },
+            )?;
             self.fleets[f][r.vehicle] = Some(node);
         }
         Ok(())

@@ -37,7 +37,9 @@ pub(super) fn record_events(
                 certified: *certified,
             }),
             NodeEvent::Reduced { .. } => record.reductions += 1,
-            NodeEvent::Fallback { .. } => record.fallbacks += 1,
+            // A withheld frame (failed self-check) is the broadcast's
+            // cruder sound step: nothing sent.
+            NodeEvent::Fallback { .. } | NodeEvent::FrameWithheld { .. } => record.fallbacks += 1,
             NodeEvent::Reacquired { .. } => record.reacquisitions += 1,
             NodeEvent::Broadcast { bytes } => {
                 record.message_bytes = Some(record.message_bytes.unwrap_or(0).max(*bytes));

@@ -267,7 +267,8 @@ pub fn harness_parts(
         Some(u) => u.clone(),
         // Every node computes the same u_0 (the harness's default launch).
         None => {
-            let node = Node::new(0, fleet_config.clone()).map_err(map_node_error)?;
+            let credentials = coopnav::auth::Credentials::for_simulation(options.seed);
+            let node = Node::new(0, fleet_config.clone(), &credentials).map_err(map_node_error)?;
             node.inputs().to_vec()
         }
     };

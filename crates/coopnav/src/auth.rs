@@ -37,7 +37,7 @@
 //! A receiver accepts at most a few frames per TDMA slot and each forgery
 //! attempt must be aimed at one slot (the slot number is covered by the tag),
 //! so an attacker who sends `q` frames per slot over a mission of `S` slots
-//! succeeds with probability at most `q·S·2⁻⁶⁴`: below `10⁻¹¹` for 1 000
+//! succeeds with probability at most `q·S·2⁻⁶⁴`: about `3·10⁻⁹` for 1 000
 //! frames per 0.5 s slot over a year. Every byte is airtime on an acoustic
 //! link (`docs/frame.md`), and 64 bits is the usual floor when verification
 //! attempts are limited; 128-bit tags would cost 8 more bytes per frame.

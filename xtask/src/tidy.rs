@@ -15,6 +15,10 @@
 //!   figure test and xtask read it, and xtask names no figure itself.
 //! * **Layering.** `ccg-reduce` names no vehicle, fleet or slot
 //!   ([`FLEET_WORDS`]).
+//! * **Crate layers.** Each crate depends only on the repository crates its
+//!   layer allows (`structure::CRATE_LAYERS`).
+//! * **Function length.** No library function is over 120 lines, except
+//!   those of `structure::LONG_FUNCTIONS`, each with its reason.
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
 //!   except the files of [`LONG_FILES`], each with its reason.
 //! * **Maths.** Crates with ```` ```math ```` blocks carry the KaTeX header
@@ -56,7 +60,7 @@ const APPROXIMATING: &[&str] = &[
 const PLAIN_KEYS: &[&str] = &["RS", "DSOR", "Clarabel"];
 
 /// Every source and document file the checks read, relative to `root`.
-fn files(root: &Path, dirs: &[&str], exts: &[&str]) -> Vec<PathBuf> {
+pub(crate) fn files(root: &Path, dirs: &[&str], exts: &[&str]) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack: Vec<PathBuf> = dirs.iter().map(|d| root.join(d)).collect();
     while let Some(dir) = stack.pop() {
@@ -387,6 +391,11 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_figure_list(root));
     all.extend(check_file_lengths(root));
     all.extend(check_layering(root));
+    all.extend(crate::structure::check_crate_layers(root));
+    all.extend(crate::structure::check_function_lengths(
+        root,
+        &files(root, &["crates"], &[".rs"]),
+    ));
     all
 }
 

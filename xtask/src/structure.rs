@@ -1,0 +1,265 @@
+//! The structural checks of `cargo xtask tidy`: which crate may depend on
+//! which ([`CRATE_LAYERS`]), and how long a function may grow
+//! ([`MAX_FUNCTION_LINES`], with the exceptions of [`LONG_FUNCTIONS`]).
+//!
+//! Both read the sources as text: manifests for the dependencies, and
+//! `rustfmt`-formatted files for the functions (a body ends at the first
+//! line that closes it at the indentation of its `fn`).
+
+use std::path::Path;
+
+/// Each crate of the repository and the repository crates it may depend on
+/// (normal dependencies; dev-dependencies may reach further down for
+/// tests). A crate depends only on crates below it, so the set algebra
+/// never links the observer, and the observer never links a transport,
+/// plotting or the experiments.
+pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
+    ("ccg-core", &[]),
+    ("ccg-reduce", &["ccg-core"]),
+    ("coopnav", &["ccg-core", "ccg-reduce"]),
+    ("vehicles", &[]),
+    (
+        "scenarios",
+        &["ccg-core", "ccg-reduce", "coopnav", "vehicles"],
+    ),
+    (
+        "coopnav-zenoh",
+        &["ccg-core", "ccg-reduce", "coopnav", "vehicles", "scenarios"],
+    ),
+    ("ccg-py", &["ccg-core", "ccg-reduce", "coopnav"]),
+];
+
+/// Longest function body, in lines, unless listed in [`LONG_FUNCTIONS`].
+pub(crate) const MAX_FUNCTION_LINES: usize = 120;
+
+/// Functions allowed over [`MAX_FUNCTION_LINES`] (`file::name`), and why.
+pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
+    (
+        "crates/ccg-core/src/solve/mod.rs::new",
+        "assembles the conic program block by block in one pass; its steps share the row and cone counters",
+    ),
+    (
+        "crates/ccg-reduce/src/nd/scott.rs::lifted_reduce",
+        "one elimination loop whose pivot guard, residual bookkeeping and fallback must see the same state",
+    ),
+    (
+        "crates/coopnav/src/config.rs::validate",
+        "one check per field, in field order: long, flat and easy to read",
+    ),
+    (
+        "crates/scenarios/src/config/validate.rs::validate",
+        "one check per field of the scenario file, in file order: long, flat and easy to read",
+    ),
+    (
+        "crates/scenarios/src/campaign/spec.rs::preset",
+        "the table of campaign presets, one literal each",
+    ),
+    (
+        "crates/coopnav-zenoh/src/wire/tests.rs::messages_round_trip_bit_for_bit",
+        "a test: one round trip per message kind",
+    ),
+    // Still to split by step (the simulated world, written twice today, is
+    // to become one; the report and summary writers, one function per section).
+    (
+        "crates/coopnav/src/sim/fleet.rs::step",
+        "not yet split: the slot loop of the simulated world",
+    ),
+    (
+        "crates/coopnav-zenoh/src/world/mod.rs::step",
+        "not yet split: the Zenoh world's copy of the slot loop",
+    ),
+    (
+        "crates/coopnav-zenoh/src/launch.rs::launch",
+        "not yet split: start, wait and collect of a local fleet",
+    ),
+    (
+        "crates/scenarios/src/campaign/mod.rs::run_campaign",
+        "not yet split: shard, run and collect",
+    ),
+    (
+        "crates/scenarios/src/campaign/report.rs::write_report",
+        "not yet split: one section of the report after another",
+    ),
+    (
+        "crates/scenarios/src/campaign/spec.rs::plan",
+        "not yet split: the campaign's cross product of axes",
+    ),
+    (
+        "crates/scenarios/src/plot/area_figure.rs::render",
+        "not yet split: axes, series, bands and legend of one figure",
+    ),
+    (
+        "crates/scenarios/src/reproduce.rs::reproduce",
+        "not yet split: the experiments, figures and summary in order",
+    ),
+    (
+        "crates/scenarios/src/summary.rs::run_section",
+        "not yet split: one table of the summary after another",
+    ),
+];
+
+/// The `[dependencies]` of a manifest that are repository crates.
+fn repository_dependencies(manifest: &str) -> Vec<String> {
+    let names: Vec<&str> = CRATE_LAYERS.iter().map(|(c, _)| *c).collect();
+    let mut in_deps = false;
+    let mut deps = Vec::new();
+    for line in manifest.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_deps = t == "[dependencies]";
+            continue;
+        }
+        if !in_deps {
+            continue;
+        }
+        let key = t.split(['=', '.', ' ']).next().unwrap_or("");
+        if names.contains(&key) {
+            deps.push(key.to_string());
+        }
+    }
+    deps
+}
+
+/// Every crate under `crates/` is listed in [`CRATE_LAYERS`] and depends on
+/// no repository crate its entry does not allow.
+pub(crate) fn check_crate_layers(root: &Path) -> Vec<String> {
+    let mut findings = Vec::new();
+    let Ok(entries) = std::fs::read_dir(root.join("crates")) else {
+        return findings;
+    };
+    let mut dirs: Vec<_> = entries.flatten().map(|e| e.path()).collect();
+    dirs.sort();
+    for dir in dirs {
+        let Ok(manifest) = std::fs::read_to_string(dir.join("Cargo.toml")) else {
+            continue;
+        };
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let Some((_, allowed)) = CRATE_LAYERS.iter().find(|(c, _)| *c == name) else {
+            findings.push(format!(
+                "crates/{name}: not in CRATE_LAYERS (xtask/src/structure.rs): say which crates it may depend on"
+            ));
+            continue;
+        };
+        for dep in repository_dependencies(&manifest) {
+            if !allowed.contains(&dep.as_str()) {
+                findings.push(format!(
+                    "crates/{name}/Cargo.toml: depends on `{dep}`, which its layer does not allow ({allowed:?})"
+                ));
+            }
+        }
+    }
+    findings
+}
+
+/// The name of the function a line declares, if it declares one with a body.
+fn declared_function(line: &str) -> Option<&str> {
+    let mut t = line.trim_start();
+    for prefix in ["pub(crate) ", "pub(super) ", "pub(in ", "pub "] {
+        if let Some(rest) = t.strip_prefix(prefix) {
+            t = rest;
+            if prefix == "pub(in " {
+                t = t.split_once(") ").map_or(t, |(_, r)| r);
+            }
+            break;
+        }
+    }
+    for qualifier in ["const ", "async ", "unsafe ", "extern \"C\" "] {
+        t = t.strip_prefix(qualifier).unwrap_or(t);
+    }
+    let rest = t.strip_prefix("fn ")?;
+    if line.trim_end().ends_with(';') {
+        return None;
+    }
+    let end = rest.find(['(', '<']).unwrap_or(rest.len());
+    Some(&rest[..end])
+}
+
+/// Functions of the library sources (`crates/*/src`) over
+/// [`MAX_FUNCTION_LINES`] lines that [`LONG_FUNCTIONS`] does not list.
+pub(crate) fn check_function_lengths(root: &Path, files: &[std::path::PathBuf]) -> Vec<String> {
+    let mut findings = Vec::new();
+    for path in files {
+        let name = path
+            .strip_prefix(root)
+            .unwrap_or(path)
+            .to_string_lossy()
+            .replace('\\', "/");
+        if !name.contains("/src/") {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(path) else {
+            continue;
+        };
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let Some(fn_name) = declared_function(line) else {
+                continue;
+            };
+            let indent = line.len() - line.trim_start().len();
+            let close = format!("{}}}", " ".repeat(indent));
+            let Some(end) = lines[i + 1..].iter().position(|l| *l == close) else {
+                continue;
+            };
+            let length = end + 2;
+            let key = format!("{name}::{fn_name}");
+            if length > MAX_FUNCTION_LINES && !LONG_FUNCTIONS.iter().any(|(f, _)| *f == key) {
+                findings.push(format!(
+                    "{name}:{}: fn `{fn_name}` is {length} lines (over {MAX_FUNCTION_LINES}); split it by step or list it in LONG_FUNCTIONS with the reason",
+                    i + 1
+                ));
+            }
+        }
+    }
+    findings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn declarations_are_recognised() {
+        assert_eq!(
+            declared_function("    pub(crate) fn step(&mut self) {"),
+            Some("step")
+        );
+        assert_eq!(
+            declared_function("fn draw<R: Rng>(rng: &mut R) -> u8 {"),
+            Some("draw")
+        );
+        assert_eq!(
+            declared_function("    pub const fn bytes(self) -> usize {"),
+            Some("bytes")
+        );
+        assert_eq!(declared_function("    fn required(&self);"), None);
+        assert_eq!(declared_function("    let f = fn_ptr;"), None);
+    }
+
+    #[test]
+    fn a_long_function_and_a_foreign_dependency_are_found() {
+        let root = std::env::temp_dir().join(format!("tidy-structure-{}", std::process::id()));
+        let src = root.join("crates/coopnav/src");
+        std::fs::create_dir_all(&src).unwrap();
+        let body = "    let x = 1;\n".repeat(MAX_FUNCTION_LINES);
+        std::fs::write(
+            src.join("lib.rs"),
+            format!("fn long() {{\n{body}}}\nfn short() {{\n}}\n"),
+        )
+        .unwrap();
+        std::fs::write(
+            root.join("crates/coopnav/Cargo.toml"),
+            "[package]\nname = \"coopnav\"\n[dependencies]\nscenarios.workspace = true\nccg-core = { path = \"../ccg-core\" }\n[dev-dependencies]\nvehicles = \"1\"\n",
+        )
+        .unwrap();
+        let long = check_function_lengths(&root, &[src.join("lib.rs")]);
+        let layers = check_crate_layers(&root);
+        std::fs::remove_dir_all(&root).ok();
+        assert_eq!(long.len(), 1, "{long:?}");
+        assert!(long[0].contains("`long`"), "{long:?}");
+        assert_eq!(layers.len(), 1, "{layers:?}");
+        assert!(layers[0].contains("`scenarios`"), "{layers:?}");
+    }
+}

@@ -29,6 +29,13 @@ pub enum Error {
     /// Nothing arrived in time.
     #[error("timed out: {0}")]
     Timeout(String),
+    /// A certificate or key file is missing, malformed, not private, not
+    /// valid now, or of another member.
+    #[error("tls: {0}")]
+    Tls(String),
+    /// The world refused this vehicle (its configuration is not the world's).
+    #[error("refused: {0}")]
+    Refused(String),
     /// A file or a child process.
     #[error("i/o: {0}")]
     Io(#[from] std::io::Error),

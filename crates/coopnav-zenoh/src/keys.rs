@@ -8,11 +8,11 @@
 //! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, the link's verdict on the slot's frame |
 //! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, peers heard, then per slot the applied input and status |
 //!
-//! A fleet only subscribes below its own `coopnav/<fleet_id>/`: a second
-//! fleet on the same Zenoh network with another id never reaches it. A frame
-//! published on this fleet's frame keys by something of another fleet or
-//! configuration is handed to the node, which rejects it
-//! ([`coopnav::frame::RejectReason::OtherFleet`]).
+//! A fleet only subscribes below its own `coopnav/<fleet_id>/`, and Zenoh's
+//! access control ([`crate::acl`]) lets each member publish only on the
+//! keys of its role and subscribe only to what it needs. A frame that
+//! reaches a node anyway and is not of this fleet, mission and
+//! configuration is rejected by the node (its tag does not verify).
 //!
 //! Every observer of a run (the driving one and each shadow) is a fleet of
 //! its own with its own frame keys, so fleets never mix frames; the presence,
@@ -63,6 +63,18 @@ pub fn peers(fleet: u64) -> String {
 /// `coopnav/<fleet>/sense/<vehicle>`.
 pub fn sense(fleet: u64, vehicle: usize) -> String {
     format!("coopnav/{fleet}/sense/{vehicle}")
+}
+
+/// `coopnav/<fleet>/sense/*`: every vehicle's slot messages (what the world
+/// publishes).
+pub fn senses(fleet: u64) -> String {
+    format!("coopnav/{fleet}/sense/*")
+}
+
+/// `coopnav/<fleet>/shadow/*/frame/<vehicle>`: the vehicle's frames of every
+/// shadow fleet.
+pub fn shadow_frame_any(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/shadow/*/frame/{vehicle}")
 }
 
 /// `coopnav/<fleet>/input/<vehicle>`.

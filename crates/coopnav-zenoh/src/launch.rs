@@ -1,13 +1,63 @@
-//! `launch`: the world and one process per vehicle, on 127.0.0.1.
+//! `launch`: the world and one process per vehicle, on 127.0.0.1, with a
+//! certificate authority, certificates, a fleet key and a mission id made
+//! for the run.
+//!
+//! Before it starts anything, `launch` makes in a private directory (mode
+//! `0700`, removed when it ends; [`crate::pki::PrivateDir`]) a certificate
+//! authority and one certificate and key per vehicle and for the world
+//! (`rcgen`, [`crate::pki::provision`]; the authority's key stays in
+//! memory), and a random 32-byte fleet key (`fleet.key`, mode `0600`). It
+//! draws a random mission id. Every child gets the paths of its own
+//! certificate and key, of the authority's certificate and of the key file,
+//! and the mission id, on its command line: the key itself is never on a
+//! command line, in the environment or in a log.
 
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 use crate::options::RunOptions;
+use crate::pki::{self, Member, PrivateDir, TlsFiles};
+use crate::secrets::{self, CredentialArgs};
 use crate::transport;
+
+/// An attacker `launch` can start next to the fleet ([`intruder_args`]); each
+/// holds a certificate of the fleet's authority, so that its links come up
+/// and what stops it is the access control or the tags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Intruder {
+    /// Vehicle 0's certificate and a fleet key of its own: it publishes
+    /// frames of this fleet's configuration, sealed under its key, on
+    /// vehicle 0's frame key. Every node rejects them frame by frame.
+    WrongKey,
+    /// The world's certificate and no fleet key: it publishes the unsealed
+    /// end message of the first slice (`c7 03 02`) and an end sealed under a
+    /// key of its own on the last vehicle's sense key. The vehicle drops
+    /// them and runs on.
+    ForgedEnd,
+    /// A certificate of the same authority naming vehicle 0 of fleet
+    /// `F` (another fleet of the same operator) and this fleet's key: it
+    /// publishes its frames on this fleet's frame keys and subscribes to
+    /// `coopnav/**`. The access control lets nothing through either way.
+    OtherFleet(u64),
+}
+
+impl std::str::FromStr for Intruder {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Intruder, String> {
+        match s {
+            "wrong-key" => Ok(Intruder::WrongKey),
+            "forged-end" => Ok(Intruder::ForgedEnd),
+            _ => s
+                .strip_prefix("other-fleet:")
+                .and_then(|f| f.parse().ok())
+                .map(Intruder::OtherFleet)
+                .ok_or_else(|| format!("`{s}`: wrong-key, forged-end or other-fleet:F")),
+        }
+    }
+}
 
 /// What `launch` does besides the run options.
 #[derive(Debug, Clone, Default)]
@@ -28,9 +78,11 @@ pub struct LaunchOptions {
     pub slot_timeout_s: Option<f64>,
     /// Passed to the world (`--check-every`).
     pub check_every: Option<u64>,
-    /// Also start an intruder ([`intruder_args`]): a process that publishes
-    /// genuine frames of the fleet with this id on this fleet's frame keys.
-    pub intruder: Option<u64>,
+    /// Also start an intruder.
+    pub intruder: Option<Intruder>,
+    /// Vehicles started with another `n_max` (`(vehicle, n_max)`): a
+    /// misconfigured vehicle, which the world refuses.
+    pub misconfigured: Vec<(usize, usize)>,
     /// No per-slot progress lines from the world.
     pub quiet: bool,
     /// Real-time slots instead of lock-step.
@@ -47,39 +99,143 @@ fn kill(mut c: Child) {
     let _ = c.wait();
 }
 
-/// The command line of an intruder: `intrude` with the run options of fleet
-/// `other`, targeting the fleet of `run`, connected to `endpoints` (the world
-/// and every vehicle: Zenoh peers do not forward for each other, so a rogue
-/// node reaches the vehicles it has a link to).
-pub fn intruder_args(run: &RunOptions, other: u64, endpoints: &[String]) -> Vec<String> {
-    let mut args = vec!["intrude".to_string()];
-    let foreign = RunOptions {
-        fleet_id: other,
-        ..run.clone()
+/// How long the certificates of a local run are valid.
+const LOCAL_LIFETIME: Duration = Duration::from_secs(24 * 3600);
+
+/// The host names every certificate of a local run is valid for.
+fn local_hosts(_: Member) -> Vec<String> {
+    vec!["127.0.0.1".into(), "localhost".into()]
+}
+
+/// What an intruder holds and how it is started: its certificate files,
+/// its credentials and its arguments (without `--connect`).
+fn intruder_setup(
+    dir: &Path,
+    ca: &pki::Authority,
+    run: &RunOptions,
+    n: usize,
+    mission: &str,
+    intruder: Intruder,
+) -> Result<Vec<String>> {
+    let fleet = run.fleet_id;
+    let own_key = dir.join("intruder-fleet.key");
+    secrets::write_key_file(&own_key, &secrets::new_fleet_key()?)?;
+    let creds = |key: PathBuf| CredentialArgs {
+        key_file: Some(key),
+        mission: Some(mission.to_string()),
     };
-    args.extend(foreign.to_args());
+    let mut args = vec!["intrude".to_string()];
+    match intruder {
+        Intruder::WrongKey => {
+            args.extend(run.to_args());
+            args.extend(TlsFiles::in_dir(dir, fleet, Member::Vehicle(0)).to_args());
+            args.extend(creds(own_key).to_args());
+            args.extend([
+                "--mode".into(),
+                "frames".into(),
+                "--as-vehicle".into(),
+                "0".into(),
+            ]);
+        }
+        Intruder::ForgedEnd => {
+            args.extend(run.to_args());
+            args.extend(TlsFiles::in_dir(dir, fleet, Member::World).to_args());
+            args.extend(creds(own_key).to_args());
+            let last = n.saturating_sub(1).to_string();
+            args.extend(["--mode".into(), "end".into(), "--as-vehicle".into(), last]);
+        }
+        Intruder::OtherFleet(other) => {
+            let name = pki::common_name(other, Member::Vehicle(0));
+            let leaf = ca.issue(&name, &local_hosts(Member::Vehicle(0)), LOCAL_LIFETIME)?;
+            let files = TlsFiles {
+                ca: dir.join("ca.pem"),
+                cert: dir.join("intruder.pem"),
+                key: dir.join("intruder.key"),
+            };
+            pki::write_private(&files.cert, leaf.cert_pem.as_bytes())?;
+            pki::write_private(&files.key, leaf.key_pem.as_bytes())?;
+            let foreign = RunOptions {
+                fleet_id: other,
+                ..run.clone()
+            };
+            args.extend(foreign.to_args());
+            args.extend(files.to_args());
+            args.extend(creds(dir.join("fleet.key")).to_args());
+            args.extend([
+                "--mode".into(),
+                "frames".into(),
+                "--as-vehicle".into(),
+                "0".into(),
+            ]);
+            args.push("--blocked".into());
+        }
+    }
     args.extend([
         "--target-fleet".to_string(),
-        run.fleet_id.to_string(),
+        fleet.to_string(),
         "--duration".into(),
         "3600".into(),
     ]);
+    Ok(args)
+}
+
+/// The command line of an intruder of `run` connected to `endpoints` (the
+/// world and every vehicle: Zenoh peers do not forward for each other, so
+/// a rogue node reaches the processes it has a link to). Makes what it
+/// holds in `dir` (a certificate of `ca`, a key of its own).
+///
+/// # Errors
+/// As [`pki::Authority::issue`] and [`pki::write_private`].
+pub fn intruder_args(
+    dir: &Path,
+    ca: &pki::Authority,
+    run: &RunOptions,
+    n: usize,
+    mission: &str,
+    intruder: Intruder,
+    endpoints: &[String],
+) -> Result<Vec<String>> {
+    let mut args = intruder_setup(dir, ca, run, n, mission, intruder)?;
     for e in endpoints {
         args.extend(["--connect".to_string(), e.clone()]);
     }
-    args
+    Ok(args)
+}
+
+/// Prints every line of a child's output, as it comes.
+fn relay(out: impl std::io::Read + Send + 'static) {
+    std::thread::spawn(move || {
+        for l in BufReader::new(out)
+            .lines()
+            .map_while(std::result::Result::ok)
+        {
+            println!("{l}");
+        }
+    });
 }
 
 /// Starts the world, waits for it to listen, starts every vehicle (and the
-/// extra processes), relays the world's output and waits for all of them.
-/// Returns the world's exit code.
+/// intruder), relays the world's output and waits for all of them. Returns
+/// the world's exit code.
 ///
 /// # Errors
-/// A process that cannot be started, or a world that never gets ready.
+/// A process that cannot be started, certificates that cannot be made, or
+/// a world that never gets ready.
 pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     let exe = std::env::current_exe()?;
     let config = opts.run.config()?;
     let n = config.n_vehicles;
+    let fleet = config.fleet_id;
+    // This run's authority, certificates, fleet key and mission.
+    let dir = PrivateDir::new("coopnav-launch")?;
+    let ca = pki::provision(dir.path(), fleet, n, LOCAL_LIFETIME, &local_hosts)?;
+    let key_file = dir.path().join("fleet.key");
+    secrets::write_key_file(&key_file, &secrets::new_fleet_key()?)?;
+    let mission = secrets::new_mission()?.to_hex();
+    let creds = CredentialArgs {
+        key_file: Some(key_file),
+        mission: Some(mission.clone()),
+    };
     // The world's endpoint, and one per vehicle: the others connect to it
     // directly.
     let ports = transport::free_ports(n + 1)?;
@@ -90,6 +246,8 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         .collect();
     let mut world_args = vec!["world".to_string()];
     world_args.extend(opts.run.to_args());
+    world_args.extend(TlsFiles::in_dir(dir.path(), fleet, Member::World).to_args());
+    world_args.extend(creds.to_args());
     world_args.extend(["--listen".to_string(), endpoint.clone()]);
     let mut push = |k: &str, v: Option<String>| {
         if let Some(v) = v {
@@ -120,7 +278,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         world_args.push(r.clone());
     }
     println!(
-        "launch: world + {} vehicle processes on {endpoint}",
+        "launch: world + {} vehicle processes on {endpoint} (mutual TLS, mission {mission})",
         n - opts.skip.iter().filter(|&&i| i < n).count()
     );
     let mut world = Command::new(&exe)
@@ -150,30 +308,32 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             return Err(Error::Timeout("the world did not get ready".into()));
         }
     }
-    // The intruder first: it is `ready` once the world subscribes to its
-    // frames; it reaches the vehicles as they come up.
+    // The intruder first: it is `ready` once it is linked (and, unless it
+    // expects to be blocked, once someone subscribes to what it publishes);
+    // it reaches the vehicles as they come up.
     let mut extras = Vec::new();
-    let mut extra_out = Vec::new();
-    if let Some(other) = opts.intruder {
+    if let Some(intruder) = opts.intruder {
         let mut all = vec![endpoint.clone()];
         all.extend(vehicle_endpoints.iter().cloned());
-        let args = intruder_args(&opts.run, other, &all);
-        let mut c = match Command::new(&exe)
-            .args(&args)
-            .stdout(Stdio::piped())
-            .spawn()
-        {
+        let started = intruder_args(dir.path(), &ca, &opts.run, n, &mission, intruder, &all)
+            .and_then(|args| {
+                Ok(Command::new(&exe)
+                    .args(&args)
+                    .stdout(Stdio::piped())
+                    .spawn()?)
+            });
+        let mut c = match started {
             Ok(c) => c,
             Err(e) => {
                 kill(world);
-                return Err(e.into());
+                return Err(e);
             }
         };
         let ready = c.stdout.take().map(|o| {
             let mut r = BufReader::new(o);
             let mut line = String::new();
             let ok = r.read_line(&mut line).is_ok() && line.trim() == "ready";
-            extra_out.push(r);
+            relay(r);
             ok
         });
         extras.push(c);
@@ -188,6 +348,12 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     let vehicle = |i: usize, join: bool| {
         let mut args = vec!["vehicle".to_string(), "--id".into(), i.to_string()];
         args.extend(opts.run.to_args());
+        if let Some(&(_, n_max)) = opts.misconfigured.iter().find(|(v, _)| *v == i) {
+            // The last `--n-max` wins.
+            args.extend(["--n-max".to_string(), n_max.to_string()]);
+        }
+        args.extend(TlsFiles::in_dir(dir.path(), fleet, Member::Vehicle(i)).to_args());
+        args.extend(creds.to_args());
         args.extend(["--listen".to_string(), vehicle_endpoints[i].clone()]);
         args.extend(["--connect".to_string(), endpoint.clone()]);
         // One side of each vehicle pair connects (the higher id): links
@@ -207,13 +373,13 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         }
         Command::new(&exe).args(&args).stdout(Stdio::null()).spawn()
     };
-    // (vehicle, process), in start order.
-    let mut children: Vec<(usize, Child)> = Vec::new();
+    // (vehicle, process, killed by `@kill`), in start order.
+    let mut children: Vec<(usize, Child, bool)> = Vec::new();
     for i in (0..n).filter(|i| !opts.skip.contains(i)) {
         match vehicle(i, false) {
-            Ok(c) => children.push((i, c)),
+            Ok(c) => children.push((i, c, false)),
             Err(e) => {
-                for c in children.into_iter().map(|(_, c)| c).chain(extras) {
+                for c in children.into_iter().map(|(_, c, _)| c).chain(extras) {
                     kill(c);
                 }
                 kill(world);
@@ -227,17 +393,18 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
                 .and_then(|v| v.trim().parse::<usize>().ok())
         };
         if let Some(v) = control("@kill ") {
-            for (_, c) in children.iter_mut().filter(|(i, _)| *i == v) {
+            for (_, c, killed) in children.iter_mut().filter(|(i, _, _)| *i == v) {
                 // `Child::kill` is SIGKILL on Unix; an exited child is fine.
                 let _ = c.kill();
                 let _ = c.wait();
+                *killed = true;
             }
             println!("launch: vehicle {v} killed (SIGKILL)");
         } else if let Some(v) = control("@start ") {
             match vehicle(v, true) {
                 Ok(c) => {
                     println!("launch: vehicle {v} restarted (pid {})", c.id());
-                    children.push((v, c));
+                    children.push((v, c, false));
                 }
                 Err(e) => println!("launch: vehicle {v} could not be restarted: {e}"),
             }
@@ -249,13 +416,17 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     for c in extras {
         kill(c);
     }
-    drop(extra_out);
     // Vehicles exit when the world ends the run; give them a moment.
     let deadline = Instant::now() + Duration::from_secs(5);
-    for (_, mut c) in children {
+    for (i, mut c, killed) in children {
         loop {
             match c.try_wait() {
-                Ok(Some(_)) => break,
+                Ok(Some(s)) => {
+                    if !s.success() && !killed {
+                        println!("launch: vehicle {i} exited with {s}");
+                    }
+                    break;
+                }
                 Ok(None) if Instant::now() < deadline => {
                     std::thread::sleep(Duration::from_millis(50));
                 }
@@ -266,5 +437,6 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             }
         }
     }
+    drop(dir);
     Ok(status.code().unwrap_or(1))
 }

@@ -18,17 +18,33 @@
 //! expressions are per fleet and vehicle ([`keys`]); frames travel directly
 //! vehicle → vehicle, the world only telling each receiver what the simulated
 //! radio did to the slot's frame (see [`vehicle`]). Zenoh is set up for
-//! machines like ours ([`transport`]): peer mode, explicit TCP endpoints,
+//! machines like ours ([`transport`]): peer mode, explicit endpoints,
 //! multicast and gossip scouting off.
+//!
+//! # Trust
+//! Every link is mutual TLS with certificates of the fleet's authority
+//! ([`pki`], [`transport`]); Zenoh's access control lets each member
+//! publish and subscribe only on the keys of its role ([`acl`]); every
+//! frame carries a tag under the fleet key and the mission
+//! ([`coopnav::auth`]) and so does every control message, with its
+//! sender, recipient and a sequence number ([`control`]); the key and the
+//! mission id come from a private file or the environment and the command
+//! line ([`secrets`]); a vehicle whose configuration is not the world's is
+//! refused. `launch` makes all of it for a local run ([`launch`]).
 //!
 //! Zenoh stays out of the dependency graph of `ccg-core`, `ccg-reduce` and
 //! `coopnav`: only this crate depends on it.
 
+pub mod acl;
+pub mod control;
 pub mod error;
 pub mod keys;
 pub mod launch;
 pub mod options;
+pub mod pki;
 pub mod procstat;
+pub mod secrets;
+pub mod tools;
 pub mod transport;
 pub mod vehicle;
 pub mod wire;

@@ -1,43 +1,57 @@
 //! `coopnav-zenoh`: the fleet over Zenoh, one process per vehicle.
 //!
 //! ```text
-//! coopnav-zenoh launch  [run options] [--skip I]... [--log F] [--summary F] [--result F]
-//! coopnav-zenoh world   [run options] --listen tcp/HOST:PORT [--log F] [--summary F] [--result F]
-//! coopnav-zenoh vehicle --id I [run options] --listen tcp/HOST:PORT --connect EP...
-//! coopnav-zenoh intrude [run options of the intruder] --target-fleet F --connect EP
+//! coopnav-zenoh launch    [run options] [--skip I]... [--log F] [--summary F] [--result F]
+//! coopnav-zenoh world     [run options] [security] --listen tls/HOST:PORT [--log F] …
+//! coopnav-zenoh vehicle   --id I [run options] [security] --listen tls/HOST:PORT --connect EP...
+//! coopnav-zenoh intrude   [run options of the intruder] [security] --target-fleet F --connect EP
+//! coopnav-zenoh provision --dir DIR --fleet-id F --vehicles N [--host MEMBER=HOST]...
+//! coopnav-zenoh mission
 //! run options: --config auv|drone|FILE --variant ccg|cz|noncoop[,…]... --seed S --steps K
 //!              --loss P --loss-tolerant --n-max N --fleet-id F
+//! security:    --tls-ca FILE --tls-cert FILE --tls-key FILE --key-file FILE --mission HEX
+//!              (or the fleet key in COOPNAV_FLEET_KEY instead of --key-file)
 //! (the observers: the file's `variants` or `--variant`'s, the first driving,
 //! the others shadow fleets)
 //! ```
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use coopnav::sim::Restart;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
-use coopnav_zenoh::{Args, VehicleOptions, World, WorldOptions, keys, run_vehicle, transport};
-use zenoh::Wait;
+use coopnav_zenoh::pki::Member;
+use coopnav_zenoh::{Args, VehicleOptions, World, WorldOptions, run_vehicle, secrets, tools};
 
 type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
-const USAGE: &str = "usage: coopnav-zenoh <launch|world|vehicle|intrude> [options]
-  launch   [run options] [--skip I]... [--log FILE] [--summary FILE] [--result FILE] [--quiet]
-           [--join-timeout S] [--slot-timeout S] [--check-every K] [--intruder FLEET_ID]
-           [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
-  world    [run options] --listen tcp/HOST:PORT [--log FILE] [--summary FILE] [--result FILE]
-           [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet] [--realtime]
-           [--restart I:DOWN:UP]...
-  vehicle  --id I [run options] [--listen tcp/HOST:PORT] --connect EP [--connect EP]...
-           [--idle-timeout S] [--frame-timeout S] [--join]
-           (connect to the world and to the listen endpoints of the lower ids)
-  intrude  [run options of the intruder] --target-fleet F --connect EP [--duration S]
+const USAGE: &str =
+    "usage: coopnav-zenoh <launch|world|vehicle|intrude|provision|mission> [options]
+  launch    [run options] [--skip I]... [--log FILE] [--summary FILE] [--result FILE] [--quiet]
+            [--join-timeout S] [--slot-timeout S] [--check-every K]
+            [--intruder wrong-key|forged-end|other-fleet:F] [--vehicle-n-max I:N]...
+            [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
+            (makes a certificate authority, the certificates, a fleet key and a mission id)
+  world     [run options] [security] --listen tls/HOST:PORT [--log FILE] [--summary FILE]
+            [--result FILE] [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
+            [--realtime] [--restart I:DOWN:UP]...
+  vehicle   --id I [run options] [security] [--listen tls/HOST:PORT] --connect EP [--connect EP]...
+            [--idle-timeout S] [--frame-timeout S] [--join]
+            (connect to the world and to the listen endpoints of the lower ids)
+  intrude   [run options of the intruder] [security] --target-fleet F --connect EP...
+            [--mode frames|end] [--as-vehicle I] [--blocked] [--duration S]
+  provision --dir DIR --fleet-id F --vehicles N [--host world=HOST] [--host I=HOST]... [--days D]
+            (a new directory: ca.pem, ca.key, a certificate and key per member, fleet.key)
+  mission   (prints a fresh random mission id)
 run options: --config auv|drone|FILE --variant ccg|cz|noncoop[,...]... --seed S --steps K
              --loss P --loss-tolerant --n-max N --fleet-id F
              (FILE: a scenarios TOML file; auv and drone are its built-in ones;
              observers: the file's variants or --variant's, the first driving,
-             the others shadow fleets on the same trajectory)";
+             the others shadow fleets on the same trajectory)
+security:    --tls-ca FILE --tls-cert FILE --tls-key FILE (mutual TLS on every link)
+             --key-file FILE (the fleet key, 64 hex digits, mode 0600; or COOPNAV_FLEET_KEY)
+             --mission HEX (32 hex digits, the same for every process of a mission)";
 
 fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
     let s: f64 = a.get(name)?.unwrap_or(default);
@@ -69,11 +83,13 @@ fn world(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let listen = a.all("--listen");
     if listen.is_empty() {
-        return Err("world needs --listen tcp/127.0.0.1:PORT".into());
+        return Err("world needs --listen tls/127.0.0.1:PORT".into());
     }
+    let security = a.security(run.fleet_id, Member::World)?;
     let opts = WorldOptions {
         run,
         listen,
+        security,
         join_timeout: seconds(&mut a, "--join-timeout", 30.0)?,
         slot_timeout: seconds(&mut a, "--slot-timeout", 60.0)?,
         realtime: a.flag("--realtime"),
@@ -101,14 +117,17 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let connect = a.all("--connect");
     if connect.is_empty() {
-        return Err("vehicle needs --connect tcp/HOST:PORT".into());
+        return Err("vehicle needs --connect tls/HOST:PORT".into());
     }
+    let security = a.security(run.fleet_id, Member::Vehicle(id))?;
     let opts = VehicleOptions {
         listen: a.all("--listen"),
         connect,
         idle_timeout: seconds(&mut a, "--idle-timeout", 120.0)?,
         frame_timeout: seconds(&mut a, "--frame-timeout", 10.0)?,
         launch: None,
+        tls: security.tls,
+        credentials: security.credentials,
     };
     let join = a.flag("--join");
     a.finish()?;
@@ -147,6 +166,14 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
         slot_timeout_s: a.get("--slot-timeout")?,
         check_every: a.get("--check-every")?,
         intruder: a.get("--intruder")?,
+        misconfigured: a
+            .all("--vehicle-n-max")
+            .iter()
+            .map(|s| {
+                let (v, n) = s.split_once(':').ok_or("--vehicle-n-max I:N")?;
+                Ok((v.parse()?, n.parse()?))
+            })
+            .collect::<Result<_, BoxError>>()?,
         quiet: a.flag("--quiet"),
         realtime: a.flag("--realtime"),
         restarts: a.all("--restart"),
@@ -160,48 +187,11 @@ fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
     })
 }
 
-/// Publishes a genuine frame of another fleet (the run options' fleet id) on
-/// the target fleet's frame key of vehicle 0: once as soon as someone
-/// subscribes (then prints `ready`), then every 50 ms, to every peer it is
-/// connected to.
-fn intrude(mut a: Args) -> Result<(), BoxError> {
-    let run = a.run_options()?;
-    let target: u64 = a
-        .get("--target-fleet")?
-        .ok_or("intrude needs --target-fleet F")?;
-    let connect = a.all("--connect");
-    let duration = seconds(&mut a, "--duration", 30.0)?;
+/// Prints a fresh mission id (not a secret).
+fn mission(a: &Args) -> Result<ExitCode, BoxError> {
     a.finish()?;
-    let mut node = coopnav::Node::new(0, run.config()?)?;
-    let out = node.step(coopnav::SlotInput {
-        k: 1,
-        ..coopnav::SlotInput::default()
-    })?;
-    let frame = out
-        .broadcast
-        .ok_or("the intruder's node did not broadcast")?;
-    let session = transport::open(&[], &connect)?;
-    let key = keys::frame(target, 0);
-    let publisher = session
-        .declare_publisher(key)
-        .congestion_control(zenoh::qos::CongestionControl::Block)
-        .wait()?;
-    // Wait until the target fleet's world subscribes, so that the first
-    // frame is surely received (`launch` starts the vehicles after `ready`).
-    let end = Instant::now() + duration;
-    while !publisher.matching_status().wait()?.matching() {
-        if Instant::now() > end {
-            return Err("nobody subscribes to the target fleet's frames".into());
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    publisher.put(frame.clone()).wait()?;
-    println!("ready");
-    while Instant::now() < end {
-        std::thread::sleep(Duration::from_millis(50));
-        publisher.put(frame.clone()).wait()?;
-    }
-    Ok(())
+    println!("{}", secrets::new_mission()?.to_hex());
+    Ok(ExitCode::SUCCESS)
 }
 
 fn main() -> ExitCode {
@@ -221,7 +211,13 @@ fn main() -> ExitCode {
         "launch" => do_launch(args),
         "world" => world(args).map(|()| ExitCode::SUCCESS),
         "vehicle" => vehicle(args).map(|()| ExitCode::SUCCESS),
-        "intrude" => intrude(args).map(|()| ExitCode::SUCCESS),
+        "intrude" => tools::intrude(args)
+            .map(|()| ExitCode::SUCCESS)
+            .map_err(BoxError::from),
+        "provision" => tools::provision(args)
+            .map(|()| ExitCode::SUCCESS)
+            .map_err(BoxError::from),
+        "mission" => mission(&args),
         "help" | "--help" | "-h" => {
             println!("{USAGE}");
             Ok(ExitCode::SUCCESS)

@@ -19,6 +19,8 @@ use scenarios::config::{LinkMode, Source, VariantName};
 use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
+use crate::pki::{Member, TlsFiles, TlsIdentity, common_name};
+use crate::secrets::{CredentialArgs, Security};
 
 /// Everything that defines a run. The world and every vehicle must be given
 /// the same options: each derives the fleet configuration from them (a real
@@ -180,6 +182,12 @@ impl RunOptions {
         }
         let mut fleet = cfg.run_fleet_config(variant).map_err(bad)?;
         fleet.fleet_id = self.fleet_id;
+        if fleet.n_vehicles > crate::control::MAX_VEHICLES {
+            return Err(Error::Args(format!(
+                "the Zenoh transport addresses at most {} vehicles",
+                crate::control::MAX_VEHICLES
+            )));
+        }
         fleet.validate().map_err(|e| Error::Args(e.to_string()))?;
         Ok(Resolved {
             scenario: cfg,
@@ -245,7 +253,13 @@ pub struct Args {
 }
 
 /// Flags that take no value.
-const FLAGS: &[&str] = &["--loss-tolerant", "--realtime", "--quiet", "--join"];
+const FLAGS: &[&str] = &[
+    "--loss-tolerant",
+    "--realtime",
+    "--quiet",
+    "--join",
+    "--blocked",
+];
 
 impl Args {
     /// Splits `args` (without the program name and subcommand).
@@ -348,6 +362,54 @@ impl Args {
             n_max: self.get("--n-max")?,
             fleet_id: self.get("--fleet-id")?.unwrap_or(d.fleet_id),
         })
+    }
+
+    /// The TLS files (`--tls-ca`, `--tls-cert`, `--tls-key`), all three or
+    /// none.
+    ///
+    /// # Errors
+    /// [`Error::Args`] when only some are given.
+    pub fn tls_files(&mut self) -> Result<Option<TlsFiles>> {
+        let ca = self.get("--tls-ca")?;
+        let cert = self.get("--tls-cert")?;
+        let key = self.get("--tls-key")?;
+        match (ca, cert, key) {
+            (Some(ca), Some(cert), Some(key)) => Ok(Some(TlsFiles { ca, cert, key })),
+            (None, None, None) => Ok(None),
+            _ => Err(Error::Args(
+                "give all of --tls-ca FILE --tls-cert FILE --tls-key FILE".into(),
+            )),
+        }
+    }
+
+    /// Where the fleet key and the mission id come from (`--key-file`,
+    /// `--mission`; see [`crate::secrets`]).
+    ///
+    /// # Errors
+    /// [`Error::Args`] for a value that does not parse.
+    pub fn credential_args(&mut self) -> Result<CredentialArgs> {
+        Ok(CredentialArgs {
+            key_file: self.get("--key-file")?,
+            mission: self.get("--mission")?,
+        })
+    }
+
+    /// The security of a fleet member: its TLS identity (the files must name
+    /// `member` of fleet `fleet`) and its credentials.
+    ///
+    /// # Errors
+    /// [`Error::Args`] for missing options, [`Error::Tls`] for a certificate
+    /// of another member or a key file others may read; as
+    /// [`CredentialArgs::load`].
+    pub fn security(&mut self, fleet: u64, member: Member) -> Result<Security> {
+        let files = self.tls_files()?.ok_or_else(|| {
+            Error::Args(
+                "every link is TLS: give --tls-ca FILE --tls-cert FILE --tls-key FILE".into(),
+            )
+        })?;
+        let tls = TlsIdentity::load(&files, &common_name(fleet, member))?;
+        let credentials = self.credential_args()?.load()?;
+        Ok(Security { tls, credentials })
     }
 
     /// Fails on any option that was not asked for.

@@ -1,17 +1,31 @@
-//! Zenoh set-up for machines like ours: peer mode, explicit TCP endpoints,
+//! Zenoh set-up for machines like ours: peer mode, explicit TLS endpoints,
 //! multicast and gossip scouting off (multicast discovery on loopback is
 //! unreliable, and the defaults would listen on every interface).
+//!
+//! # Every link is mutual TLS
+//! Endpoints are `tls/HOST:PORT` only (`zenoh` is built with
+//! `transport_tls` and without `transport_tcp`). Both ends of a link
+//! present a certificate signed by the fleet's authority and check the
+//! other's (`enable_mtls`); a connecting end also checks that the
+//! listener's certificate names the host it dialled
+//! (`verify_name_on_connect`), and a link is closed when a certificate on it
+//! expires (`close_link_on_expiration`). TLS 1.3 only (Zenoh's choice with
+//! mTLS). The certificates are passed in memory (`*_base64`), never in a
+//! configuration file. On top, every process runs the fleet's access
+//! control ([`crate::acl`]).
 
 use std::sync::mpsc;
 
+use base64::Engine;
 use zenoh::qos::CongestionControl;
 use zenoh::{Config, Session, Wait};
 
 use crate::error::{Error, Result};
+use crate::pki::TlsIdentity;
 
-/// `tcp/127.0.0.1:<port>`.
+/// `tls/127.0.0.1:<port>`.
 pub fn loopback_endpoint(port: u16) -> String {
-    format!("tcp/127.0.0.1:{port}")
+    format!("tls/127.0.0.1:{port}")
 }
 
 /// A free TCP port on 127.0.0.1 (bound on port 0 and released: another
@@ -37,35 +51,64 @@ pub fn free_ports(n: usize) -> Result<Vec<u16>> {
 }
 
 fn check_endpoint(e: &str) -> Result<()> {
-    let rest = e
-        .strip_prefix("tcp/")
-        .ok_or_else(|| Error::Args(format!("endpoint `{e}` is not tcp/HOST:PORT")))?;
-    let (host, port) = rest
-        .rsplit_once(':')
-        .ok_or_else(|| Error::Args(format!("endpoint `{e}` has no port")))?;
-    if host.is_empty() || port.parse::<u16>().is_err() || e.contains(['"', '\\']) {
-        return Err(Error::Args(format!("endpoint `{e}` is not tcp/HOST:PORT")));
+    let bad = || Error::Args(format!("endpoint `{e}` is not tls/HOST:PORT"));
+    let rest = e.strip_prefix("tls/").ok_or_else(bad)?;
+    let (host, port) = rest.rsplit_once(':').ok_or_else(bad)?;
+    if host.is_empty() || port.parse::<u16>().is_err() || e.contains(['"', '\\', '#', '?']) {
+        return Err(bad());
     }
     Ok(())
 }
 
+fn base64_of(pem: &str) -> String {
+    base64::engine::general_purpose::STANDARD.encode(pem)
+}
+
 /// A peer-mode configuration that listens on `listen` and connects to
-/// `connect` (both `tcp/HOST:PORT`), with multicast and gossip scouting off.
+/// `connect` (both `tls/HOST:PORT`), with multicast and gossip scouting off,
+/// mutual TLS with `tls` on every link and the access control `acl` (a
+/// Zenoh `access_control` section, [`crate::acl::fleet_acl`]; `None` only
+/// for the tests' attackers).
 ///
 /// # Errors
 /// [`Error::Args`] for a malformed endpoint, [`Error::Zenoh`] if zenoh rejects
-/// the configuration.
-pub fn peer_config(listen: &[String], connect: &[String]) -> Result<Config> {
+/// the configuration (the message never contains a key).
+pub fn peer_config(
+    listen: &[String],
+    connect: &[String],
+    tls: &TlsIdentity,
+    acl: Option<&serde_json::Value>,
+) -> Result<Config> {
     for e in listen.iter().chain(connect) {
         check_endpoint(e)?;
     }
-    let json = format!(
-        r#"{{ mode: "peer",
-            listen: {{ endpoints: {listen:?} }},
-            connect: {{ endpoints: {connect:?} }},
-            scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: false }} }} }}"#
-    );
-    Config::from_json5(&json).map_err(Error::zenoh)
+    let plain = serde_json::json!({
+        "mode": "peer",
+        "listen": { "endpoints": listen },
+        "connect": { "endpoints": connect },
+        "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
+        "access_control": acl.cloned().unwrap_or_else(|| serde_json::json!({ "enabled": false })),
+    });
+    let mut config = Config::from_json5(&plain.to_string()).map_err(Error::zenoh)?;
+    // JSON5 values; base64 needs no escaping inside a string.
+    let b64 = |pem: &str| format!("\"{}\"", base64_of(pem));
+    let settings = [
+        ("enable_mtls", "true".to_string()),
+        ("verify_name_on_connect", "true".to_string()),
+        ("close_link_on_expiration", "true".to_string()),
+        ("root_ca_certificate_base64", b64(&tls.ca_pem)),
+        ("listen_certificate_base64", b64(&tls.cert_pem)),
+        ("listen_private_key_base64", b64(&tls.key_pem)),
+        ("connect_certificate_base64", b64(&tls.cert_pem)),
+        ("connect_private_key_base64", b64(&tls.key_pem)),
+    ];
+    for (key, value) in settings {
+        config
+            .insert_json5(&format!("transport/link/tls/{key}"), &value)
+            // Zenoh's message names the setting, not its value.
+            .map_err(|e| Error::Zenoh(format!("transport/link/tls/{key}: {e}")))?;
+    }
+    Ok(config)
 }
 
 /// Opens a peer session (see [`peer_config`]).
@@ -73,8 +116,13 @@ pub fn peer_config(listen: &[String], connect: &[String]) -> Result<Config> {
 /// # Errors
 /// As [`peer_config`], or [`Error::Zenoh`] if the session cannot be opened
 /// (a port already taken, say).
-pub fn open(listen: &[String], connect: &[String]) -> Result<Session> {
-    zenoh::open(peer_config(listen, connect)?)
+pub fn open(
+    listen: &[String],
+    connect: &[String],
+    tls: &TlsIdentity,
+    acl: Option<&serde_json::Value>,
+) -> Result<Session> {
+    zenoh::open(peer_config(listen, connect, tls, acl)?)
         .wait()
         .map_err(Error::zenoh)
 }
@@ -132,10 +180,29 @@ mod tests {
 
     #[test]
     fn endpoints_are_checked() {
-        assert!(peer_config(&["tcp/127.0.0.1:7447".into()], &[]).is_ok());
-        assert!(peer_config(&["udp/127.0.0.1:7447".into()], &[]).is_err());
-        assert!(peer_config(&[], &["tcp/127.0.0.1".into()]).is_err());
-        assert!(peer_config(&[], &["tcp/127.0.0.1:99999".into()]).is_err());
-        assert!(peer_config(&[], &["tcp/\"x:1".into()]).is_err());
+        let ca = crate::pki::Authority::new("test", std::time::Duration::from_secs(60)).unwrap();
+        let leaf = ca
+            .issue(
+                "w",
+                &["127.0.0.1".into()],
+                std::time::Duration::from_secs(60),
+            )
+            .unwrap();
+        let tls = TlsIdentity::from_leaf(&ca.cert_pem(), &leaf, "w");
+        let acl = crate::acl::fleet_acl(0, 2);
+        let config = |l: &[&str], c: &[&str]| {
+            let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+            peer_config(&s(l), &s(c), &tls, Some(&acl))
+        };
+        let c = config(&["tls/127.0.0.1:7447"], &[]).unwrap();
+        // The private key is not in what the configuration shows.
+        let secret = &base64_of(&leaf.key_pem)[40..80];
+        assert!(!format!("{c:?}").contains(secret) && !c.to_string().contains(secret));
+        assert!(config(&["tls/host.example:7447"], &[]).is_ok());
+        assert!(config(&["tcp/127.0.0.1:7447"], &[]).is_err());
+        assert!(config(&["udp/127.0.0.1:7447"], &[]).is_err());
+        assert!(config(&[], &["tls/127.0.0.1"]).is_err());
+        assert!(config(&[], &["tls/127.0.0.1:99999"]).is_err());
+        assert!(config(&[], &["tls/\"x:1"]).is_err());
     }
 }

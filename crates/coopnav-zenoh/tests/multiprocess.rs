@@ -280,28 +280,116 @@ fn the_whole_link_model_is_reproduced() {
     let run = launch("link", &opts, &[]);
     assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
     assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+    // A corrupted frame fails its tag.
     assert!(
-        run.summary.events.rejected_other > 0,
-        "nothing corrupted or late"
+        run.summary.events.rejected_authentication > 0,
+        "nothing corrupted: {:?}",
+        run.summary.events
     );
     assert_eq!(run.summary.containment_outside, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
-fn frames_of_another_fleet_are_rejected_not_applied() {
-    let opts = auv(8);
-    let run = launch("intruder", &opts, &["--intruder", "2"]);
+fn a_certificate_of_another_fleet_reaches_no_node() {
+    // An intruder with a certificate of the fleet's own authority that
+    // names vehicle 0 of fleet 2, this fleet's key and mission, publishing
+    // fleet 2's frames on fleet 0's frame key and subscribed to everything:
+    // its TLS links come up, the access control drops everything on them.
+    let opts = auv(6);
+    let run = launch("other-fleet", &opts, &["--intruder", "other-fleet:2"]);
     assert!(
-        run.summary.events.rejected_other_fleet > 0,
-        "no foreign frame reached a node: {:?}",
-        run.summary
+        !run.stdout.contains("intruder: has received"),
+        "the intruder received samples: {}",
+        run.stdout
     );
-    // Nothing of them was applied: the run is the in-process one, bit for
-    // bit, but for the count of rejected frames.
+    // The world, subscribed to every frame key, saw the fleet's own six.
+    assert_eq!(run.summary.frames_published, 6);
+    assert_eq!(run.summary.events.rejected_authentication, 0);
+    assert_eq!(run.summary.events.rejected_other, 0);
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+    assert_eq!(run.summary.containment_outside, 0);
+}
+
+#[test]
+fn a_member_with_a_wrong_key_is_rejected_frame_by_frame() {
+    // An intruder holding vehicle 0's certificate (it passes TLS and the
+    // access control) but another fleet key, publishing frames of this
+    // fleet's configuration under its key on vehicle 0's frame key every
+    // 50 ms: every node rejects every one of them (the tag), and nothing of
+    // them counts: the run is the in-process one, bit for bit, but for the
+    // count of rejected frames.
+    let opts = auv(8);
+    let run = launch("wrong-key", &opts, &["--intruder", "wrong-key"]);
+    let s = &run.summary;
+    assert!(s.events.rejected_authentication > 0, "{s:?}");
+    for v in 0..4 {
+        let rejected: u32 = run
+            .records
+            .iter()
+            .flat_map(|r| r.vehicles.iter().filter(|x| x.vehicle == v))
+            .map(|x| x.events.rejected_authentication)
+            .sum();
+        assert!(rejected > 0, "vehicle {v} saw no forged frame");
+    }
+    assert_eq!(s.synchronized_slots, 8);
     assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
     assert_same_run(&run.result, &scenarios_run(&opts), &["link", "counters"]);
+    assert_eq!(s.containment_outside, 0);
+}
+
+#[test]
+fn a_forged_end_does_not_stop_a_vehicle() {
+    // An intruder with the world's certificate but no fleet key publishes
+    // the unsealed end of the first slice (`c7 03 02`) and an end sealed
+    // under a key of its own on vehicle 3's sense key every 50 ms. Vehicle
+    // 3 drops them and runs to the end.
+    let opts = auv(8);
+    let run = launch("forged-end", &opts, &["--intruder", "forged-end"]);
+    let s = &run.summary;
+    assert!(s.lost.is_empty(), "{s:?}");
+    assert!(
+        run.records
+            .iter()
+            .all(|r| r.vehicles.iter().any(|v| v.vehicle == 3)),
+        "vehicle 3 stopped reporting"
+    );
+    assert!(s.vehicle_control_rejected > 0, "{s:?}");
+    assert_eq!(s.processes.len(), 5, "a vehicle did not say bye");
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
+    assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+}
+
+#[test]
+fn a_vehicle_with_another_n_max_is_refused() {
+    // Vehicle 3 is started with n_max 5 instead of 6: the world refuses it
+    // (it is no member of the run), its process exits with an error, and
+    // the others run as with a vehicle that never starts.
+    let opts = RunOptions {
+        loss_tolerant: true,
+        ..auv(6)
+    };
+    let run = launch("refused", &opts, &["--vehicle-n-max", "3:5"]);
+    assert_eq!(run.summary.refused, vec![3]);
+    assert_eq!(run.summary.started, vec![0, 1, 2]);
+    assert_eq!(run.summary.never_started, vec![3]);
+    assert!(run.stdout.contains("vehicle 3 refused"), "{}", run.stdout);
+    assert!(
+        run.stdout
+            .contains("launch: vehicle 3 exited with exit status: 1"),
+        "{}",
+        run.stdout
+    );
     assert_eq!(run.summary.containment_outside, 0);
+    let never = Restart {
+        vehicle: 3,
+        down_from: 1,
+        up_at: None,
+        own_radius: 1.0,
+        area: ([0.0, 0.0], 100.0),
+    };
+    assert_same(&over_zenoh(&run.records), &in_process(&opts, vec![never]));
 }
 
 #[test]

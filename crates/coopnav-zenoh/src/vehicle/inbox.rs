@@ -5,6 +5,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use coopnav::FleetConfig;
+use coopnav::auth::{Credentials, FrameAuth};
 use coopnav::frame::RejectReason;
 
 use crate::error::{Error, Result};
@@ -12,21 +13,22 @@ use crate::keys;
 use crate::transport::Received;
 use crate::wire::{Delivery, FrameVerdict};
 
-/// Is `bytes` a frame of this fleet (so that only the link verdict may
-/// deliver it), as far as the node's own checks tell?
-fn of_this_fleet(config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
+/// Is `bytes` an authentic frame of this fleet, mission and configuration
+/// (so that only the link verdict may deliver it), as far as the node's own
+/// checks tell? Anything else (not a frame, or a tag that does not verify)
+/// goes to the node at once, which rejects it.
+fn of_this_fleet(auth: &FrameAuth, config: &FleetConfig, k: u64, bytes: &[u8]) -> bool {
     !matches!(
-        coopnav::frame::decode(config, k, bytes),
-        Err(RejectReason::Length(_)
-            | RejectReason::Header(_)
-            | RejectReason::Checksum { .. }
-            | RejectReason::OtherFleet { .. })
+        coopnav::frame::decode(auth, config, k, bytes),
+        Err(RejectReason::Length(_) | RejectReason::Header(_) | RejectReason::Authentication)
     )
 }
 
 /// One observer fleet's frames at one vehicle.
 pub(super) struct FrameInbox {
     config: FleetConfig,
+    /// The fleet's frame keys (this mission, this configuration).
+    auth: FrameAuth,
     vehicle: usize,
     rx: mpsc::Receiver<Received>,
     /// Frames received and not used yet: `(sender key, bytes)`.
@@ -40,10 +42,12 @@ pub(super) struct FrameInbox {
 impl FrameInbox {
     pub(super) fn new(
         config: FleetConfig,
+        credentials: &Credentials,
         vehicle: usize,
         rx: mpsc::Receiver<Received>,
     ) -> FrameInbox {
         FrameInbox {
+            auth: FrameAuth::new(credentials, &config),
             config,
             vehicle,
             rx,
@@ -107,11 +111,17 @@ impl FrameInbox {
         self.take_frames(None)?;
         if let Some(v) = verdict.filter(|v| v.delivery != Delivery::Lost) {
             let deadline = Instant::now() + frame_timeout;
-            let is_it = |(from, b): &(Option<usize>, Vec<u8>)| {
-                *from == Some(v.sender) && crate::wire::frame_crc(b) == Some(v.crc)
-            };
+            // The broadcaster's frame the verdict names, and an authentic
+            // one: a forged frame that copies the genuine one's last bytes
+            // never takes its place (it goes to the node, which rejects it).
             loop {
-                if let Some(pos) = self.pending.iter().position(is_it) {
+                let (auth, config) = (&self.auth, &self.config);
+                let found = self.pending.iter().position(|(from, b)| {
+                    *from == Some(v.sender)
+                        && crate::wire::frame_crc(b) == Some(v.crc)
+                        && of_this_fleet(auth, config, k, b)
+                });
+                if let Some(pos) = found {
                     let (_, mut bytes) = self.pending.remove(pos);
                     match v.delivery {
                         Delivery::OnTime => received.push(bytes),
@@ -139,13 +149,13 @@ impl FrameInbox {
         }
         // Not this fleet's: to the node, which rejects it. This fleet's
         // frames of this or earlier slots the link did not deliver: dropped.
-        let config = &self.config;
+        let (auth, config) = (&self.auth, &self.config);
         let mut keep = Vec::new();
         for (from, bytes) in std::mem::take(&mut self.pending) {
-            if !of_this_fleet(config, k, &bytes) {
+            if !of_this_fleet(auth, config, k, &bytes) {
                 received.push(bytes);
             } else if matches!(
-                coopnav::frame::decode(config, k, &bytes),
+                coopnav::frame::decode(auth, config, k, &bytes),
                 Err(RejectReason::Future { .. })
             ) {
                 keep.push((from, bytes));

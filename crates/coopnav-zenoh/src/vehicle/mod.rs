@@ -38,21 +38,18 @@
 //! the run (and lets a restarted vehicle rejoin) once every live vehicle hears
 //! every other.
 
-use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
-use coopnav::{FleetConfig, JoinPrior, Node, SlotInput};
-use zenoh::{Session, Wait};
+use coopnav::auth::Credentials;
+use coopnav::{FleetConfig, Node, SlotInput};
 
 use crate::error::{Error, Result};
-use crate::transport::{self, Received};
-use crate::wire::{EventCounts, FaultNote, SlotTick, ToVehicle, ToWorld, VehicleReport};
-use crate::{keys, procstat};
+use crate::pki::TlsIdentity;
+use crate::wire::{EventCounts, FaultNote, SlotTick, VehicleReport};
 
 mod inbox;
-use inbox::FrameInbox;
+mod link;
+pub use link::ZenohVehicleLink;
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
 /// slot, and the frames delivered in it.
@@ -256,6 +253,10 @@ pub struct VehicleOptions {
     /// Everyone's inputs over slot 0 → 1 when the fleet launches at the
     /// reference velocity ([`coopnav::sim::SimSetup::launch`]).
     pub launch: Option<Vec<[f64; 2]>>,
+    /// The vehicle's certificate, its key and the authority it trusts.
+    pub tls: TlsIdentity,
+    /// The fleet key and the mission (frames and control messages).
+    pub credentials: Credentials,
 }
 
 /// This process's incarnation id: its process id mixed with the clock, never
@@ -267,310 +268,15 @@ fn incarnation() -> u32 {
     (std::process::id().rotate_left(16) ^ nanos).max(1)
 }
 
-/// The fingerprint a vehicle says hello with: the frame fingerprint
-/// ([`coopnav::frame::fingerprint`]) of the driving fleet's configuration,
-/// mixed with the shadow fleets' (so that the world also notices a vehicle
-/// started with other observers); without shadows, the driving one's.
-pub fn observers_fingerprint(configs: &[FleetConfig]) -> u32 {
+/// The fingerprints a vehicle says hello with: the 64-bit configuration
+/// fingerprint ([`coopnav::auth::config_fingerprint`]) of each of its
+/// observer fleets, the driving one first, so that the world also refuses a
+/// vehicle started with other observers.
+pub fn fingerprints(configs: &[FleetConfig]) -> Vec<u64> {
     configs
         .iter()
-        .fold(0, |h, c| h.rotate_left(7) ^ coopnav::frame::fingerprint(c))
-}
-
-/// The vehicle's Zenoh side: its session to the world and the other
-/// vehicles, the frames it received, its presence.
-pub struct ZenohVehicleLink {
-    session: Session,
-    vehicle: usize,
-    fleet: u64,
-    fingerprint: u32,
-    rx: mpsc::Receiver<Received>,
-    /// Per observer fleet (`[0]` the driving one), its frames.
-    inboxes: Vec<FrameInbox>,
-    _subs: Vec<zenoh::pubsub::Subscriber<()>>,
-    heard: Arc<Mutex<BTreeMap<usize, u32>>>,
-    stop: Arc<AtomicBool>,
-    pinger: Option<std::thread::JoinHandle<()>>,
-    greeted: bool,
-    incarnation: u32,
-    opts: VehicleOptions,
-    /// Payload bytes published (frames, reports, pings).
-    pub bytes_out: u64,
-}
-
-impl ZenohVehicleLink {
-    /// Opens a peer session (listening on `opts.listen`, connected to
-    /// `opts.connect`), subscribes to its sense key, the frames of every
-    /// observer fleet of `configs` (`[0]` the driving one) and the presence
-    /// pings, and starts pinging.
-    ///
-    /// # Errors
-    /// [`Error::Zenoh`] or [`Error::Args`] from [`transport::open`]; no
-    /// configuration at all.
-    pub fn connect(
-        vehicle: usize,
-        configs: &[FleetConfig],
-        opts: VehicleOptions,
-    ) -> Result<ZenohVehicleLink> {
-        let config = configs
-            .first()
-            .ok_or_else(|| Error::Args("a vehicle needs an observer".into()))?;
-        let fleet = config.fleet_id;
-        let fingerprint = observers_fingerprint(configs);
-        let session = transport::open(&opts.listen, &opts.connect)?;
-        let (tx, rx) = mpsc::channel();
-        let mut subs = vec![transport::subscribe(
-            &session,
-            &keys::sense(fleet, vehicle),
-            tx,
-        )?];
-        // Frames before pings: a peer that hears our pings knows our frame
-        // subscriptions too.
-        let mut inboxes = Vec::with_capacity(configs.len());
-        for (f, c) in configs.iter().enumerate() {
-            let (ftx, frames_rx) = mpsc::channel();
-            subs.push(transport::subscribe(
-                &session,
-                &keys::observer_frames(fleet, f),
-                ftx,
-            )?);
-            inboxes.push(FrameInbox::new(c.clone(), vehicle, frames_rx));
-        }
-        let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
-        let me = incarnation();
-        {
-            let heard = Arc::clone(&heard);
-            let s = session.clone();
-            let report_key = keys::input(fleet, vehicle);
-            let sub = session
-                .declare_subscriber(keys::peers(fleet))
-                .callback(move |sample| {
-                    let from = keys::vehicle_of(sample.key_expr().as_str());
-                    let bytes = sample.payload().to_bytes();
-                    let (Some(j), Ok(p)) = (from, <[u8; 4]>::try_from(&bytes[..])) else {
-                        return;
-                    };
-                    let peer = u32::from_le_bytes(p);
-                    if j == vehicle {
-                        return;
-                    }
-                    let snapshot = {
-                        let Ok(mut h) = heard.lock() else { return };
-                        if h.insert(j, peer) == Some(peer) {
-                            return;
-                        }
-                        h.iter().map(|(&v, &p)| (v, p)).collect()
-                    };
-                    let msg = ToWorld::Heard {
-                        vehicle,
-                        heard: snapshot,
-                    };
-                    // Best effort: the next hello or report carries it too.
-                    let _ = transport::put(&s, &report_key, msg.encode());
-                })
-                .wait()
-                .map_err(Error::zenoh)?;
-            subs.push(sub);
-        }
-        let stop = Arc::new(AtomicBool::new(false));
-        let pinger = {
-            let stop = Arc::clone(&stop);
-            let s = session.clone();
-            let key = keys::peer(fleet, vehicle);
-            std::thread::spawn(move || {
-                while !stop.load(Ordering::Relaxed) {
-                    if transport::put(&s, &key, me.to_le_bytes().to_vec()).is_err() {
-                        break;
-                    }
-                    std::thread::sleep(Duration::from_millis(100));
-                }
-            })
-        };
-        Ok(ZenohVehicleLink {
-            session,
-            vehicle,
-            fleet,
-            fingerprint,
-            rx,
-            inboxes,
-            _subs: subs,
-            heard,
-            stop,
-            pinger: Some(pinger),
-            greeted: false,
-            incarnation: me,
-            opts,
-            bytes_out: 0,
-        })
-    }
-
-    fn heard_now(&self) -> Vec<(usize, u32)> {
-        self.heard
-            .lock()
-            .map(|h| h.iter().map(|(&v, &p)| (v, p)).collect())
-            .unwrap_or_default()
-    }
-
-    fn send(&mut self, msg: &ToWorld) -> Result<()> {
-        let key = keys::input(self.fleet, self.vehicle);
-        self.bytes_out += transport::put(&self.session, &key, msg.encode())? as u64;
-        Ok(())
-    }
-
-    /// Tells the world what this process used, after the last slot.
-    ///
-    /// # Errors
-    /// A transport failure.
-    pub fn bye(&mut self, slots: u64) -> Result<()> {
-        self.send(&ToWorld::Bye {
-            vehicle: self.vehicle,
-            slots,
-            cpu_ms: procstat::cpu_ms(),
-            max_rss_kib: procstat::max_rss_kib(),
-        })
-    }
-
-    /// Stops pinging and closes the session.
-    ///
-    /// # Errors
-    /// [`Error::Zenoh`].
-    pub fn close(mut self) -> Result<()> {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(p) = self.pinger.take() {
-            // A panicked pinger only means no more pings.
-            let _ = p.join();
-        }
-        self.session.close().wait().map_err(Error::zenoh)
-    }
-
-    /// The next message from the world. Until the first one, says hello
-    /// every 200 ms: the world's subscription may not have reached us yet.
-    fn next_message(&mut self) -> Result<ToVehicle> {
-        let started = Instant::now();
-        loop {
-            if !self.greeted {
-                let hello = ToWorld::Hello {
-                    vehicle: self.vehicle,
-                    fingerprint: self.fingerprint,
-                    incarnation: self.incarnation,
-                    heard: self.heard_now(),
-                };
-                self.send(&hello)?;
-            }
-            let wait = if self.greeted {
-                self.opts.idle_timeout
-            } else {
-                Duration::from_millis(200)
-            };
-            match self.rx.recv_timeout(wait) {
-                Ok(sample) => {
-                    self.greeted = true;
-                    match ToVehicle::decode(&sample.bytes) {
-                        Ok(msg) => return Ok(msg),
-                        Err(e) => eprintln!("vehicle {}: ignored: {e}", self.vehicle),
-                    }
-                }
-                Err(mpsc::RecvTimeoutError::Timeout) => {
-                    if started.elapsed() >= self.opts.idle_timeout {
-                        return Err(Error::Timeout(format!(
-                            "vehicle {}: nothing from the world for {:?}",
-                            self.vehicle, self.opts.idle_timeout
-                        )));
-                    }
-                }
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(Error::Zenoh("subscriber closed".into()));
-                }
-            }
-        }
-    }
-
-    /// For a restarted vehicle: waits for the world's join prior (`None` if
-    /// the run ended first).
-    ///
-    /// # Errors
-    /// A transport failure, a timeout, or a slot before the prior.
-    pub fn wait_join(&mut self) -> Result<Option<JoinPrior>> {
-        match self.next_message()? {
-            ToVehicle::Join(p) => Ok(Some(p)),
-            ToVehicle::End => Ok(None),
-            ToVehicle::Slot(t) => Err(Error::Protocol(format!(
-                "vehicle {}: slot {} before the join prior",
-                self.vehicle, t.k
-            ))),
-        }
-    }
-}
-
-impl SlotSource for ZenohVehicleLink {
-    fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
-        loop {
-            match self.next_message()? {
-                ToVehicle::Slot(msg) => {
-                    let k = msg.k;
-                    let timeout = self.opts.frame_timeout;
-                    let mut ticks = Vec::with_capacity(self.inboxes.len());
-                    for (f, inbox) in self.inboxes.iter_mut().enumerate() {
-                        let verdict = match f {
-                            0 => msg.frame,
-                            f => msg.shadows.get(f - 1).copied().flatten(),
-                        };
-                        let received = inbox.frames_for(k, verdict, timeout)?;
-                        // As in `coopnav::sim`: the driving fleet knows the
-                        // others' inputs only at launch, a shadow fleet is
-                        // told the driving fleet's applied inputs.
-                        let applied_inputs = match f {
-                            0 if k == 1 => self.opts.launch.clone(),
-                            0 => None,
-                            _ => (!msg.applied.is_empty()).then(|| msg.applied.clone()),
-                        };
-                        ticks.push(SlotTick {
-                            k,
-                            measurements: msg.measurements.clone(),
-                            received,
-                            want_set: msg.want_set,
-                            applied_inputs,
-                        });
-                    }
-                    return Ok(Some(ticks));
-                }
-                ToVehicle::End => return Ok(None),
-                ToVehicle::Join(_) => {
-                    eprintln!("vehicle {}: ignored a join prior mid-run", self.vehicle);
-                }
-            }
-        }
-    }
-}
-
-impl SlotSink for ZenohVehicleLink {
-    fn publish_frame(&mut self, fleet: usize, frame: Vec<u8>) -> Result<()> {
-        let inbox = self
-            .inboxes
-            .get_mut(fleet)
-            .ok_or_else(|| Error::Protocol(format!("no observer fleet {fleet}")))?;
-        inbox.published(&frame);
-        let key = keys::observer_frame(self.fleet, fleet, self.vehicle);
-        self.bytes_out += transport::put(&self.session, &key, frame)? as u64;
-        Ok(())
-    }
-    fn answered(&mut self, k: u64, mut frame_crcs: Vec<Option<u32>>) -> Result<()> {
-        let frame_crc = if frame_crcs.is_empty() {
-            None
-        } else {
-            frame_crcs.remove(0)
-        };
-        self.send(&ToWorld::Answered {
-            k,
-            vehicle: self.vehicle,
-            frame_crc,
-            shadow_crcs: frame_crcs,
-        })
-    }
-    fn report(&mut self, mut report: VehicleReport) -> Result<()> {
-        report.heard = self.heard_now();
-        self.send(&ToWorld::Report(Box::new(report)))
-    }
+        .map(coopnav::auth::config_fingerprint)
+        .collect()
 }
 
 /// Runs vehicle `id` with one node per observer fleet of `configs` (`[0]`
@@ -590,9 +296,10 @@ pub fn run_vehicle(
     join: bool,
 ) -> Result<u64> {
     // Checked before connecting: a bad id or configuration fails at once.
+    let credentials = opts.credentials.clone();
     let mut nodes = configs
         .iter()
-        .map(|c| Node::new(id, c.clone()))
+        .map(|c| Node::new(id, c.clone(), &credentials))
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
     if join {
@@ -600,7 +307,7 @@ pub fn run_vehicle(
             Some(prior) => {
                 nodes = configs
                     .into_iter()
-                    .map(|c| Node::join(id, c, &prior))
+                    .map(|c| Node::join(id, c, &credentials, &prior))
                     .collect::<std::result::Result<Vec<_>, _>>()?;
             }
             None => return link.close().map(|()| 0),
@@ -652,7 +359,8 @@ mod tests {
     fn drive_steps_the_node_through_the_source() {
         let mut config = crate::RunOptions::default().config().unwrap();
         config.n_max = 4;
-        let mut node = Node::new(0, config).unwrap();
+        let credentials = coopnav::auth::Credentials::for_simulation(1);
+        let mut node = Node::new(0, config, &credentials).unwrap();
         let mut m = Memory {
             ticks: (1..=3)
                 .map(|k| SlotTick {

@@ -42,6 +42,12 @@ impl W {
             self.f64(p[1]);
         }
     }
+    pub(super) fn u64s(&mut self, v: &[u64]) {
+        self.len(v.len());
+        for x in v {
+            self.u64(*x);
+        }
+    }
     pub(super) fn heard(&mut self, h: &[(usize, u32)]) {
         self.len(h.len());
         for (v, incarnation) in h {
@@ -123,6 +129,10 @@ impl<'a> R<'a> {
     }
     fn vehicle(&mut self) -> Result<usize> {
         Ok(usize::from(self.u8()?))
+    }
+    fn u64s(&mut self) -> Result<Vec<u64>> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.u64()).collect()
     }
     fn heard(&mut self) -> Result<Vec<(usize, u32)>> {
         let n = self.len(5)?;
@@ -273,6 +283,11 @@ impl ToVehicle {
     pub fn encode(&self) -> Vec<u8> {
         match self {
             ToVehicle::End => W::new(TAG_END).0,
+            ToVehicle::Refused { fingerprints } => {
+                let mut w = W::new(TAG_REFUSED);
+                w.u64s(fingerprints);
+                w.0
+            }
             ToVehicle::Join(p) => {
                 let mut w = W::new(TAG_JOIN);
                 w.u64(p.k);
@@ -313,6 +328,9 @@ impl ToVehicle {
         let (mut r, tag) = R::header("world → vehicle", bytes)?;
         let msg = match tag {
             TAG_END => ToVehicle::End,
+            TAG_REFUSED => ToVehicle::Refused {
+                fingerprints: r.u64s()?,
+            },
             TAG_JOIN => {
                 let k = r.u64()?;
                 let nb = r.len(24)?;
@@ -361,13 +379,13 @@ impl ToWorld {
         match self {
             ToWorld::Hello {
                 vehicle,
-                fingerprint,
+                fingerprints,
                 incarnation,
                 heard,
             } => {
                 let mut w = W::new(TAG_HELLO);
                 w.u8(vehicle_byte(*vehicle));
-                w.u32(*fingerprint);
+                w.u64s(fingerprints);
                 w.u32(*incarnation);
                 w.heard(heard);
                 w.0
@@ -399,12 +417,14 @@ impl ToWorld {
                 slots,
                 cpu_ms,
                 max_rss_kib,
+                control_rejected,
             } => {
                 let mut w = W::new(TAG_BYE);
                 w.u8(vehicle_byte(*vehicle));
                 w.u64(*slots);
                 w.u64(*cpu_ms);
                 w.u64(*max_rss_kib);
+                w.u64(*control_rejected);
                 w.0
             }
             ToWorld::Report(rep) => {
@@ -460,7 +480,7 @@ impl ToWorld {
         let msg = match tag {
             TAG_HELLO => ToWorld::Hello {
                 vehicle: r.vehicle()?,
-                fingerprint: r.u32()?,
+                fingerprints: r.u64s()?,
                 incarnation: r.u32()?,
                 heard: r.heard()?,
             },
@@ -482,6 +502,7 @@ impl ToWorld {
                 slots: r.u64()?,
                 cpu_ms: r.u64()?,
                 max_rss_kib: r.u64()?,
+                control_rejected: r.u64()?,
             },
             TAG_REPORT => {
                 let k = r.u64()?;
@@ -495,7 +516,7 @@ impl ToWorld {
                 let n_generators = r.u32()?;
                 let n_constraints = r.u32()?;
                 let frame_crc = if r.bool()? { Some(r.u32()?) } else { None };
-                let mut a = [0u32; 13];
+                let mut a = [0u32; 14];
                 for v in &mut a {
                     *v = r.u32()?;
                 }

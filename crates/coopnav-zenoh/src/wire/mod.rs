@@ -17,7 +17,7 @@ use coopnav::{JoinPrior, Measurement, NodeEvent};
 /// First byte of every world ↔ vehicle message.
 pub const WIRE_MAGIC: u8 = 0xC7;
 /// The layout this module writes and reads.
-pub const WIRE_VERSION: u8 = 3;
+pub const WIRE_VERSION: u8 = 4;
 
 const TAG_SLOT: u8 = 1;
 const TAG_END: u8 = 2;
@@ -27,6 +27,7 @@ const TAG_BYE: u8 = 5;
 const TAG_JOIN: u8 = 6;
 const TAG_HEARD: u8 = 7;
 const TAG_ANSWERED: u8 = 8;
+const TAG_REFUSED: u8 = 9;
 
 /// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields, and
 /// what the node is stepped with.
@@ -110,6 +111,13 @@ pub enum ToVehicle {
     /// Join the running fleet with this prior ([`coopnav::Node::join`]): the
     /// first message a restarted vehicle gets.
     Join(JoinPrior),
+    /// The world refuses the vehicle: its configuration fingerprint is not
+    /// the world's. The vehicle exits with an error.
+    Refused {
+        /// The world's configuration fingerprints, one per observer fleet
+        /// ([`crate::vehicle::fingerprints`]).
+        fingerprints: Vec<u64>,
+    },
 }
 
 /// Counts of a slot's node events, by kind.
@@ -117,12 +125,16 @@ pub enum ToVehicle {
 pub struct EventCounts {
     /// [`NodeEvent::Fault`]: skipped updates.
     pub faults: u32,
-    /// [`NodeEvent::FrameRejected`] for a frame of another fleet.
-    pub rejected_other_fleet: u32,
+    /// [`NodeEvent::FrameRejected`] for a frame whose tag does not verify
+    /// (forged, corrupted, of another fleet key, mission or configuration).
+    pub rejected_authentication: u32,
     /// [`NodeEvent::FrameRejected`] for any other reason.
     pub rejected_other: u32,
     /// [`NodeEvent::MessageMissing`].
     pub missing: u32,
+    /// [`NodeEvent::FrameWithheld`]: the node's own frame failed its
+    /// self-check and was not sent.
+    pub withheld: u32,
     /// [`NodeEvent::Desynchronized`].
     pub desynchronized: u32,
     /// [`NodeEvent::Resynchronized`].
@@ -198,13 +210,14 @@ impl EventCounts {
             match e {
                 NodeEvent::Fault { .. } => c.faults += 1,
                 NodeEvent::FrameRejected { reason, .. } => {
-                    if matches!(reason, coopnav::frame::RejectReason::OtherFleet { .. }) {
-                        c.rejected_other_fleet += 1;
+                    if matches!(reason, coopnav::frame::RejectReason::Authentication) {
+                        c.rejected_authentication += 1;
                     } else {
                         c.rejected_other += 1;
                     }
                 }
                 NodeEvent::MessageMissing { .. } => c.missing += 1,
+                NodeEvent::FrameWithheld { .. } => c.withheld += 1,
                 NodeEvent::Desynchronized { .. } => c.desynchronized += 1,
                 NodeEvent::Resynchronized { .. } => c.resynchronized += 1,
                 NodeEvent::Fallback { .. } => c.fallbacks += 1,
@@ -226,9 +239,10 @@ impl EventCounts {
     /// Adds `other` to these counts.
     pub fn add(&mut self, other: &EventCounts) {
         self.faults += other.faults;
-        self.rejected_other_fleet += other.rejected_other_fleet;
+        self.rejected_authentication += other.rejected_authentication;
         self.rejected_other += other.rejected_other;
         self.missing += other.missing;
+        self.withheld += other.withheld;
         self.desynchronized += other.desynchronized;
         self.resynchronized += other.resynchronized;
         self.fallbacks += other.fallbacks;
@@ -240,10 +254,10 @@ impl EventCounts {
         self.broadcast_bytes += other.broadcast_bytes;
     }
 
-    fn as_array(&self) -> [u32; 13] {
+    fn as_array(&self) -> [u32; 14] {
         [
             self.faults,
-            self.rejected_other_fleet,
+            self.rejected_authentication,
             self.rejected_other,
             self.missing,
             self.desynchronized,
@@ -255,13 +269,14 @@ impl EventCounts {
             self.replayed_slots,
             self.broadcasts,
             self.broadcast_bytes,
+            self.withheld,
         ]
     }
 
-    fn from_array(a: [u32; 13]) -> EventCounts {
+    fn from_array(a: [u32; 14]) -> EventCounts {
         EventCounts {
             faults: a[0],
-            rejected_other_fleet: a[1],
+            rejected_authentication: a[1],
             rejected_other: a[2],
             missing: a[3],
             desynchronized: a[4],
@@ -273,6 +288,7 @@ impl EventCounts {
             replayed_slots: a[10],
             broadcasts: a[11],
             broadcast_bytes: a[12],
+            withheld: a[13],
         }
     }
 }
@@ -324,9 +340,10 @@ pub enum ToWorld {
     Hello {
         /// The vehicle (0-based).
         vehicle: usize,
-        /// Its configuration's frame fingerprint ([`coopnav::frame::fingerprint`]),
-        /// mixed with its shadow fleets' ([`crate::vehicle::observers_fingerprint`]).
-        fingerprint: u32,
+        /// The configuration fingerprint of each of its observer fleets
+        /// ([`crate::vehicle::fingerprints`]: the driving one, then the
+        /// shadows); the world refuses a vehicle whose list is not its own.
+        fingerprints: Vec<u64>,
         /// Which incarnation of the vehicle this process is (its process id
         /// mixed with its start time: a restarted vehicle differs from its
         /// predecessor, on any machine).
@@ -366,6 +383,9 @@ pub enum ToWorld {
         cpu_ms: u64,
         /// Peak resident memory of the process `[KiB]`.
         max_rss_kib: u64,
+        /// Control messages it dropped (tag, sender, recipient or stale;
+        /// [`crate::control::Opener`]).
+        control_rejected: u64,
     },
 }
 

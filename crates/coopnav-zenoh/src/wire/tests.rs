@@ -100,7 +100,7 @@ fn messages_round_trip_bit_for_bit() {
     assert_eq!(ToWorld::decode(&rep.encode()).ok(), Some(rep));
     let hello = ToWorld::Hello {
         vehicle: 3,
-        fingerprint: 42,
+        fingerprints: vec![0xDEAD_BEEF_0123_4567, 1],
         incarnation: 7,
         heard: vec![(1, 5)],
     };
@@ -124,8 +124,17 @@ fn messages_round_trip_bit_for_bit() {
         slots: 8,
         cpu_ms: 120,
         max_rss_kib: 4096,
+        control_rejected: 3,
     };
     assert_eq!(ToWorld::decode(&bye.encode()).ok(), Some(bye));
+    for msg in [
+        ToVehicle::End,
+        ToVehicle::Refused {
+            fingerprints: vec![u64::MAX - 5],
+        },
+    ] {
+        assert_eq!(ToVehicle::decode(&msg.encode()).ok(), Some(msg));
+    }
 }
 
 #[test]

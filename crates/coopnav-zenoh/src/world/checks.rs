@@ -220,7 +220,7 @@ impl Scoreboard {
             }
             rec.link.frames_sent += e.broadcasts as usize;
             rec.link.bytes_sent += e.broadcast_bytes as usize;
-            let rejected = (e.rejected_other + e.rejected_other_fleet) as usize;
+            let rejected = (e.rejected_other + e.rejected_authentication) as usize;
             rec.link.rejected += rejected;
             rec.link.desync_events += e.desynchronized as usize;
             rec.link.resync_events += e.resynchronized as usize;

@@ -10,8 +10,10 @@ use rand::RngExt;
 
 use super::World;
 use super::record::ProcessUse;
+use crate::control::Stream;
 use crate::error::{Error, Result};
 use crate::keys;
+use crate::pki::Member;
 use crate::wire::{ToVehicle, ToWorld};
 
 impl World {
@@ -43,13 +45,29 @@ impl World {
         }
         self.summary.report_bytes += sample.bytes.len() as u64;
         let n = self.n();
-        match ToWorld::decode(&sample.bytes) {
+        // Nothing of a report counts before its envelope verifies: sealed
+        // under this fleet's keys and mission, by the vehicle that owns the
+        // key, for the world, and newer than the last one from it.
+        let Some(from) = from.filter(|&v| v < n) else {
+            return Ok(true);
+        };
+        let Some(body) = self
+            .opener
+            .open(Stream::Input, Member::Vehicle(from), &sample.bytes)
+        else {
+            return Ok(true);
+        };
+        match ToWorld::decode(body) {
             Ok(ToWorld::Hello {
                 vehicle,
-                fingerprint,
+                fingerprints,
                 incarnation,
                 heard,
-            }) if vehicle < n && from == Some(vehicle) => {
+            }) if vehicle == from => {
+                if fingerprints != self.fingerprints {
+                    self.refuse(vehicle, &fingerprints)?;
+                    return Ok(true);
+                }
                 self.heard[vehicle] = heard.into_iter().collect();
                 if self.live[vehicle] {
                     return Ok(true);
@@ -57,13 +75,7 @@ impl World {
                 if self.k == 0 {
                     if self.incarnation[vehicle] != incarnation {
                         self.incarnation[vehicle] = incarnation;
-                        if fingerprint != self.fingerprint {
-                            self.summary.misconfigured.push(vehicle);
-                            self.say(&format!(
-                                "vehicle {vehicle}: configuration fingerprint {fingerprint:#010x} is not the world's {:#010x}",
-                                self.fingerprint
-                            ));
-                        }
+                        self.summary.refused.retain(|&v| v != vehicle);
                         self.say(&format!("vehicle {vehicle} is up"));
                     }
                 } else {
@@ -76,13 +88,13 @@ impl World {
                 vehicle,
                 frame_crc,
                 shadow_crcs,
-            }) if vehicle < n && from == Some(vehicle) => {
+            }) if vehicle == from => {
                 if self.live[vehicle] && k == self.k {
                     self.answered.insert(vehicle, (frame_crc, Instant::now()));
                     self.shadow_crcs = shadow_crcs;
                 }
             }
-            Ok(ToWorld::Heard { vehicle, heard }) if vehicle < n && from == Some(vehicle) => {
+            Ok(ToWorld::Heard { vehicle, heard }) if vehicle == from => {
                 self.heard[vehicle] = heard.into_iter().collect();
             }
             Ok(ToWorld::Report(rep)) => {
@@ -90,9 +102,9 @@ impl World {
                 if let Some(set) = &rep.set_json {
                     self.summary.set_json_bytes += set.len() as u64;
                 }
-                let known = rep.vehicle < n && self.live[rep.vehicle];
+                let known = rep.vehicle == from && self.live[from];
                 let fleet = usize::from(rep.fleet);
-                if known && rep.k == self.k && from == Some(rep.vehicle) {
+                if known && rep.k == self.k {
                     if fleet == 0 {
                         self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
                         self.report_at.insert(rep.vehicle, Instant::now());
@@ -106,16 +118,43 @@ impl World {
                 vehicle,
                 cpu_ms,
                 max_rss_kib,
+                control_rejected,
                 ..
-            }) => self.summary.processes.push(ProcessUse {
-                vehicle: Some(vehicle),
-                cpu_ms,
-                max_rss_kib,
-            }),
+            }) if vehicle == from => {
+                self.summary.vehicle_control_rejected += control_rejected;
+                self.summary.processes.push(ProcessUse {
+                    vehicle: Some(vehicle),
+                    cpu_ms,
+                    max_rss_kib,
+                });
+            }
             Ok(_) => self.say(&format!("ignored a message on {}", sample.key)),
             Err(e) => self.say(&format!("ignored a message on {}: {e}", sample.key)),
         }
         Ok(true)
+    }
+
+    /// Refuses vehicle `v`, whose (authentic) hello carries the configuration
+    /// fingerprints `theirs`: it is not a member of this run (a refused
+    /// vehicle never starts and holds its initial input, as one that never
+    /// starts), and it is told so, so that its process exits with an error.
+    fn refuse(&mut self, v: usize, theirs: &[u64]) -> Result<()> {
+        if !self.summary.refused.contains(&v) {
+            self.summary.refused.push(v);
+            let hex = |l: &[u64]| {
+                l.iter()
+                    .map(|f| format!("{f:#018x}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            println!(
+                "vehicle {v} refused: its configuration fingerprints [{}] are not the world's [{}]",
+                hex(theirs),
+                hex(&self.fingerprints)
+            );
+        }
+        let fingerprints = self.fingerprints.clone();
+        self.send(v, &ToVehicle::Refused { fingerprints })
     }
 
     /// Whether vehicle `i` hears every vehicle of `others` (their current
@@ -136,9 +175,13 @@ impl World {
     pub fn handshake(&mut self) -> Result<()> {
         let deadline = Instant::now() + self.opts.join_timeout;
         let n = self.n();
+        // Every vehicle up or refused, and those up hear each other.
         let meshed = |w: &World| {
             let up: Vec<usize> = (0..n).filter(|&i| w.incarnation[i] != 0).collect();
-            up.len() == n && up.iter().all(|&i| w.hears(i, &up))
+            let refused = (0..n)
+                .filter(|i| w.incarnation[*i] == 0 && w.summary.refused.contains(i))
+                .count();
+            up.len() + refused == n && up.iter().all(|&i| w.hears(i, &up))
         };
         while !meshed(self) && self.pump(deadline)? {}
         let up: Vec<usize> = (0..n).filter(|&i| self.incarnation[i] != 0).collect();

@@ -77,26 +77,30 @@ use coopnav::{Measurement, broadcaster};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use scenarios::run::{RunResult, Timing, VehicleDynamics};
-use zenoh::Session;
 
 pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
     EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, print_summary,
 };
 
+use crate::control::{self, ControlOut, Opener, Sealer, Stream};
 use crate::error::{Error, Result};
 use crate::options::{Resolved, RunOptions};
+use crate::pki::Member;
+use crate::secrets::Security;
 use crate::transport::{self, Received};
 use crate::wire::{Delivery, FrameVerdict, SlotMsg, ToVehicle, VehicleReport};
-use crate::{keys, procstat};
+use crate::{acl, keys, procstat};
 
 /// How the world runs.
 #[derive(Debug, Clone)]
 pub struct WorldOptions {
     /// The run.
     pub run: RunOptions,
-    /// Endpoints to listen on (`tcp/127.0.0.1:PORT`).
+    /// Endpoints to listen on (`tls/127.0.0.1:PORT`).
     pub listen: Vec<String>,
+    /// The world's certificate, key and credentials.
+    pub security: Security,
     /// How long to wait for the vehicles' hellos before slot 1.
     pub join_timeout: Duration,
     /// Lock-step: how long to wait for a vehicle's report in a slot.
@@ -128,7 +132,10 @@ pub struct World {
     opts: WorldOptions,
     resolved: Resolved,
     setup: SimSetup,
-    session: Session,
+    /// Sealed control messages out (slot messages, join priors, refusals, end).
+    out: ControlOut,
+    /// The vehicles' control messages in.
+    opener: Opener,
     rx: mpsc::Receiver<Received>,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
     vehicles: Vec<VehicleDynamics>,
@@ -159,7 +166,8 @@ pub struct World {
     late_now: Vec<usize>,
     /// Hellos of vehicles that are down (a restarted process).
     rejoin_hello: Vec<bool>,
-    fingerprint: u32,
+    /// The configuration fingerprints of the run's observer fleets.
+    fingerprints: Vec<u64>,
     scoreboard: Scoreboard,
     summary: Summary,
     latency_sum: f64,
@@ -202,7 +210,11 @@ impl World {
         }
         let n = setup.config.n_vehicles;
         let fleet = setup.config.fleet_id;
-        let session = transport::open(&opts.listen, &[])?;
+        let acl = acl::fleet_acl(fleet, n);
+        let session = transport::open(&opts.listen, &[], &opts.security.tls, Some(&acl))?;
+        let auth = control::control_auth(&opts.security.credentials, fleet);
+        let out = ControlOut::new(session.clone(), Sealer::new(auth.clone(), Member::World));
+        let opener = Opener::new(auth, Member::World);
         let (tx, rx) = mpsc::channel();
         let subs = vec![
             transport::subscribe(&session, &keys::inputs(fleet), tx.clone())?,
@@ -214,14 +226,14 @@ impl World {
         // As the harness: the launch inputs, or every node's u_0, over slot 0 → 1.
         let held = match &setup.launch {
             Some(u) => u.clone(),
-            None => coopnav::Node::new(0, setup.config.clone())?
+            None => coopnav::Node::new(0, setup.config.clone(), &opts.security.credentials)?
                 .inputs()
                 .to_vec(),
         };
         let configs: Vec<_> = (0..resolved.n_fleets())
             .map(|f| resolved.fleet_config(f))
             .collect();
-        let fingerprint = crate::vehicle::observers_fingerprint(&configs);
+        let fingerprints = crate::vehicle::fingerprints(&configs);
         let truth0 = vehicles.iter().map(Dynamics::position).collect();
         let scoreboard = Scoreboard::new(&resolved, truth0);
         let n_shadows = resolved.shadows.len();
@@ -234,7 +246,8 @@ impl World {
         Ok(World {
             opts,
             resolved,
-            session,
+            out,
+            opener,
             rx,
             _subs: subs,
             vehicles,
@@ -255,7 +268,7 @@ impl World {
             t0: None,
             late_now: Vec::new(),
             rejoin_hello: vec![false; n],
-            fingerprint,
+            fingerprints,
             scoreboard,
             summary,
             latency_sum: 0.0,
@@ -283,7 +296,8 @@ impl World {
 
     fn send(&mut self, vehicle: usize, msg: &ToVehicle) -> Result<()> {
         let key = keys::sense(self.setup.config.fleet_id, vehicle);
-        self.summary.sense_bytes += transport::put(&self.session, &key, msg.encode())? as u64;
+        let to = Some(Member::Vehicle(vehicle));
+        self.summary.sense_bytes += self.out.send(&key, Stream::Sense, to, &msg.encode())? as u64;
         Ok(())
     }
 
@@ -321,7 +335,11 @@ impl World {
         for f in 0..self.resolved.n_fleets() {
             let mut sets = BTreeMap::new();
             for &i in &self.summary.started {
-                let node = coopnav::Node::new(i, self.resolved.fleet_config(f))?;
+                let node = coopnav::Node::new(
+                    i,
+                    self.resolved.fleet_config(f),
+                    &self.opts.security.credentials,
+                )?;
                 sets.insert(i, node.fleet_set().clone());
             }
             self.scoreboard.sizes(
@@ -556,7 +574,7 @@ impl World {
             let events = EventCountsRecord::from(rep.events);
             let e = &mut self.summary.events;
             e.faults += events.faults;
-            e.rejected_other_fleet += events.rejected_other_fleet;
+            e.rejected_authentication += events.rejected_authentication;
             e.rejected_other += events.rejected_other;
             e.missing += events.missing;
             e.desynchronized += events.desynchronized;
@@ -691,6 +709,7 @@ impl World {
         let slots = self.summary.slots.max(1) as f64;
         self.summary.mean_slot_ms = self.latency_sum / slots;
         self.summary.mean_step_ms = self.step_sum / (self.step_count.max(1) as f64);
+        self.summary.control_rejected = self.opener.rejected.total();
         let rec = self.scoreboard.record();
         self.summary.containment_checks = rec.checks as u64;
         self.summary.containment_outside = rec.failures.len() as u64;

@@ -45,8 +45,8 @@ pub struct VehicleRecord {
 pub struct EventCountsRecord {
     /// Skipped updates.
     pub faults: u32,
-    /// Frames of another fleet rejected.
-    pub rejected_other_fleet: u32,
+    /// Frames rejected because their tag does not verify.
+    pub rejected_authentication: u32,
     /// Frames rejected for another reason.
     pub rejected_other: u32,
     /// Slots without the broadcaster's frame.
@@ -63,7 +63,7 @@ impl From<EventCounts> for EventCountsRecord {
     fn from(c: EventCounts) -> Self {
         EventCountsRecord {
             faults: c.faults,
-            rejected_other_fleet: c.rejected_other_fleet,
+            rejected_authentication: c.rejected_authentication,
             rejected_other: c.rejected_other,
             missing: c.missing,
             desynchronized: c.desynchronized,
@@ -174,8 +174,13 @@ pub struct Summary {
     pub wall_s: f64,
     /// CPU and memory of every process that reported.
     pub processes: Vec<ProcessUse>,
-    /// Vehicles whose configuration fingerprint differs from the world's.
-    pub misconfigured: Vec<usize>,
+    /// Vehicles refused: their configuration fingerprints are not the
+    /// world's (they are not members of the run and never start).
+    pub refused: Vec<usize>,
+    /// Control messages the world dropped (tag, sender, recipient or stale).
+    pub control_rejected: u64,
+    /// Control messages the vehicles dropped (as their byes report).
+    pub vehicle_control_rejected: u64,
 }
 
 /// Prints the transport part of the end-of-run summary (what `scenarios
@@ -212,18 +217,25 @@ pub fn print_summary(s: &Summary, n: usize) {
         "synchronization: {}/{} slots bit-identical, {} unreported desynchronizations, {} desync events",
         s.synchronized_slots, s.slots, s.unreported_desync, s.events.desynchronized
     );
+    if !s.refused.is_empty() {
+        println!("refused (configuration not the world's): {:?}", s.refused);
+    }
+    println!(
+        "control messages dropped (tag, sender, recipient or replay): {} by the world, {} by the vehicles",
+        s.control_rejected, s.vehicle_control_rejected
+    );
     if s.late_reports > 0 {
         println!("deadlines: {} late vehicle-slots", s.late_reports);
     }
     println!(
-        "faults: {} skipped updates, {} fallbacks; frames: {} published, {} delivered, {} lost by the link, {} missing, {} rejected (other fleet), {} rejected (other)",
+        "faults: {} skipped updates, {} fallbacks; frames: {} published, {} delivered, {} lost by the link, {} missing, {} rejected (tag), {} rejected (other)",
         s.events.faults,
         s.events.fallbacks,
         s.frames_published,
         s.frames_delivered,
         s.frames_lost,
         s.events.missing,
-        s.events.rejected_other_fleet,
+        s.events.rejected_authentication,
         s.events.rejected_other
     );
     let slots = s.slots.max(1) as f64;

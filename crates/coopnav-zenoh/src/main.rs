@@ -195,6 +195,9 @@ fn mission(a: &Args) -> Result<ExitCode, BoxError> {
 }
 
 fn main() -> ExitCode {
+    // Zenoh's own log (links, TLS handshakes, access-control denials) when
+    // RUST_LOG asks for it, e.g. `RUST_LOG=zenoh=info`.
+    zenoh::try_init_log_from_env();
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let Some((cmd, rest)) = argv.split_first() else {
         eprintln!("{USAGE}");

@@ -2,8 +2,8 @@
 //!
 //! ```text
 //! coopnav-zenoh launch    [run options] [--skip I]... [--log F] [--summary F] [--result F]
-//! coopnav-zenoh world     [run options] [security] --listen tls/HOST:PORT [--log F] …
-//! coopnav-zenoh vehicle   --id I [run options] [security] --listen tls/HOST:PORT --connect EP...
+//! coopnav-zenoh world     [run options] [security] --listen quic/HOST:PORT [--log F] …
+//! coopnav-zenoh vehicle   --id I [run options] [security] --listen quic/HOST:PORT --connect EP...
 //! coopnav-zenoh intrude   [run options of the intruder] [security] --target-fleet F --connect EP
 //! coopnav-zenoh provision --dir DIR --fleet-id F --vehicles N [--host MEMBER=HOST]...
 //! coopnav-zenoh mission
@@ -33,10 +33,10 @@ const USAGE: &str =
             [--intruder wrong-key|forged-end|other-fleet:F] [--vehicle-n-max I:N]...
             [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
             (makes a certificate authority, the certificates, a fleet key and a mission id)
-  world     [run options] [security] --listen tls/HOST:PORT [--log FILE] [--summary FILE]
+  world     [run options] [security] --listen quic/HOST:PORT [--log FILE] [--summary FILE]
             [--result FILE] [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
             [--realtime] [--restart I:DOWN:UP]...
-  vehicle   --id I [run options] [security] [--listen tls/HOST:PORT] --connect EP [--connect EP]...
+  vehicle   --id I [run options] [security] [--listen quic/HOST:PORT] --connect EP [--connect EP]...
             [--idle-timeout S] [--frame-timeout S] [--join]
             (connect to the world and to the listen endpoints of the lower ids)
   intrude   [run options of the intruder] [security] --target-fleet F --connect EP...
@@ -83,7 +83,7 @@ fn world(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let listen = a.all("--listen");
     if listen.is_empty() {
-        return Err("world needs --listen tls/127.0.0.1:PORT".into());
+        return Err("world needs --listen quic/127.0.0.1:PORT".into());
     }
     let security = a.security(run.fleet_id, Member::World)?;
     let opts = WorldOptions {
@@ -117,7 +117,7 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
     let run = a.run_options()?;
     let connect = a.all("--connect");
     if connect.is_empty() {
-        return Err("vehicle needs --connect tls/HOST:PORT".into());
+        return Err("vehicle needs --connect quic/HOST:PORT".into());
     }
     let security = a.security(run.fleet_id, Member::Vehicle(id))?;
     let opts = VehicleOptions {

@@ -121,7 +121,7 @@ impl Authority {
 
     /// A leaf certificate for `common_name`, usable by a TLS server and a
     /// client, valid for `lifetime`, for the host names or IP addresses
-    /// `hosts` (what the other members put in their `tls/HOST:PORT`
+    /// `hosts` (what the other members put in their `quic/HOST:PORT`
     /// endpoints: the name is checked on connect).
     ///
     /// # Errors

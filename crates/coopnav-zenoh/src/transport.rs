@@ -1,18 +1,27 @@
-//! Zenoh set-up for machines like ours: peer mode, explicit TLS endpoints,
+//! Zenoh set-up for machines like ours: peer mode, explicit QUIC endpoints,
 //! multicast and gossip scouting off (multicast discovery on loopback is
 //! unreliable, and the defaults would listen on every interface).
 //!
 //! # Every link is mutual TLS
-//! Endpoints are `tls/HOST:PORT` only (`zenoh` is built with
-//! `transport_tls` and without `transport_tcp`). Both ends of a link
-//! present a certificate signed by the fleet's authority and check the
-//! other's (`enable_mtls`); a connecting end also checks that the
+//! Endpoints are `quic/HOST:PORT` only (`zenoh` is built with
+//! `transport_quic` alone): QUIC carries TLS 1.3 in its handshake. Both
+//! ends of a link present a certificate signed by the fleet's authority and
+//! check the other's (`enable_mtls`); a connecting end also checks that the
 //! listener's certificate names the host it dialled
 //! (`verify_name_on_connect`), and a link is closed when a certificate on it
-//! expires (`close_link_on_expiration`). TLS 1.3 only (Zenoh's choice with
-//! mTLS). The certificates are passed in memory (`*_base64`), never in a
-//! configuration file. On top, every process runs the fleet's access
-//! control ([`crate::acl`]).
+//! expires (`close_link_on_expiration`). The certificates are passed in
+//! memory (`*_base64`), never in a configuration file. On top, every
+//! process runs the fleet's access control ([`crate::acl`]).
+//!
+//! Why not TLS over TCP (`tls/…`, Zenoh's `transport_tls`, with the same
+//! settings): its link in zenoh 1.10.2 reads and writes one rustls stream
+//! from two tasks at once through an `UnsafeCell` (a data race, reported
+//! upstream as eclipse-zenoh/zenoh#2557); on this machine under load it lost
+//! frames silently and once crashed a vehicle process with SIGSEGV in
+//! Zenoh's transmit thread, where plain TCP lost nothing
+//! (`docs/performance.md`, "Zenoh transport"). QUIC's link keeps the send
+//! and receive streams apart. [`SCHEME`] is the one place to change back
+//! once that is fixed.
 
 use std::sync::mpsc;
 
@@ -23,36 +32,41 @@ use zenoh::{Config, Session, Wait};
 use crate::error::{Error, Result};
 use crate::pki::TlsIdentity;
 
-/// `tls/127.0.0.1:<port>`.
+/// The link protocol of every endpoint: QUIC (UDP), with TLS 1.3.
+pub const SCHEME: &str = "quic";
+
+/// `quic/127.0.0.1:<port>`.
 pub fn loopback_endpoint(port: u16) -> String {
-    format!("tls/127.0.0.1:{port}")
+    format!("{SCHEME}/127.0.0.1:{port}")
 }
 
-/// A free TCP port on 127.0.0.1 (bound on port 0 and released: another
+/// A free UDP port on 127.0.0.1 (bound on port 0 and released: another
 /// process could take it in between, which on a test machine is unlikely).
 ///
 /// # Errors
 /// [`Error::Io`] if no socket can be bound.
 pub fn free_port() -> Result<u16> {
-    let l = std::net::TcpListener::bind("127.0.0.1:0")?;
-    Ok(l.local_addr()?.port())
+    Ok(free_ports(1)?[0])
 }
 
-/// `n` distinct free TCP ports on 127.0.0.1 (all bound at once, then
+/// `n` distinct free UDP ports on 127.0.0.1 (all bound at once, then
 /// released).
 ///
 /// # Errors
 /// [`Error::Io`] if no socket can be bound.
 pub fn free_ports(n: usize) -> Result<Vec<u16>> {
     let held = (0..n)
-        .map(|_| std::net::TcpListener::bind("127.0.0.1:0"))
+        .map(|_| std::net::UdpSocket::bind("127.0.0.1:0"))
         .collect::<std::io::Result<Vec<_>>>()?;
     held.iter().map(|l| Ok(l.local_addr()?.port())).collect()
 }
 
 fn check_endpoint(e: &str) -> Result<()> {
-    let bad = || Error::Args(format!("endpoint `{e}` is not tls/HOST:PORT"));
-    let rest = e.strip_prefix("tls/").ok_or_else(bad)?;
+    let bad = || Error::Args(format!("endpoint `{e}` is not {SCHEME}/HOST:PORT"));
+    let rest = e
+        .strip_prefix(SCHEME)
+        .and_then(|r| r.strip_prefix('/'))
+        .ok_or_else(bad)?;
     let (host, port) = rest.rsplit_once(':').ok_or_else(bad)?;
     if host.is_empty() || port.parse::<u16>().is_err() || e.contains(['"', '\\', '#', '?']) {
         return Err(bad());
@@ -65,7 +79,7 @@ fn base64_of(pem: &str) -> String {
 }
 
 /// A peer-mode configuration that listens on `listen` and connects to
-/// `connect` (both `tls/HOST:PORT`), with multicast and gossip scouting off,
+/// `connect` (both `quic/HOST:PORT`), with multicast and gossip scouting off,
 /// mutual TLS with `tls` on every link and the access control `acl` (a
 /// Zenoh `access_control` section, [`crate::acl::fleet_acl`]; `None` only
 /// for the tests' attackers).
@@ -194,15 +208,16 @@ mod tests {
             let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
             peer_config(&s(l), &s(c), &tls, Some(&acl))
         };
-        let c = config(&["tls/127.0.0.1:7447"], &[]).unwrap();
+        let c = config(&["quic/127.0.0.1:7447"], &[]).unwrap();
         // The private key is not in what the configuration shows.
         let secret = &base64_of(&leaf.key_pem)[40..80];
         assert!(!format!("{c:?}").contains(secret) && !c.to_string().contains(secret));
-        assert!(config(&["tls/host.example:7447"], &[]).is_ok());
+        assert!(config(&["quic/host.example:7447"], &[]).is_ok());
         assert!(config(&["tcp/127.0.0.1:7447"], &[]).is_err());
+        assert!(config(&["tls/127.0.0.1:7447"], &[]).is_err());
         assert!(config(&["udp/127.0.0.1:7447"], &[]).is_err());
-        assert!(config(&[], &["tls/127.0.0.1"]).is_err());
-        assert!(config(&[], &["tls/127.0.0.1:99999"]).is_err());
-        assert!(config(&[], &["tls/\"x:1"]).is_err());
+        assert!(config(&[], &["quic/127.0.0.1"]).is_err());
+        assert!(config(&[], &["quic/127.0.0.1:99999"]).is_err());
+        assert!(config(&[], &["quic/\"x:1"]).is_err());
     }
 }

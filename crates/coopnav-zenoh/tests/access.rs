@@ -1,9 +1,10 @@
 //! Who may connect, publish and subscribe, tried on 127.0.0.1 with Zenoh
 //! sessions in this process: a fleet member (the world) and its vehicle 0
-//! as `coopnav-zenoh` configures them, and attackers: a plain TCP client, a
-//! TLS client whose certificate another authority signed (naming a fleet
-//! member), a client with a certificate of the fleet's own authority that
-//! names no member, and vehicle 0 publishing on keys that are not its own.
+//! as `coopnav-zenoh` configures them (QUIC, mutual TLS, the fleet's access
+//! control), and attackers: a plain Zenoh client over TCP, a QUIC client
+//! whose certificate another authority signed (naming a fleet member), a
+//! client with a certificate of the fleet's own authority that names no
+//! member, and vehicle 0 publishing on keys that are not its own.
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -48,7 +49,7 @@ fn linked(s: &Session) -> bool {
     s.info().peers_zid().wait().next().is_some()
 }
 
-/// A plain Zenoh peer (TCP, no certificate) connecting to `endpoint`.
+/// A plain Zenoh peer (TCP, no certificate) connecting to the fleet's port.
 fn plain_tcp_client(port: u16) -> Session {
     let json = format!(
         r#"{{ mode: "peer", listen: {{ endpoints: [] }},
@@ -61,7 +62,7 @@ fn plain_tcp_client(port: u16) -> Session {
         .unwrap()
 }
 
-/// A TLS peer with `tls`, no access control of its own.
+/// A QUIC peer with `tls`, no access control of its own.
 fn tls_client(endpoint: &str, tls: &TlsIdentity) -> Session {
     let mut c = transport::peer_config(&[], &[endpoint.to_string()], tls, None).unwrap();
     c.insert_json5(

@@ -97,7 +97,7 @@ use crate::{acl, keys, procstat};
 pub struct WorldOptions {
     /// The run.
     pub run: RunOptions,
-    /// Endpoints to listen on (`tls/127.0.0.1:PORT`).
+    /// Endpoints to listen on (`quic/127.0.0.1:PORT`).
     pub listen: Vec<String>,
     /// The world's certificate, key and credentials.
     pub security: Security,

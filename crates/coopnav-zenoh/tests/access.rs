@@ -82,11 +82,23 @@ fn only_fleet_members_connect_publish_or_subscribe() {
     let endpoint = transport::loopback_endpoint(port);
     // The world, as `coopnav-zenoh world` sets it up, listening.
     let world_tls = identity(&ca, &common_name(fleet, Member::World));
-    let world = transport::open(&[endpoint.clone()], &[], &world_tls, Some(&fleet_acl)).unwrap();
+    let world = transport::open(
+        std::slice::from_ref(&endpoint),
+        &[],
+        &world_tls,
+        Some(&fleet_acl),
+    )
+    .unwrap();
     let (world_seen, _w) = listen(&world, &keys::inputs(fleet));
     // Vehicle 0, a member.
     let v0_tls = identity(&ca, &common_name(fleet, Member::Vehicle(0)));
-    let v0 = transport::open(&[], &[endpoint.clone()], &v0_tls, Some(&fleet_acl)).unwrap();
+    let v0 = transport::open(
+        &[],
+        std::slice::from_ref(&endpoint),
+        &v0_tls,
+        Some(&fleet_acl),
+    )
+    .unwrap();
     let (v0_seen, _v) = listen(&v0, &keys::sense(fleet, 0));
     // The attackers, each subscribed to everything of every fleet.
     let plain = plain_tcp_client(port);

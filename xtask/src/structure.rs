@@ -55,6 +55,10 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "the table of campaign presets, one literal each",
     ),
     (
+        "crates/coopnav-zenoh/src/tools.rs::intrude",
+        "the test intruder: one attempt after another (connect, subscribe, publish), each reported",
+    ),
+    (
         "crates/coopnav-zenoh/src/wire/tests.rs::messages_round_trip_bit_for_bit",
         "a test: one round trip per message kind",
     ),

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The Python package, as a user gets it: a fresh venv, maturin, numpy and
+# pytest from PyPI, the wheel built (`maturin build --release`) and
+# pip-installed, then the pytest suite and the Fig. 3 example against the
+# installed wheel. Run from anywhere: `bash crates/ccg-py/ci.sh`.
+#
+# The crate is its own workspace (an extension module does not link under
+# `cargo test`); it builds in target/py of the repository, and the venv is
+# target/py-ci-venv (made anew on every run). Cold on 2 cores: see
+# docs/performance.md, "Python bindings".
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+export CARGO_TARGET_DIR="$root/target/py"
+venv="$root/target/py-ci-venv"
+python="${PYTHON:-python3}"
+
+cargo fmt --manifest-path "$here/Cargo.toml" -- --check
+cargo clippy --manifest-path "$here/Cargo.toml" --release --all-targets -- -D warnings
+
+rm -rf "$venv"
+"$python" -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet maturin numpy pytest
+
+rm -rf "$CARGO_TARGET_DIR/wheels"
+(cd "$here" && "$venv/bin/maturin" build --release --quiet)
+"$venv/bin/python" -m pip install --quiet "$CARGO_TARGET_DIR"/wheels/ccg_coopnav-*.whl
+
+# From outside the source tree, so that `import ccg_coopnav` is the wheel.
+cd "$CARGO_TARGET_DIR"
+"$venv/bin/python" -m pytest "$here/tests" -q -p no:cacheprovider
+"$venv/bin/python" "$here/examples/fig3.py" --no-plot

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The Python package, as a user gets it: a fresh venv, maturin, numpy and
-# pytest from PyPI, the wheel built (`maturin build --release`) and
-# pip-installed, then the pytest suite and the Fig. 3 example against the
-# installed wheel. Run from anywhere: `bash crates/ccg-py/ci.sh`.
+# The Python package, as a user gets it: a fresh venv, maturin, numpy,
+# pytest and mypy from PyPI, the wheel built (`maturin build --release`) and
+# pip-installed, then the pytest suite, the type stubs against the compiled
+# module (mypy's stubtest) and the Fig. 3 example, all on the installed
+# wheel. Run from anywhere: `bash crates/ccg-py/ci.sh`.
 #
 # The crate is its own workspace (an extension module does not link under
 # `cargo test`); it builds in target/py of the repository, and the venv is
@@ -20,7 +21,7 @@ cargo clippy --manifest-path "$here/Cargo.toml" --release --all-targets -- -D wa
 
 rm -rf "$venv"
 "$python" -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet maturin numpy pytest
+"$venv/bin/python" -m pip install --quiet maturin numpy pytest mypy
 
 rm -rf "$CARGO_TARGET_DIR/wheels"
 (cd "$here" && "$venv/bin/maturin" build --release --quiet)
@@ -29,4 +30,5 @@ rm -rf "$CARGO_TARGET_DIR/wheels"
 # From outside the source tree, so that `import ccg_coopnav` is the wheel.
 cd "$CARGO_TARGET_DIR"
 "$venv/bin/python" -m pytest "$here/tests" -q -p no:cacheprovider
+"$venv/bin/python" -m mypy.stubtest ccg_coopnav --allowlist "$here/tests/stubtest-allowlist.txt"
 "$venv/bin/python" "$here/examples/fig3.py" --no-plot

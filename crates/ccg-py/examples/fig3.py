@@ -90,7 +90,10 @@ def draw(path, y, noise, ccg, cz):
 def one_observer_slot():
     cfg = cc.FleetConfig.auv_paper("ccg")
     n = cfg.n_vehicles
-    nodes = [cc.Node(i, cfg) for i in range(n)]
+    # The frames are tagged with the fleet key and the mission id; a real
+    # fleet draws both at random (cc.FleetKey.from_bytes(secrets.token_bytes(32))).
+    creds = cc.Credentials.for_simulation(1)
+    nodes = [cc.Node(i, cfg, creds) for i in range(n)]
     # The truth: the nominal formation (p^1 − p^j = d_1j), moved by u_0.
     offsets = np.array(cfg.to_dict()["offsets"])
     truth0 = -offsets

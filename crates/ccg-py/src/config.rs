@@ -140,10 +140,12 @@ impl PyFleetConfig {
     fn broadcast_bytes(&self) -> usize {
         coopnav::broadcast_bytes(&self.inner)
     }
-    /// The frame fingerprint of this configuration (CRC-32 of its fields).
+    /// The 64-bit configuration fingerprint the frame tags are bound to
+    /// (BLAKE3 of every field): nodes whose fingerprints differ reject each
+    /// other's frames.
     #[getter]
-    fn fingerprint(&self) -> u32 {
-        coopnav::frame::fingerprint(&self.inner)
+    fn fingerprint(&self) -> u64 {
+        coopnav::auth::config_fingerprint(&self.inner)
     }
 
     fn __repr__(&self) -> String {

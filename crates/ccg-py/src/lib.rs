@@ -10,8 +10,9 @@
 //!   of `ccg_core::measure`;
 //! * `ccg-reduce`: the planar enclosing polygon, `reduce_outer`,
 //!   `simplify_exact` and the message codec;
-//! * `coopnav`: [`FleetConfig`](coopnav::FleetConfig), the sans-IO
-//!   [`Node`](coopnav::Node) and its measurements; frames are `bytes`.
+//! * `coopnav`: [`FleetConfig`](coopnav::FleetConfig), the frame
+//!   credentials of `coopnav::auth`, the sans-IO [`Node`](coopnav::Node) and
+//!   its measurements; frames are `bytes`.
 //!
 //! Rust errors become the exceptions of `ccg_coopnav/_errors.py` (one
 //! hierarchy under `CcgCoopnavError`) with the Rust message. Every call that
@@ -21,6 +22,7 @@
 //! tested through the installed wheel with pytest (`ci.sh`): an extension
 //! module does not link under a plain `cargo test`.
 
+mod auth;
 mod block;
 mod ccg;
 mod config;
@@ -65,6 +67,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(message::numbers_per_message, m)?)?;
     m.add_function(wrap_pyfunction!(message::message_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(message::message_bits, m)?)?;
+    m.add_class::<auth::PyFleetKey>()?;
+    m.add_class::<auth::PyMissionId>()?;
+    m.add_class::<auth::PyCredentials>()?;
     m.add_class::<config::PyFleetConfig>()?;
     m.add_class::<node::PyMeasurement>()?;
     m.add_class::<node::PyNode>()?;

@@ -1,7 +1,7 @@
 //! The sans-IO observer `coopnav::Node`: measurements and received frame
 //! bytes in, the broadcast frame, the inputs and the events out (as dicts).
 
-use coopnav::frame::RejectReason;
+use coopnav::frame::{RejectReason, SelfCheckError};
 use coopnav::{
     DesyncCause, FaultSource, JoinPrior, Measurement, Node, NodeEvent, SlotInput, SlotOutput,
 };
@@ -9,6 +9,7 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
+use crate::auth::PyCredentials;
 use crate::ccg::PyCcg;
 use crate::config::PyFleetConfig;
 use crate::convert::{pair, pyf, pyfs, rows, to_points};
@@ -108,13 +109,21 @@ fn reject_kind(r: &RejectReason) -> &'static str {
     match r {
         RejectReason::Length(_) => "length",
         RejectReason::Header(_) => "header",
-        RejectReason::Checksum { .. } => "checksum",
-        RejectReason::OtherFleet { .. } => "other_fleet",
+        RejectReason::Authentication => "authentication",
         RejectReason::Mode => "mode",
         RejectReason::WrongSender { .. } => "wrong_sender",
         RejectReason::Stale { .. } => "stale",
         RejectReason::Future { .. } => "future",
         RejectReason::Malformed(_) => "malformed",
+        RejectReason::OutOfBounds(_) => "out_of_bounds",
+        _ => "other",
+    }
+}
+
+fn withheld_kind(e: &SelfCheckError) -> &'static str {
+    match e {
+        SelfCheckError::Rejected(_) => "rejected",
+        SelfCheckError::Differs(_) => "differs",
         _ => "other",
     }
 }
@@ -151,6 +160,12 @@ fn event_dict<'py>(py: Python<'py>, e: &NodeEvent) -> PyResult<Bound<'py, PyDict
             d.set_item("kind", "frame_rejected")?;
             d.set_item("k", k)?;
             d.set_item("reason", reject_kind(reason))?;
+            d.set_item("message", reason.to_string())?;
+        }
+        NodeEvent::FrameWithheld { k, reason } => {
+            d.set_item("kind", "frame_withheld")?;
+            d.set_item("k", k)?;
+            d.set_item("reason", withheld_kind(reason))?;
             d.set_item("message", reason.to_string())?;
         }
         NodeEvent::Desynchronized { k, cause } => {
@@ -261,7 +276,7 @@ fn slot_input(
 /// Every output is a dict: ``{"broadcast": bytes | None, "inputs":
 /// ndarray (N, 2), "events": [dict, ...]}``; each event has a ``"kind"``
 /// (``"broadcast"``, ``"fault"``, ``"reduced"``, ``"message_missing"``,
-/// ``"frame_rejected"``, ``"desynchronized"``, ``"resynchronized"``,
+/// ``"frame_rejected"``, ``"frame_withheld"``, ``"desynchronized"``, ``"resynchronized"``,
 /// ``"fallback"``, ``"reacquired"``, ``"replayed"``) and its fields.
 ///
 /// A contract violation (slot out of order, a measurement about an unknown
@@ -275,12 +290,14 @@ pub(crate) struct PyNode {
 
 #[pymethods]
 impl PyNode {
-    /// The node of vehicle ``id`` (0-based) at mission start: ``X_0`` is the
-    /// product of the boxes ``initial_guess ± initial_radius``.
+    /// The node of vehicle ``id`` (0-based) at mission start, taking part
+    /// in the mission of ``credentials``: it tags its frames with the fleet
+    /// key and applies no frame whose tag fails. ``X_0`` is the product of
+    /// the boxes ``initial_guess ± initial_radius``.
     #[new]
-    fn new(id: usize, config: &PyFleetConfig) -> PyResult<Self> {
+    fn new(id: usize, config: &PyFleetConfig, credentials: &PyCredentials) -> PyResult<Self> {
         Ok(PyNode {
-            inner: Node::new(id, config.inner.clone()).py()?,
+            inner: Node::new(id, config.inner.clone(), &credentials.inner).py()?,
         })
     }
 
@@ -292,6 +309,7 @@ impl PyNode {
     fn join(
         id: usize,
         config: &PyFleetConfig,
+        credentials: &PyCredentials,
         k: u64,
         boxes: Vec<(Bound<'_, PyAny>, f64)>,
         own_input: &Bound<'_, PyAny>,
@@ -306,7 +324,7 @@ impl PyNode {
             own_input: pair(own_input, "own_input")?,
         };
         Ok(PyNode {
-            inner: Node::join(id, config.inner.clone(), &prior).py()?,
+            inner: Node::join(id, config.inner.clone(), &credentials.inner, &prior).py()?,
         })
     }
 

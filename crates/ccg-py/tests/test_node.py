@@ -7,6 +7,7 @@ import pytest
 import ccg_coopnav as cc
 
 TRUTH0 = np.array([[0.0, 0.0], [-5.0, 0.0]])  # p^1 − p^2 = (5, 0): the formation
+CREDS = cc.Credentials.for_simulation(1)
 
 
 def two_node_config():
@@ -51,7 +52,7 @@ def test_config_round_trips_and_replaces():
 
 def test_one_observer_step_of_a_two_node_fleet():
     cfg = two_node_config()
-    nodes = [cc.Node(0, cfg), cc.Node(1, cfg)]
+    nodes = [cc.Node(0, cfg, CREDS), cc.Node(1, cfg, CREDS)]
     assert nodes[0].controller_bits() == nodes[1].controller_bits()
     prior_area = nodes[1].position_set(0).area_bounds(1e-3, 256).outer
     truth, out0, out1 = first_slot(cfg, nodes)
@@ -79,8 +80,8 @@ def test_one_observer_step_of_a_two_node_fleet():
 
 def test_respond_then_settle_is_step():
     cfg = two_node_config()
-    a = [cc.Node(0, cfg), cc.Node(1, cfg)]
-    b = [cc.Node(0, cfg), cc.Node(1, cfg)]
+    a = [cc.Node(0, cfg, CREDS), cc.Node(1, cfg, CREDS)]
+    b = [cc.Node(0, cfg, CREDS), cc.Node(1, cfg, CREDS)]
     _, out_a0, out_a1 = first_slot(cfg, a)
     u0 = b[0].inputs
     truth = TRUTH0 + cfg.dt * u0
@@ -95,27 +96,61 @@ def test_respond_then_settle_is_step():
     assert b[1].fleet_set == a[1].fleet_set
 
 
-def test_frames_are_checked_before_use():
+def rejections(events):
+    return [e["reason"] for e in events if e["kind"] == "frame_rejected"]
+
+
+def test_frames_are_authenticated_before_use():
     cfg = two_node_config()
-    sender = cc.Node(0, cfg)
+    sender = cc.Node(0, cfg, CREDS)
     out = sender.step(1, measurements=[cc.Measurement.position([0.0, 0.0])])
-    damaged = bytearray(out["broadcast"])
+    frame = out["broadcast"]
+    damaged = bytearray(frame)
     damaged[20] ^= 0xFF
-    receiver = cc.Node(1, cfg)
-    res = receiver.step(1, received=[bytes(damaged)])
-    rejected = [e for e in res["events"] if e["kind"] == "frame_rejected"]
-    assert rejected and rejected[0]["reason"] == "checksum" and rejected[0]["k"] == 1
-    assert "checksum mismatch" in rejected[0]["message"]
+    res = cc.Node(1, cfg, CREDS).step(1, received=[bytes(damaged)])
+    assert rejections(res["events"]) == ["authentication"]
+    rejected = [e for e in res["events"] if e["kind"] == "frame_rejected"][0]
+    assert rejected["k"] == 1 and "tag does not verify" in rejected["message"]
     assert any(e["kind"] == "message_missing" and e["from"] == 0 for e in res["events"])
-    # A frame of another fleet's configuration is rejected too.
-    other = cc.Node(1, cfg.replace(fleet_id=7))
-    res = other.step(1, received=[out["broadcast"]])
-    assert any(e.get("reason") == "other_fleet" for e in res["events"])
+    # Another mission, another fleet key, another configuration: no frame verifies.
+    other_mission = cc.Credentials(CREDS.key, cc.MissionId.for_simulation(2))
+    other_key = cc.Credentials(cc.FleetKey.for_simulation(2), CREDS.mission)
+    for node in (
+        cc.Node(1, cfg, other_mission),
+        cc.Node(1, cfg, other_key),
+        cc.Node(1, cfg.replace(fleet_id=7), CREDS),
+    ):
+        assert rejections(node.step(1, received=[frame])["events"]) == ["authentication"]
+    # Truncated or padded frames are refused on their length.
+    assert rejections(cc.Node(1, cfg, CREDS).step(1, received=[frame[:10]])["events"]) == ["length"]
+    # The genuine frame replayed later: in slot 2 it is not the slot's
+    # broadcaster's (vehicle 1 sends then), in slot 3 it is stale.
+    late = cc.Node(1, cfg, CREDS)
+    late.step(1, received=[frame])
+    assert rejections(late.step(2, received=[frame])["events"]) == ["wrong_sender"]
+    assert rejections(late.step(3, received=[frame])["events"]) == ["stale"]
+
+
+def test_credentials():
+    key = cc.FleetKey.from_bytes(bytes(range(32)))
+    assert cc.FleetKey.from_hex(key.to_hex()) == key and len(key.to_hex()) == 64
+    assert "redacted" in repr(key) and key.to_hex() not in repr(cc.Credentials(key, CREDS.mission))
+    m = cc.MissionId.from_hex("00" * 15 + "ff")
+    assert m.to_hex() == "00" * 15 + "ff" and cc.MissionId.from_bytes(bytes(15) + b"\xff") == m
+    assert hash(m) == hash(cc.MissionId.from_hex(m.to_hex()))
+    assert cc.Credentials.for_simulation(1) == CREDS != cc.Credentials.for_simulation(2)
+    assert CREDS.key == cc.FleetKey.for_simulation(1)
+    with pytest.raises(cc.InvalidArgumentError, match="needs 32 bytes"):
+        cc.FleetKey.from_bytes(b"short")
+    with pytest.raises(cc.InvalidArgumentError, match="64 hexadecimal digits"):
+        cc.FleetKey.from_hex("abc")
+    with pytest.raises(cc.InvalidArgumentError, match="32 hexadecimal digits"):
+        cc.MissionId.from_hex("zz" * 16)
 
 
 def test_contract_errors_leave_the_node_unchanged():
     cfg = two_node_config()
-    node = cc.Node(1, cfg)
+    node = cc.Node(1, cfg, CREDS)
     before = node.fleet_set
     with pytest.raises(cc.SlotOrderError, match="expected k = 1, got 2"):
         node.step(2)
@@ -131,7 +166,7 @@ def test_contract_errors_leave_the_node_unchanged():
         node.step(1, measurements=["gps"])
     assert node.slot == 0 and node.fleet_set == before
     with pytest.raises(cc.ConfigError, match="does not exist in a fleet of 2"):
-        cc.Node(2, cfg)
+        cc.Node(2, cfg, CREDS)
     with pytest.raises(cc.NodeInputError):
         node.position_set(2)
 
@@ -140,6 +175,6 @@ def test_join_needs_the_loss_tolerant_mode():
     cfg = two_node_config()
     boxes = [([0.0, 0.0], 1.0), ([-5.0, 0.0], 1.0)]
     with pytest.raises(cc.ConfigError, match="loss-tolerant"):
-        cc.Node.join(1, cfg, 10, boxes, [0.0, 0.0])
-    node = cc.Node.join(1, cfg.loss_tolerant(), 10, boxes, [0.0, 0.0])
+        cc.Node.join(1, cfg, CREDS, 10, boxes, [0.0, 0.0])
+    node = cc.Node.join(1, cfg.loss_tolerant(), CREDS, 10, boxes, [0.0, 0.0])
     assert node.slot == 10 and not node.in_sync and node.replay_window == (10, 0)

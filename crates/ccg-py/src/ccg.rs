@@ -69,17 +69,18 @@ fn constraints(
 #[pymethods]
 impl PyCcg {
     #[new]
-    #[pyo3(signature = (g, c, a = None, b = None, blocks = None))]
+    #[pyo3(signature = (G, c, A = None, b = None, blocks = None))]
+    #[allow(non_snake_case)]
     fn new(
-        g: &Bound<'_, PyAny>,
+        G: &Bound<'_, PyAny>,
         c: &Bound<'_, PyAny>,
-        a: Option<&Bound<'_, PyAny>>,
+        A: Option<&Bound<'_, PyAny>>,
         b: Option<&Bound<'_, PyAny>>,
         blocks: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let g = matrix(g, "G")?;
+        let g = matrix(G, "G")?;
         let c = vector(c, "c")?;
-        let (a, b) = constraints(a, b, g.ncols())?;
+        let (a, b) = constraints(A, b, g.ncols())?;
         let blocks = blocks_arg(blocks, g.ncols())?;
         Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)
             .py()?
@@ -103,21 +104,23 @@ impl PyCcg {
 
     /// The zonotope ``{G ξ + c : ‖ξ‖_∞ ≤ 1}``.
     #[staticmethod]
-    fn zonotope(g: &Bound<'_, PyAny>, c: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Ccg::zonotope(matrix(g, "G")?.as_ref(), &vector(c, "c")?)
+    #[allow(non_snake_case)]
+    fn zonotope(G: &Bound<'_, PyAny>, c: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Ccg::zonotope(matrix(G, "G")?.as_ref(), &vector(c, "c")?)
             .py()?
             .into())
     }
 
     /// The constrained zonotope ``{G ξ + c : A ξ = b, ‖ξ‖_∞ ≤ 1}`` (Scott et al. 2016).
     #[staticmethod]
+    #[allow(non_snake_case)]
     fn constrained_zonotope(
-        g: &Bound<'_, PyAny>,
+        G: &Bound<'_, PyAny>,
         c: &Bound<'_, PyAny>,
-        a: &Bound<'_, PyAny>,
+        A: &Bound<'_, PyAny>,
         b: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let (g, a) = (matrix(g, "G")?, matrix(a, "A")?);
+        let (g, a) = (matrix(G, "G")?, matrix(A, "A")?);
         Ok(
             Ccg::constrained_zonotope(g.as_ref(), &vector(c, "c")?, a.as_ref(), &vector(b, "b")?)
                 .py()?
@@ -127,8 +130,9 @@ impl PyCcg {
 
     /// The ellipsoid ``{G ξ + c : ‖ξ‖₂ ≤ 1}``.
     #[staticmethod]
-    fn ellipsoid(g: &Bound<'_, PyAny>, c: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Ccg::ellipsoid(matrix(g, "G")?.as_ref(), &vector(c, "c")?)
+    #[allow(non_snake_case)]
+    fn ellipsoid(G: &Bound<'_, PyAny>, c: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Ccg::ellipsoid(matrix(G, "G")?.as_ref(), &vector(c, "c")?)
             .py()?
             .into())
     }
@@ -156,14 +160,15 @@ impl PyCcg {
     /// one is given; without a box the polytope's interval hull is computed
     /// (by linear programs, padded outward) and the polytope must be bounded.
     #[staticmethod]
-    #[pyo3(signature = (h, k, bounding_box = None))]
+    #[pyo3(signature = (H, k, bounding_box = None))]
+    #[allow(non_snake_case)]
     fn from_halfspaces(
         py: Python<'_>,
-        h: &Bound<'_, PyAny>,
+        H: &Bound<'_, PyAny>,
         k: &Bound<'_, PyAny>,
         bounding_box: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
     ) -> PyResult<Self> {
-        let h = matrix(h, "H")?;
+        let h = matrix(H, "H")?;
         let k = vector(k, "k")?;
         let bbox = match bounding_box {
             Some((lo, hi)) => Some(IntervalHull {
@@ -252,13 +257,15 @@ impl PyCcg {
     // ------------------------------------------------------------------
 
     /// Linear map ``R Z = (R G, R c, A, b, C)``. Exact. ``R`` has ``n`` columns.
-    fn linear_map(&self, r: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(self.inner.linear_map(matrix(r, "R")?.as_ref()).py()?.into())
+    #[allow(non_snake_case)]
+    fn linear_map(&self, R: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(self.inner.linear_map(matrix(R, "R")?.as_ref()).py()?.into())
     }
 
     /// Affine map ``R Z + t``. Exact.
-    fn affine_map(&self, r: &Bound<'_, PyAny>, t: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let r = matrix(r, "R")?;
+    #[allow(non_snake_case)]
+    fn affine_map(&self, R: &Bound<'_, PyAny>, t: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let r = matrix(R, "R")?;
         Ok(self
             .inner
             .affine_map(r.as_ref(), &vector(t, "t")?)
@@ -294,11 +301,12 @@ impl PyCcg {
     /// Generalized intersection ``Z ∩_R Y = {z ∈ Z : R z ∈ Y}``, with ``R``
     /// of shape ``(dim Y, dim Z)``. Exact (with the coupling rows of Scott et
     /// al. 2016, Prop. 1).
-    fn intersect_mapped(&self, r: &Bound<'_, PyAny>, y: &PyCcg) -> PyResult<Self> {
-        let r = matrix(r, "R")?;
+    #[allow(non_snake_case)]
+    fn intersect_mapped(&self, R: &Bound<'_, PyAny>, Y: &PyCcg) -> PyResult<Self> {
+        let r = matrix(R, "R")?;
         Ok(self
             .inner
-            .intersect_mapped(r.as_ref(), &y.inner)
+            .intersect_mapped(r.as_ref(), &Y.inner)
             .py()?
             .into())
     }

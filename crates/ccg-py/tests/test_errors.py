@@ -118,7 +118,7 @@ def test_invalid_arguments():
     with pytest.raises(cc.InvalidArgumentError, match="size must be at least 1"):
         cc.Block("l2", 0)
     with pytest.raises(cc.InvalidArgumentError, match="give both A and b"):
-        cc.Ccg(np.eye(2), [0.0, 0.0], a=np.eye(2))
+        cc.Ccg(np.eye(2), [0.0, 0.0], A=np.eye(2))
     with pytest.raises(cc.InvalidArgumentError, match="unknown set family"):
         cc.position_set([0.0, 0.0], 1.0, family="box")
     with pytest.raises(cc.InvalidArgumentError, match="out of range"):

@@ -56,6 +56,23 @@ class NodeInputError(CcgCoopnavError, ValueError):
     used (an unknown vehicle, malformed inputs)."""
 
 
+# Shown as ccg_coopnav.DimensionError (where users import them from).
+for _cls in (
+    CcgCoopnavError,
+    DimensionError,
+    NonFiniteError,
+    InvalidArgumentError,
+    EmptySetError,
+    UnboundedError,
+    SolveError,
+    MessageError,
+    ConfigError,
+    SlotOrderError,
+    NodeInputError,
+):
+    _cls.__module__ = "ccg_coopnav"
+del _cls
+
 __all__ = [
     "CcgCoopnavError",
     "DimensionError",

@@ -439,6 +439,11 @@ impl PyNode {
     fn replay_window(&self) -> Option<(u64, usize)> {
         self.inner.replay_window()
     }
+    /// An independent copy of the node (its set, controller state and
+    /// credentials), e.g. to try a slot without committing to it.
+    fn copy(&self) -> Self {
+        self.clone()
+    }
     /// The controller state ``(x̂, u)`` as raw 64-bit words: two nodes are
     /// synchronized exactly when these are equal.
     fn controller_bits(&self) -> Vec<u64> {

@@ -81,7 +81,7 @@ def test_one_observer_step_of_a_two_node_fleet():
 def test_respond_then_settle_is_step():
     cfg = two_node_config()
     a = [cc.Node(0, cfg, CREDS), cc.Node(1, cfg, CREDS)]
-    b = [cc.Node(0, cfg, CREDS), cc.Node(1, cfg, CREDS)]
+    b = [node.copy() for node in a]
     _, out_a0, out_a1 = first_slot(cfg, a)
     u0 = b[0].inputs
     truth = TRUTH0 + cfg.dt * u0

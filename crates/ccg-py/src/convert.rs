@@ -6,7 +6,7 @@
 //! arrays (copies: a `Ccg` is immutable).
 
 use ccg_core::faer::{Mat, MatRef};
-use numpy::ndarray::{Array1, Array2};
+use numpy::ndarray::{Array1, Array2, Ix2};
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyUntypedArrayMethods,
 };
@@ -51,9 +51,31 @@ pub(crate) fn matrix(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Mat<f64>> {
             a.shape()
         )));
     }
-    let view = a.as_array();
-    let (r, c) = (a.shape()[0], a.shape()[1]);
-    Ok(Mat::from_fn(r, c, |i, j| view[[i, j]]))
+    let view = a
+        .as_array()
+        .into_dimensionality::<Ix2>()
+        .map_err(|e| dimension(format!("{what}: {e}")))?;
+    let (r, c) = view.dim();
+    let mut m = Mat::zeros(r, c);
+    tiled(r, c, |i, j| m[(i, j)] = view[[i, j]]);
+    Ok(m)
+}
+
+/// Visits every `(i, j)` of an `r × c` matrix tile by tile (32 × 32), so
+/// that a copy between a row-major and a column-major layout touches each
+/// cache line and page a few times, not once per entry (large constraint
+/// matrices: a plain loop is an order of magnitude slower).
+fn tiled(r: usize, c: usize, mut visit: impl FnMut(usize, usize)) {
+    const T: usize = 32;
+    for i0 in (0..r).step_by(T) {
+        for j0 in (0..c).step_by(T) {
+            for j in j0..(j0 + T).min(c) {
+                for i in i0..(i0 + T).min(r) {
+                    visit(i, j);
+                }
+            }
+        }
+    }
 }
 
 /// A 2-D array-like with `cols` columns as a list of rows (points or
@@ -81,7 +103,9 @@ pub(crate) fn to_vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<
 
 /// A matrix as a 2-D numpy array.
 pub(crate) fn to_matrix<'py>(py: Python<'py>, m: MatRef<'_, f64>) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+    let mut out = Array2::zeros((m.nrows(), m.ncols()));
+    tiled(m.nrows(), m.ncols(), |i, j| out[[i, j]] = m[(i, j)]);
+    out.into_pyarray(py)
 }
 
 /// Points of the plane as a `(k, 2)` numpy array.

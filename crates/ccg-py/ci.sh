@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The Python package, as a user gets it: a fresh venv, maturin, numpy,
-# pytest and mypy from PyPI, the wheel built (`maturin build --release`) and
-# pip-installed, then the pytest suite, the type stubs against the compiled
-# module (mypy's stubtest) and the Fig. 3 example, all on the installed
-# wheel. Run from anywhere: `bash crates/ccg-py/ci.sh`.
+# pytest and mypy from PyPI, the wheel built (`maturin build --release`,
+# linted by clippy on the way) and pip-installed, then the pytest suite, the
+# type stubs against the compiled module (mypy's stubtest) and the Fig. 3
+# example, all on the installed wheel. Run from anywhere:
+# `bash crates/ccg-py/ci.sh`.
 #
 # The crate is its own workspace (an extension module does not link under
 # `cargo test`); it builds in target/py of the repository, and the venv is
@@ -17,14 +18,19 @@ venv="$root/target/py-ci-venv"
 python="${PYTHON:-python3}"
 
 cargo fmt --manifest-path "$here/Cargo.toml" -- --check
-cargo clippy --manifest-path "$here/Cargo.toml" --release --all-targets -- -D warnings
 
 rm -rf "$venv"
 "$python" -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet maturin numpy pytest mypy
 
+# Clippy lints the crate while the wheel is built: cargo runs clippy-driver
+# as the compiler of the crate itself (RUSTC_WORKSPACE_WRAPPER, which is how
+# `cargo clippy` works) and Cargo.toml denies warnings, so a lint fails the
+# build. A separate `cargo clippy` would check every dependency again:
+# 2 CPU-min cold, against 3 for the wheel itself.
+clippy_driver="$(command -v clippy-driver)"
 rm -rf "$CARGO_TARGET_DIR/wheels"
-(cd "$here" && "$venv/bin/maturin" build --release --quiet)
+(cd "$here" && RUSTC_WORKSPACE_WRAPPER="$clippy_driver" "$venv/bin/maturin" build --release --quiet)
 "$venv/bin/python" -m pip install --quiet "$CARGO_TARGET_DIR"/wheels/ccg_coopnav-*.whl
 
 # From outside the source tree, so that `import ccg_coopnav` is the wheel.

@@ -156,10 +156,18 @@ def measure(name, data, dirs, seconds, zo, sp):
     ub = np.array([s.upper for s in ours.supports(dirs)])
     zv = np.array([theirs.support(d) for d in dirs])
     out["support_max_rel_diff"] = float(np.max(np.abs(zv - ub) / np.maximum(np.abs(ub), 1e-300)))
-    h = ours.interval_hull()
+    # ZonoOpt's box against points of the set: the solver's maximizers of
+    # ±x_i (feasible to 1e-8). A positive cut means ZonoOpt's box leaves
+    # out part of the set, by that share of the box's width.
     box = theirs.bounding_box()
-    out["hull_width_ratio"] = float(np.max((np.asarray(box.upper()) - np.asarray(box.lower()))
-                                           / (h.hi - h.lo)))
+    lo, hi = np.asarray(box.lower()), np.asarray(box.upper())
+    eye = np.eye(n)
+    far_hi = np.array([s.estimate for s in ours.supports(eye)])
+    far_lo = -np.array([s.estimate for s in ours.supports(-eye)])
+    h = ours.interval_hull()
+    width = h.hi - h.lo
+    out["zonoopt_box_cut"] = float(np.max(np.maximum(far_hi - hi, lo - far_lo) / width))
+    out["hull_width_ratio"] = [float(np.min((hi - lo) / width)), float(np.max((hi - lo) / width))]
     out["emptiness"] = [ours.emptiness().status, bool(theirs.is_empty())]
     out["contains"] = [ours.contains_point(p).status, bool(theirs.contains_point(p))]
     return out
@@ -202,8 +210,10 @@ def main():
     results = []
     for name, data in sets:
         r = measure(name, data, dirs[data["dim"]], args.seconds, zo, sp)
+        lo, hi = r["hull_width_ratio"]
         print(f"{name}: support max rel. diff {r['support_max_rel_diff']:.1e}, "
-              f"ZonoOpt box / our hull width ≤ {r['hull_width_ratio']:.3f}, "
+              f"ZonoOpt box width / our hull width {lo:.4f}–{hi:.4f}, "
+              f"ZonoOpt box cuts the set by {max(r['zonoopt_box_cut'], 0.0):.1e} of its width, "
               f"emptiness {r['emptiness']}, contains {r['contains']}", file=sys.stderr)
         results.append(r)
     # Two tables (dense, observer) keep the columns readable.

@@ -1,5 +1,7 @@
 //! Generator blocks: the sets `C_j` of [RS, Def. 1].
 
+use crate::rounding::{add_up, max_abs_up, norm2_up};
+
 /// One factor `C_j` of the generator set `C_1 × … × C_p`.
 ///
 /// The number is the block's size `k` (its number of generator columns).
@@ -69,14 +71,21 @@ impl Block {
     /// any amount makes the bound infinite, which is sound).
     ///
     /// # Soundness
-    /// An upper bound of `σ_C(y)` for the given `y`: every sum and norm is
-    /// padded by its floating-point error bound and rounded up. The caller
-    /// accounts for any error in `y` itself.
+    /// An upper bound of `σ_C(y)` for the given `y`, at every magnitude: sums
+    /// are accumulated upward, the Euclidean norm is taken on entries scaled
+    /// by a power of two (so squares neither underflow nor overflow) and
+    /// rounded up, and a NaN entry gives `+∞` (see `rounding` for the error
+    /// model). The caller accounts for any error in `y` itself.
     pub fn support(&self, y: &[f64]) -> f64 {
         match self {
-            Block::Linf(_) => up(y.iter().map(|v| v.abs()).sum::<f64>(), y.len()),
-            Block::L2(_) => up(y.iter().map(|v| v * v).sum::<f64>().sqrt(), y.len() + 2),
-            Block::L1(_) => y.iter().fold(0.0_f64, |m, v| m.max(v.abs())),
+            Block::Linf(_) => {
+                if y.iter().any(|v| v.is_nan()) {
+                    return f64::INFINITY;
+                }
+                y.iter().fold(0.0, |acc, v| add_up(acc, v.abs()))
+            }
+            Block::L2(_) => norm2_up(y),
+            Block::L1(_) => max_abs_up(y),
             Block::NonNegative(_) => {
                 if y.iter().all(|&v| v <= 0.0) {
                     0.0
@@ -90,11 +99,7 @@ impl Block {
                     Some(split) => split,
                     None => return 0.0,
                 };
-                let tail_norm = up(
-                    tail.iter().map(|v| v * v).sum::<f64>().sqrt(),
-                    tail.len() + 2,
-                );
-                if -*head >= tail_norm {
+                if -*head >= norm2_up(tail) {
                     0.0
                 } else {
                     f64::INFINITY
@@ -102,16 +107,6 @@ impl Block {
             }
         }
     }
-}
-
-/// Rounds a non-negative sum of `terms` floating-point operations upward by
-/// the classical `γ_m = m·u/(1 − m·u)` bound.
-pub(crate) fn up(value: f64, terms: usize) -> f64 {
-    if !value.is_finite() {
-        return value;
-    }
-    let m = (terms + 1) as f64 * f64::EPSILON;
-    value + value.abs() * m * 1.01 + f64::MIN_POSITIVE
 }
 
 /// Appends `block` to `blocks`, merging it into the last block when both are

@@ -54,6 +54,7 @@ mod error;
 mod json;
 pub mod measure;
 pub mod query;
+mod rounding;
 mod solve;
 #[cfg(feature = "testkit")]
 pub mod testkit;

@@ -1,7 +1,7 @@
 //! Interval hull: the smallest box containing the set, bounded outward.
 
 use crate::ccg::Ccg;
-use crate::error::Result;
+use crate::error::{CcgError, Result};
 use crate::query::support::SupportSolver;
 
 /// An axis-aligned box `[lo, hi]`.
@@ -36,9 +36,13 @@ impl Ccg {
     /// Outer bound: each face comes from a certified support value (see
     /// [`SupportSolver::support`]), so the box contains the set even when a solve
     /// is inexact; a failed solve gives a looser (possibly infinite) face.
+    /// The returned box always has `lo ≤ hi`: certified faces that cross
+    /// (`h(e_i) < −h(−e_i)`) prove the set empty, which is reported as an
+    /// error instead.
     ///
     /// # Errors
-    /// [`crate::CcgError::EmptySet`] if the set is proved empty.
+    /// [`crate::CcgError::EmptySet`] if the set is proved empty (by a Farkas
+    /// certificate or by crossing faces).
     ///
     /// # Examples
     /// ```
@@ -59,6 +63,14 @@ impl Ccg {
             d[i] = -1.0;
             lo[i] = -solver.support(&d)?.upper;
             d[i] = 0.0;
+            // Both faces are certified: a set inside `x_i ≤ hi` and
+            // `x_i ≥ lo` with `hi < lo` has no point. (NaN cannot occur:
+            // certified values are numbers or `+∞`.)
+            if hi[i] < lo[i] {
+                return Err(CcgError::EmptySet {
+                    op: "interval_hull",
+                });
+            }
         }
         Ok(IntervalHull { lo, hi })
     }

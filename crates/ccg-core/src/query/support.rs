@@ -3,6 +3,7 @@
 use crate::block::Block;
 use crate::ccg::{Ccg, dot, mat_t_vec, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
+use crate::rounding::{add_up, dot_with_error};
 use crate::solve::{Certifier, ConicProblem, Mode, SolveStatus, dot_error_bounds};
 
 /// How a [`SupportBound::upper`] value was obtained.
@@ -94,6 +95,10 @@ impl<'a> SupportSolver<'a> {
     /// evaluated with outward rounding at the solver's multipliers `λ` and at
     /// `λ = 0`, whichever is smaller; both are upper bounds for any `λ`. If the
     /// solver fails, the same bound is returned with [`Certificate::Fallback`].
+    /// Every dot product pays the crate's error bound `γ_n Σ|a_i b_i| + nη₀`,
+    /// relative to the magnitudes of `d`, `c`, `G`, `A`, `b` and `λ`, so the
+    /// bound holds at every finite magnitude (far from the origin it is
+    /// loose by about `u·|dᵀc|`); an overflow gives `+∞`.
     ///
     /// # Errors
     /// [`CcgError::DimensionMismatch`]/[`CcgError::NonFinite`] for a bad `d`;
@@ -103,17 +108,11 @@ impl<'a> SupportSolver<'a> {
         ensure_dim("support", self.set.dim(), d.len())?;
         ensure_finite("direction", d)?;
         let set = self.set;
-        let dc = dot(d, set.c());
+        // `dᵀc` and `g = Gᵀd` are rounded; their errors (relative to the
+        // magnitudes of `d`, `c` and `G`) enter every bound below.
+        let (dc, dc_err) = dot_with_error(d, set.c());
         let g = mat_t_vec(set.g(), d);
-        // `g = Gᵀd` is rounded; its error enters every bound below.
         let g_err = dot_error_bounds(set.g(), d);
-        let dc_err = d
-            .iter()
-            .zip(set.c())
-            .map(|(x, y)| (x * y).abs())
-            .sum::<f64>()
-            * (set.dim() + 2) as f64
-            * f64::EPSILON;
         let Some(problem) = self.problem.as_mut() else {
             return closed_form(set, d, &g, &g_err, dc, dc_err);
         };
@@ -151,7 +150,7 @@ impl<'a> SupportSolver<'a> {
                 let solved = raw.status == SolveStatus::Solved;
                 let mut point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
                 let mut estimate = point.as_ref().map_or(f64::NAN, |p| dot(d, p));
-                let upper = dc + dc_err + inner;
+                let upper = add_up(add_up(dc, dc_err), inner);
                 if estimate > upper + POLISH_GAP_REL * scale {
                     // Far beyond a certified bound (the solver's feasibility
                     // tolerance is 1e-8): the point is outside the set and
@@ -189,7 +188,7 @@ impl<'a> SupportSolver<'a> {
                     return Err(CcgError::EmptySet { op: "support" });
                 }
                 Ok(SupportBound {
-                    upper: dc + dc_err + bound_zero,
+                    upper: add_up(add_up(dc, dc_err), bound_zero),
                     estimate: f64::NAN,
                     point: None,
                     certificate: Certificate::Fallback,
@@ -232,7 +231,7 @@ fn closed_form(
         // Rows `0 = b` with b ≠ 0: exactly empty.
         return Err(CcgError::EmptySet { op: "support" });
     }
-    let mut upper = dc + dc_err;
+    let mut upper = add_up(dc, dc_err);
     let mut xi = vec![0.0; set.n_generators()];
     let mut bounded = true;
     let mut worst = Vec::new();
@@ -260,8 +259,7 @@ fn closed_form(
         if s.is_infinite() {
             bounded = false;
         }
-        // Round each partial sum upward (`next_up` of a rounded-to-nearest sum).
-        upper = (upper + s).next_up();
+        upper = add_up(upper, s);
         let x = &mut xi[range];
         match blk {
             Block::Linf(_) => {

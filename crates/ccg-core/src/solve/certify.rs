@@ -8,25 +8,25 @@
 //!
 //! whatever the accuracy of `λ`. With `g = Gᵀd` this bounds `h_Z(d) − dᵀc`;
 //! with `g = 0` a negative right-hand side proves `Z = ∅`.
-//! The evaluation below rounds every step outward, so the returned number is an
-//! upper bound of the exact right-hand side, hence of the supremum.
+//! The evaluation below rounds every step outward with the error model of
+//! `rounding` (`γ_n Σ|terms| + nη₀` per residual entry, relative to the
+//! magnitudes of `g`, `A`, `λ` and `b`), so the returned number is an upper
+//! bound of the exact right-hand side, hence of the supremum. The offsets `b`
+//! may be known only to within `b_err` (a right-hand side `p − c` of
+//! [`crate::Ccg::contains_point`] rounded once): the term `bᵀλ` then pays
+//! `Σ b_err_i |λ_i|`.
 
 use std::sync::OnceLock;
 
-use crate::block::{Block, up};
+use crate::block::Block;
 use crate::ccg::{Ccg, mat_t_vec};
+use crate::rounding::{add_up, dot_error, max_abs_up, norm2_up, sub_down, sum_up};
 
 /// An evaluated weak-duality bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct DualBound {
     /// The bound, rounded upward (may be `+∞`).
     pub value: f64,
-}
-
-/// `γ_m`: the relative error bound of an `m`-term floating-point dot product.
-fn gamma(m: usize) -> f64 {
-    let mu = (m + 2) as f64 * f64::EPSILON;
-    mu / (1.0 - mu).max(0.5)
 }
 
 /// Weak-duality bounds on one set, with a **multiplier repair** for the
@@ -67,6 +67,8 @@ fn gamma(m: usize) -> f64 {
 /// violations give `+∞`, which is sound.
 pub(crate) struct Certifier<'a> {
     set: &'a Ccg,
+    /// Entrywise bound on the error of the stored `b` (empty: exact).
+    b_err: Vec<f64>,
     /// `Aᵀδ` for the cached interior direction `δ` (outer `None`: not yet
     /// computed; inner `None`: no usable direction).
     interior: OnceLock<Option<Interior>>,
@@ -85,8 +87,16 @@ const STEP_FACTORS: [f64; 5] = [2.0, 8.0, 64.0, 1024.0, 65536.0];
 impl<'a> Certifier<'a> {
     /// A certifier for `set`; the repair direction is computed on first need.
     pub(crate) fn new(set: &'a Ccg) -> Self {
+        Self::with_rhs_error(set, Vec::new())
+    }
+
+    /// A certifier for the set whose exact offsets lie within `b_err` of the
+    /// stored `b` (entrywise; an empty vector means `b` is exact).
+    pub(crate) fn with_rhs_error(set: &'a Ccg, b_err: Vec<f64>) -> Self {
+        debug_assert!(b_err.is_empty() || b_err.len() == set.n_constraints());
         Certifier {
             set,
+            b_err,
             interior: OnceLock::new(),
         }
     }
@@ -103,7 +113,7 @@ impl<'a> Certifier<'a> {
                 value: f64::INFINITY,
             };
         }
-        let first = evaluate(set, g, g_err, lambda);
+        let first = evaluate(set, &self.b_err, g, g_err, lambda);
         if first.violations.is_empty() {
             return DualBound { value: first.value };
         }
@@ -125,7 +135,7 @@ impl<'a> Certifier<'a> {
             if !moved {
                 break;
             }
-            let next = evaluate(set, g, g_err, &shifted);
+            let next = evaluate(set, &self.b_err, g, g_err, &shifted);
             let done = next.violations.is_empty();
             best = best.min(next.value);
             current = next;
@@ -135,7 +145,7 @@ impl<'a> Certifier<'a> {
         }
         // 2. The interior direction, from the solver's `λ`.
         if let Some(int) = self.interior() {
-            let start = evaluate(set, g, g_err, lambda);
+            let start = evaluate(set, &self.b_err, g, g_err, lambda);
             if let Some(step) = int.step(&start.violations) {
                 for f in STEP_FACTORS {
                     let s = f * step;
@@ -144,7 +154,7 @@ impl<'a> Certifier<'a> {
                         .zip(&int.delta)
                         .map(|(l, d)| l + s * d)
                         .collect();
-                    let e = evaluate(set, g, g_err, &cand);
+                    let e = evaluate(set, &self.b_err, g, g_err, &cand);
                     if e.value < best {
                         best = e.value;
                     }
@@ -229,27 +239,22 @@ fn column_block_is_zero(set: &Ccg, range: std::ops::Range<usize>) -> bool {
 }
 
 /// Componentwise bounds on the rounding error of `mᵀx` as computed by
-/// `mat_t_vec`: `|fl((mᵀx)_j) − (mᵀx)_j| ≤ γ_{r+1} Σ_i |m_ij x_i|` (plus an
-/// underflow allowance when any product is non-zero). Zero for columns whose
-/// products all vanish, so exactly known entries stay exact.
+/// `mat_t_vec`: `|fl((mᵀx)_j) − (mᵀx)_j| ≤ γ_r Σ_i |m_ij x_i| + rη₀` (see
+/// `rounding`). Zero for columns whose products all vanish, so exactly known
+/// entries stay exact.
 pub(crate) fn dot_error_bounds(m: faer::MatRef<'_, f64>, x: &[f64]) -> Vec<f64> {
-    let gam = gamma(m.nrows() + 1);
     (0..m.ncols())
         .map(|j| {
             let mut mag = 0.0;
-            let mut any = false;
+            let mut terms = 0;
             for (i, xi) in x.iter().enumerate() {
                 let v = m[(i, j)];
                 if v != 0.0 && *xi != 0.0 {
-                    any = true;
+                    terms += 1;
                     mag += (v * xi).abs();
                 }
             }
-            if any {
-                gam * mag + (m.nrows() + 1) as f64 * f64::MIN_POSITIVE
-            } else {
-                0.0
-            }
+            dot_error(terms, mag)
         })
         .collect()
 }
@@ -290,26 +295,45 @@ struct Evaluated {
 /// Evaluates the bound at `λ` with outward rounding.
 ///
 /// Each residual `y_j = g_j − Σ_i A_ij λ_i` is computed in floating point with
-/// the error bound `e_j = γ_{n_c+1}(|g_j| + Σ_i |A_ij λ_i|) + err(g_j) + n_j·η`
-/// (`n_j` the number of non-zero products, `η` = `f64::MIN_POSITIVE` for
-/// underflow), so the exact residual lies in `[y_j − e_j, y_j + e_j]`. Ball
-/// blocks take the dual norm of the entrywise worst magnitude `|y_j| + e_j`;
-/// an orthant column needs `y_j + e_j ≤ 0`; a cone needs
-/// `−y_0 − e_0 ≥ ‖(|y_i| + e_i)_{i ≥ 1}‖₂` (rounded up). Exactly zero residuals
-/// (no non-zero product, exact `g_j = 0`) are exactly zero.
-fn evaluate(set: &Ccg, g: &[f64], g_err: Option<&[f64]>, lambda: &[f64]) -> Evaluated {
+/// the error bound `e_j = γ(|g_j| + Σ_i |A_ij λ_i|) + err(g_j) + n_j·η₀`
+/// ([`dot_error`], `n_j` the number of non-zero terms), so the exact residual
+/// lies in `[y_j − e_j, y_j + e_j]`. Ball blocks take the dual norm of the
+/// entrywise worst magnitude `|y_j| + e_j`; an orthant column needs
+/// `y_j + e_j ≤ 0`; a cone needs `−y_0 − e_0 ≥ ‖(|y_i| + e_i)_{i ≥ 1}‖₂`
+/// (rounded up). Exactly zero residuals (no non-zero term) are exactly zero.
+/// The total `bᵀλ + Σ_j σ_j` is accumulated upward, with the error bound of
+/// `bᵀλ` and `Σ_i b_err_i |λ_i|` for inexact offsets.
+fn evaluate(
+    set: &Ccg,
+    b_err: &[f64],
+    g: &[f64],
+    g_err: Option<&[f64]>,
+    lambda: &[f64],
+) -> Evaluated {
     let a = set.a();
     let nc = set.n_constraints();
-    let gam = gamma(nc + 1);
-    let mut total = 0.0_f64;
+    let mut blam = 0.0_f64;
     let mut mag = 0.0_f64;
-    for (bi, li) in set.b().iter().zip(lambda) {
-        total += bi * li;
-        mag += (bi * li).abs();
+    let mut terms = 0;
+    let mut rhs_slack = 0.0_f64;
+    for (i, (bi, li)) in set.b().iter().zip(lambda).enumerate() {
+        if *bi != 0.0 && *li != 0.0 {
+            let p = bi * li;
+            blam += p;
+            mag += p.abs();
+            terms += 1;
+        }
+        if let Some(err) = b_err.get(i)
+            && *err != 0.0
+        {
+            rhs_slack = add_up(rhs_slack, (err * li.abs()).next_up());
+        }
     }
+    let mut total = add_up(add_up(blam, dot_error(terms, mag)), rhs_slack);
     let mut violations = Vec::new();
     let mut y = Vec::new();
     let mut e = Vec::new();
+    let mut worst = Vec::new();
     for (blk, range) in set.block_ranges() {
         y.clear();
         e.clear();
@@ -318,74 +342,54 @@ fn evaluate(set: &Ccg, g: &[f64], g_err: Option<&[f64]>, lambda: &[f64]) -> Eval
             let mut mj = g[j].abs();
             let mut nz = usize::from(g[j] != 0.0);
             for i in 0..nc {
-                let p = a[(i, j)] * lambda[i];
-                if a[(i, j)] != 0.0 && lambda[i] != 0.0 {
+                let (aij, li) = (a[(i, j)], lambda[i]);
+                if aij != 0.0 && li != 0.0 {
+                    let p = aij * li;
                     nz += 1;
+                    yj -= p;
+                    mj += p.abs();
                 }
-                yj -= p;
-                mj += p.abs();
             }
             y.push(yj);
             let input_err = g_err.map_or(0.0, |err| err[j]);
-            e.push(gam * mj + input_err + nz as f64 * f64::MIN_POSITIVE);
+            e.push(add_up(dot_error(nz, mj), input_err));
         }
-        let k = y.len();
+        worst.clear();
+        worst.extend(y.iter().zip(&e).map(|(v, ev)| add_up(v.abs(), *ev)));
         let sigma = match blk {
-            Block::Linf(_) => up(y.iter().zip(&e).map(|(v, ev)| v.abs() + ev).sum(), k),
-            Block::L2(_) => up(
-                y.iter()
-                    .zip(&e)
-                    .map(|(v, ev)| (v.abs() + ev).powi(2))
-                    .sum::<f64>()
-                    .sqrt(),
-                k + 2,
-            ),
-            Block::L1(_) => y
-                .iter()
-                .zip(&e)
-                .fold(0.0_f64, |m, (v, ev)| m.max(v.abs() + ev)),
+            Block::Linf(_) => sum_up(&worst),
+            Block::L2(_) => norm2_up(&worst),
+            Block::L1(_) => max_abs_up(&worst),
             Block::NonNegative(_) => {
                 let mut s = 0.0;
                 for (off, (v, ev)) in y.iter().zip(&e).enumerate() {
-                    if v + ev > 0.0 || (v + ev).is_nan() {
+                    let hi = add_up(*v, *ev);
+                    if hi > 0.0 || hi.is_nan() {
                         s = f64::INFINITY;
                         violations.push(Violation::Column {
                             j: range.start + off,
-                            need: v + 2.0 * ev + 1e-300,
+                            need: add_up(hi, *ev) + 1e-300,
                         });
                     }
                 }
                 s
             }
             Block::SecondOrderCone(_) => {
-                let head = -y[0] - e[0];
-                let tail = up(
-                    y[1..]
-                        .iter()
-                        .zip(&e[1..])
-                        .map(|(v, ev)| (v.abs() + ev).powi(2))
-                        .sum::<f64>()
-                        .sqrt(),
-                    k + 2,
-                );
+                let head = sub_down(-y[0], e[0]);
+                let tail = norm2_up(&worst[1..]);
                 if head >= tail {
                     0.0
                 } else {
                     violations.push(Violation::Cone {
                         range: range.clone(),
-                        need: (tail - head) + e.iter().sum::<f64>() + 1e-300,
+                        need: add_up(tail - head, sum_up(&e)) + 1e-300,
                     });
                     f64::INFINITY
                 }
             }
         };
-        total += sigma;
-        mag += sigma.abs();
+        total = add_up(total, sigma);
     }
-    let value = if total.is_nan() {
-        f64::INFINITY
-    } else {
-        total + gamma(set.n_generators() + nc) * mag + f64::MIN_POSITIVE
-    };
+    let value = if total.is_nan() { f64::INFINITY } else { total };
     Evaluated { value, violations }
 }

@@ -18,12 +18,24 @@
 //! Presolve and zero dropping are disabled so that `q` can be updated in
 //! place between support queries on the same set (the KKT structure and its
 //! symbolic factorisation are reused; Clarabel has no warm start).
+//!
+//! # Centring and scaling
+//! The problem is posed in generator space, so it is centred by
+//! construction: the centre `c` never enters a solve (a point `p` enters
+//! [`crate::Ccg::contains_point`] only as `p − c`). Equality rows whose
+//! largest entry lies outside `[2⁻¹⁶, 2¹⁶]`, and an objective outside that
+//! range, are scaled by powers of two before the solve (Clarabel's own
+//! equilibration is bounded to `[10⁻⁴, 10⁴]` and its tolerances are partly
+//! absolute); the multipliers are scaled back. Ordinary sets are solved
+//! exactly as given. Nothing is trusted from the scaled solve: every
+//! certificate is evaluated on the original data, in the original
+//! coordinates (`certify`, `feasible`).
 
 mod certify;
 mod feasible;
 
 pub(crate) use certify::{Certifier, dot_error_bounds};
-pub(crate) use feasible::primal_margin;
+pub(crate) use feasible::PrimalCheck;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -33,6 +45,23 @@ use clarabel::solver::{
 use crate::block::Block;
 use crate::ccg::Ccg;
 use crate::error::{CcgError, Result};
+use crate::rounding::{exponent, ldexp};
+
+/// Rows (and objectives) whose largest entry has a binary exponent outside
+/// `±SCALE_EXP` are scaled to `[1, 2)` before the solve.
+const SCALE_EXP: i32 = 16;
+
+/// The exponent `k` such that `2^k·v` has its largest entry in `[1, 2)`, or
+/// `0` when the largest entry is already within `2^{±SCALE_EXP}` (or zero).
+fn scale_exponent<'a>(v: impl IntoIterator<Item = &'a f64>) -> i32 {
+    let big = v.into_iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let e = exponent(big);
+    if big == 0.0 || !big.is_finite() || (-SCALE_EXP..=SCALE_EXP).contains(&e) {
+        0
+    } else {
+        -e
+    }
+}
 
 /// Outcome class of one conic solve, in our own words (no Clarabel types leak).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,6 +125,10 @@ pub(crate) struct ConicProblem {
     n_eq: usize,
     n_vars: usize,
     t_index: Option<usize>,
+    /// Each equality row was multiplied by `2^row_exp[i]` for the solver.
+    row_exp: Vec<i32>,
+    /// The objective of the last solve was multiplied by `2^obj_exp`.
+    obj_exp: i32,
 }
 
 /// Solver settings used everywhere: quiet, no presolve and no zero dropping
@@ -155,26 +188,34 @@ impl ConicProblem {
             vals.push(v);
         };
 
-        // Equalities.
+        // Equalities, badly scaled rows brought to unit size.
         let a = set.a();
         let mut r = 0;
+        let mut row_exp = Vec::with_capacity(set.n_constraints() + extra_rows.len());
+        let mut row = vec![0.0; n_xi];
         for i in 0..set.n_constraints() {
-            for j in 0..n_xi {
-                let v = a[(i, j)];
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[(i, j)];
+            }
+            let k = scale_exponent(&row);
+            for (j, &v) in row.iter().enumerate() {
                 if v != 0.0 {
-                    push(r, j, v);
+                    push(r, j, ldexp(v, k));
                 }
             }
-            rhs.push(set.b()[i]);
+            rhs.push(ldexp(set.b()[i], k));
+            row_exp.push(k);
             r += 1;
         }
         for (row, f) in extra_rows {
+            let k = scale_exponent(row);
             for (j, &v) in row.iter().enumerate() {
                 if v != 0.0 {
-                    push(r, j, v);
+                    push(r, j, ldexp(v, k));
                 }
             }
-            rhs.push(*f);
+            rhs.push(ldexp(*f, k));
+            row_exp.push(k);
             r += 1;
         }
         let n_eq = r;
@@ -290,6 +331,8 @@ impl ConicProblem {
             n_eq,
             n_vars,
             t_index,
+            row_exp,
+            obj_exp: 0,
         })
     }
 
@@ -321,11 +364,20 @@ impl ConicProblem {
     }
 
     /// Solves `min qᵀx` where `q` is `q_xi` on the `ξ` variables (and `1` on
-    /// `t` in scaled mode). Reuses the assembled KKT structure.
+    /// `t` in scaled mode). Reuses the assembled KKT structure. A badly
+    /// scaled `q_xi` (support mode) is scaled by a power of two first; the
+    /// returned multipliers belong to the original rows and objective.
     pub(crate) fn solve(&mut self, q_xi: Option<&[f64]>) -> Result<RawSolution> {
         if let Some(q_xi) = q_xi {
             let mut q = vec![0.0; self.n_vars];
-            q[..self.n_xi].copy_from_slice(q_xi);
+            self.obj_exp = if self.t_index.is_none() {
+                scale_exponent(q_xi)
+            } else {
+                0
+            };
+            for (qi, v) in q.iter_mut().zip(q_xi) {
+                *qi = ldexp(*v, self.obj_exp);
+            }
             if let Some(t) = self.t_index {
                 q[t] = 1.0;
             }
@@ -340,7 +392,13 @@ impl ConicProblem {
         let sol = &self.solver.solution;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let xi = sol.x[..self.n_xi].to_vec();
-        let lambda = sol.z[..self.n_eq].to_vec();
+        // Row i was multiplied by 2^k_i and the objective by 2^o: the
+        // multiplier of the original row is 2^(k_i − o) times the solver's.
+        let lambda: Vec<f64> = sol.z[..self.n_eq]
+            .iter()
+            .zip(&self.row_exp)
+            .map(|(z, k)| ldexp(*z, k - self.obj_exp))
+            .collect();
         let t = self.t_index.map(|t| sol.x[t]);
         let reduced_accuracy = sol.status == SolverStatus::AlmostSolved;
         let mut status = map_status(sol.status);

@@ -204,6 +204,16 @@ fn with_rows(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Ccg {
     )
 }
 
+/// The checked generator coefficients of a point deep inside the set (the
+/// scaled test's, projected), or `None` unless the set is certified
+/// non-empty.
+pub(crate) fn interior_coefficients(set: &Ccg) -> Result<Option<Vec<f64>>> {
+    Ok(match scaled_test(set, &[], &[])? {
+        (Emptiness::NonEmpty { .. }, xi) => xi,
+        _ => None,
+    })
+}
+
 impl Ccg {
     /// Decides whether the set is empty, by the scaled test `t* ≤ 1`.
     ///

@@ -10,13 +10,22 @@
 //! Hence `area(inner) ≤ area(Z) ≤ area(outer)`. [`Ccg::area_bounds`] refines
 //! adaptively where the gap triangles (outer vertex beyond an inner chord) are
 //! largest, querying along the chord's outward normal (the sandwich rule)
-//! until the relative gap is met.
+//! until the relative gap is met. The refinement steers by floating-point
+//! estimates; the returned bounds are then certified with every rounding
+//! error accounted for (`bounds`): the outer area from the support lines,
+//! the inner area from support points that are each proved to be near an
+//! exact member.
 
 use std::f64::consts::PI;
 
 use crate::ccg::Ccg;
 use crate::error::{CcgError, Result};
+use crate::query::emptiness::interior_coefficients;
 use crate::query::support::SupportSolver;
+use crate::rounding::{add_up, dot_error, mul_up, norm2_up};
+use crate::solve::PrimalCheck;
+
+mod bounds;
 
 /// One certified support sample of a planar set.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,14 +113,59 @@ fn line_intersection(a: f64, ha: f64, b: f64, hb: f64) -> [f64; 2] {
     ]
 }
 
-/// Vertices of the outer polygon of sorted samples (consecutive angles `< π` apart).
+/// Vertices of the outer polygon of sorted samples (consecutive angles `< π`
+/// apart): the intersections of consecutive support lines, each line moved
+/// outward by the vertices' certified rounding error (of the order of
+/// `u·size/sin(gap)`), so that their convex hull contains the set.
 ///
 /// # Soundness
-/// Each vertex is the intersection of two certified support lines, computed
-/// in floating point: the polygon contains the set up to that rounding
-/// (`8 ε (|h_a| + |h_b| + 2‖v‖₁) / |det|` per vertex), which
-/// [`Ccg::area_bounds`] absorbs; drawing it needs no more.
+/// The convex hull of the returned vertices contains the set: the hull of
+/// consecutive intersections of lines with gaps below `π` contains their
+/// intersection, and the outward move exceeds the error of every computed
+/// vertex (computed relative to a point near the set, so far from the
+/// origin only the final translation's rounding, also covered, grows). If
+/// some consecutive pair of lines is not certified to meet (parallel or a
+/// gap of `π`), the plain intersections are returned, which contain the set
+/// only up to their rounding.
 pub fn outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
+    let o = reference_point(samples);
+    bounds::outer_vertices(&bounds::relative_lines(&lines_of(samples), o), o)
+        .unwrap_or_else(|| plain_outer_vertices(samples))
+}
+
+/// The certified lines `(d_k, h_k)` of the samples, `d_k` exactly the
+/// direction each query used.
+fn lines_of(samples: &[SupportSample]) -> Vec<([f64; 2], f64)> {
+    samples.iter().map(|s| (dir(s.angle), s.upper)).collect()
+}
+
+/// A floating-point point near the set (the mean of the sample points), so
+/// that the certified geometry works with sizes, not positions.
+fn reference_point(samples: &[SupportSample]) -> [f64; 2] {
+    let pts: Vec<[f64; 2]> = samples
+        .iter()
+        .filter(|s| s.in_set)
+        .map(|s| s.point)
+        .collect();
+    let pts = if pts.is_empty() {
+        samples.iter().map(|s| s.point).collect()
+    } else {
+        pts
+    };
+    let n = pts.len().max(1) as f64;
+    // Each point divided first, to stay finite near f64::MAX.
+    let mean = |i: usize| pts.iter().map(|p| p[i] / n).sum::<f64>();
+    let o = [mean(0), mean(1)];
+    if o.iter().all(|v| v.is_finite()) {
+        o
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// The intersections of consecutive lines, in floating point (no error
+/// bound): the refinement's estimate.
+fn plain_outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
     let n = samples.len();
     (0..n)
         .map(|k| {
@@ -121,15 +175,13 @@ pub fn outer_vertices(samples: &[SupportSample]) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// Area of the outer polygon, rounded outward. A vertex `v` of two lines with
-/// `det = sin(θ_t − θ_s)` is computed with an error of at most about
-/// `ε(|h_s| + |h_t| + 2‖v‖₁)/|det|` per coordinate (both the numerators and
-/// `det` cancel when the lines are nearly parallel; `det`'s error is absolute);
-/// we take 8 times that. The area is grown by twice the perimeter times the
-/// largest such error (covering both coordinates), plus `1e-12` relative for
-/// the shoelace sum.
-fn outer_area(samples: &[SupportSample]) -> f64 {
-    let v = outer_vertices(samples);
+/// Estimate of the outer polygon's area, padded by an estimate of its
+/// rounding: a vertex `v` of two lines with `det = sin(θ_t − θ_s)` is off by
+/// about `ε(|h_s| + |h_t| + 2‖v‖₁)/|det|` per coordinate; 8 times that, times
+/// twice the perimeter, plus `1e-12` relative. Steers the refinement only;
+/// the returned bound is certified by `bounds::outer_area`.
+fn estimate_outer_area(samples: &[SupportSample]) -> f64 {
+    let v = plain_outer_vertices(samples);
     let n = samples.len();
     let mut worst: f64 = 0.0;
     let mut perimeter = 0.0;
@@ -180,8 +232,17 @@ impl<'a> PlanarSampler<'a> {
     /// [`CcgError::Unbounded`] if the set is unbounded in that direction;
     /// [`CcgError::EmptySet`] if it is proved empty.
     pub fn sample(&mut self, angle: f64) -> Result<SupportSample> {
+        Ok(self.sample_with_coefficients(angle)?.0)
+    }
+
+    /// As [`PlanarSampler::sample`], with the generator coefficients of the
+    /// point when it came from a solve.
+    fn sample_with_coefficients(
+        &mut self,
+        angle: f64,
+    ) -> Result<(SupportSample, Option<Vec<f64>>)> {
         let d = dir(angle);
-        let s = self.solver.support(&d)?;
+        let (s, xi) = self.solver.support_with_coefficients(&d)?;
         if !s.upper.is_finite() {
             return Err(CcgError::Unbounded {
                 op: "planar support",
@@ -197,12 +258,15 @@ impl<'a> PlanarSampler<'a> {
                 ([c[0] + off * d[0], c[1] + off * d[1]], false)
             }
         };
-        Ok(SupportSample {
-            angle,
-            upper: s.upper,
-            point,
-            in_set,
-        })
+        Ok((
+            SupportSample {
+                angle,
+                upper: s.upper,
+                point,
+                in_set,
+            },
+            xi.filter(|_| in_set),
+        ))
     }
 
     /// Certified samples at `k ≥ 3` uniformly spaced angles starting at `offset`.
@@ -220,6 +284,77 @@ impl<'a> PlanarSampler<'a> {
             .map(|i| self.sample(offset + 2.0 * PI * i as f64 / k as f64))
             .collect()
     }
+}
+
+/// Fractions `θ` tried, smallest first, when pulling a support point toward
+/// the certified interior point (`(1 − θ)ξ_k + θξ_c`) so that it has the
+/// margin the member check needs.
+const PULL_IN: [f64; 5] = [
+    9.094947017729282e-13, // 2⁻⁴⁰
+    9.313225746154785e-10, // 2⁻³⁰
+    9.5367431640625e-7,    // 2⁻²⁰
+    0.0009765625,          // 2⁻¹⁰
+    0.0625,                // 2⁻⁴
+];
+
+/// The point `c + Gξ` of a certified `ξ` with the radius (`∞`-norm) within
+/// which an exact member lies: the rounding of `c + Gξ` plus `‖G_i‖₂·δ` for
+/// the certified correction `δ`.
+fn member_of(set: &Ccg, xi: &[f64], delta: f64) -> bounds::Member {
+    let g = set.g();
+    let mut p = [0.0; 2];
+    let mut rho = 0.0_f64;
+    for i in 0..2 {
+        let ci = set.c()[i];
+        let (mut s, mut mag, mut terms) = (ci, ci.abs(), usize::from(ci != 0.0));
+        let row: Vec<f64> = (0..set.n_generators()).map(|j| g[(i, j)]).collect();
+        for (gij, x) in row.iter().zip(xi) {
+            if *gij != 0.0 && *x != 0.0 {
+                let t = gij * x;
+                s += t;
+                mag += t.abs();
+                terms += 1;
+            }
+        }
+        p[i] = s;
+        let r = add_up(dot_error(terms, mag), mul_up(norm2_up(&row), delta));
+        rho = rho.max(r);
+    }
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        rho = f64::INFINITY;
+    }
+    bounds::Member { p, rho }
+}
+
+/// Certified `(inner, outer)` areas of `set` from sorted samples and the
+/// coefficients of their points (see `bounds`).
+fn certified_areas(set: &Ccg, samples: &[SupportSample], xis: &[Option<Vec<f64>>]) -> (f64, f64) {
+    let o = reference_point(samples);
+    let outer = bounds::outer_area(bounds::relative_lines(&lines_of(samples), o));
+    let check = PrimalCheck::new(set, &[]);
+    let anchor = interior_coefficients(set)
+        .ok()
+        .flatten()
+        .and_then(|xi| check.certify(&xi));
+    let Some(anchor) = anchor else {
+        return (0.0, outer);
+    };
+    let mut members = Vec::new();
+    for xi in xis.iter().flatten() {
+        for theta in PULL_IN {
+            let pulled: Vec<f64> = xi
+                .iter()
+                .zip(&anchor.xi)
+                .map(|(x, c)| (1.0 - theta) * x + theta * c)
+                .collect();
+            if let Some(p) = check.certify(&pulled) {
+                members.push(member_of(set, &p.xi, p.delta));
+                break;
+            }
+        }
+    }
+    let inner = bounds::inner_area(member_of(set, &anchor.xi, anchor.delta), &members);
+    (inner.min(outer), outer)
 }
 
 /// The next direction between samples `s` (angle `a`) and `t` (angle `b > a`):
@@ -262,10 +397,12 @@ fn gap(s: &SupportSample, t: &SupportSample) -> f64 {
 
 impl Ccg {
     /// Outer polygon from `k` uniformly spaced certified support lines
-    /// (counter-clockwise vertices). Contains the set.
+    /// (counter-clockwise vertices). Its convex hull contains the set.
     ///
     /// # Soundness
-    /// Outer bound: every edge lies on a certified support line.
+    /// Outer bound: every edge lies on a certified support line moved
+    /// outward by the certified rounding error of the vertices (see
+    /// [`outer_vertices`]).
     ///
     /// # Errors
     /// Not planar, `k < 3`, unbounded or empty set.
@@ -293,8 +430,15 @@ impl Ccg {
     /// `(outer − inner) ≤ rel_gap · outer` or `max_directions` is reached.
     ///
     /// # Soundness
-    /// `outer` is a guaranteed upper bound (certified support lines);
-    /// `inner` is a lower bound up to the solver's feasibility tolerance.
+    /// Both bounds are certified at every finite magnitude. `outer` is the
+    /// area of the polygon of the certified support lines, bounded above with
+    /// the error of every vertex and of the sum (lines that may be redundant
+    /// are dropped, which only enlarges it); `inner` is the area of a fan of
+    /// triangles around a certified interior point whose vertices are the
+    /// support points, each pulled in by at most `2⁻⁴` of the way (`2⁻⁴⁰`
+    /// when possible) and proved to lie within a bounded distance of an
+    /// exact member, bounded below. An `inner` of `0` means no such fan could
+    /// be certified (for example a set with more than 400 constraints).
     ///
     /// # Errors
     /// Not planar, unbounded or empty set; `InvalidArgument` for a non-positive
@@ -335,19 +479,27 @@ impl Ccg {
             });
         }
         let mut sampler = PlanarSampler::new(self)?;
-        let mut samples = sampler.uniform(8, 0.0)?;
-        loop {
-            let inner = polygon_area(&inner_points(&samples));
-            let outer = outer_area(&samples);
+        let mut samples = Vec::with_capacity(8);
+        let mut xis = Vec::with_capacity(8);
+        for i in 0..8 {
+            let (s, xi) = sampler.sample_with_coefficients(2.0 * PI * i as f64 / 8.0)?;
+            samples.push(s);
+            xis.push(xi);
+        }
+        let finish = |samples: Vec<SupportSample>, xis: &[Option<Vec<f64>>]| {
+            let (inner, outer) = certified_areas(self, &samples, xis);
             let bounds = AreaBounds {
                 inner,
                 outer,
                 directions: samples.len(),
             };
-            if bounds.outer - bounds.inner <= rel_gap * bounds.outer
-                || samples.len() >= max_directions.max(8)
-            {
-                return Ok((bounds, samples));
+            Ok((bounds, samples))
+        };
+        loop {
+            let inner = polygon_area(&inner_points(&samples));
+            let outer = estimate_outer_area(&samples);
+            if outer - inner <= rel_gap * outer || samples.len() >= max_directions.max(8) {
+                return finish(samples, &xis);
             }
             // Bisect the largest gaps (up to a quarter of the edges per round).
             let n = samples.len();
@@ -373,7 +525,7 @@ impl Ccg {
                 if b - a < MIN_BISECT_ANGLE {
                     continue;
                 }
-                new.push(sampler.sample(refinement_angle(
+                new.push(sampler.sample_with_coefficients(refinement_angle(
                     &samples[k],
                     &samples[(k + 1) % n],
                     a,
@@ -381,13 +533,16 @@ impl Ccg {
                 ))?);
             }
             if new.is_empty() {
-                return Ok((bounds, samples));
+                return finish(samples, &xis);
             }
-            for mut s in new {
+            let mut all: Vec<(SupportSample, Option<Vec<f64>>)> =
+                samples.into_iter().zip(xis).collect();
+            for (mut s, xi) in new {
                 s.angle = s.angle.rem_euclid(2.0 * PI);
-                samples.push(s);
+                all.push((s, xi));
             }
-            samples.sort_by(|a, b| a.angle.total_cmp(&b.angle));
+            all.sort_by(|a, b| a.0.angle.total_cmp(&b.0.angle));
+            (samples, xis) = all.into_iter().unzip();
         }
     }
 }

@@ -105,6 +105,16 @@ impl<'a> SupportSolver<'a> {
     /// [`CcgError::EmptySet`] only when emptiness is *certified* (a Farkas
     /// multiplier was checked), never on the solver's word alone.
     pub fn support(&mut self, d: &[f64]) -> Result<SupportBound> {
+        Ok(self.support_with_coefficients(d)?.0)
+    }
+
+    /// As [`SupportSolver::support`], also returning the generator
+    /// coefficients `ξ` behind `point` (when there is a point), for callers
+    /// that certify the point as a member.
+    pub(crate) fn support_with_coefficients(
+        &mut self,
+        d: &[f64],
+    ) -> Result<(SupportBound, Option<Vec<f64>>)> {
         ensure_dim("support", self.set.dim(), d.len())?;
         ensure_finite("direction", d)?;
         let set = self.set;
@@ -166,40 +176,53 @@ impl<'a> SupportSolver<'a> {
                 } else {
                     Certificate::Fallback
                 };
+                let xi = point.is_some().then_some(raw.xi);
                 if inner == f64::INFINITY && certificate == Certificate::Fallback {
                     // No finite certificate: +∞ is the only sound answer.
-                    return Ok(SupportBound {
-                        upper: f64::INFINITY,
+                    return Ok((
+                        SupportBound {
+                            upper: f64::INFINITY,
+                            estimate,
+                            point,
+                            certificate,
+                        },
+                        xi,
+                    ));
+                }
+                Ok((
+                    SupportBound {
+                        upper,
                         estimate,
                         point,
                         certificate,
-                    });
-                }
-                Ok(SupportBound {
-                    upper,
-                    estimate,
-                    point,
-                    certificate,
-                })
+                    },
+                    xi,
+                ))
             }
             SolveStatus::Infeasible => {
                 let zero = vec![0.0; set.n_generators()];
                 if cert.bound(&zero, None, &raw.lambda).value < 0.0 {
                     return Err(CcgError::EmptySet { op: "support" });
                 }
-                Ok(SupportBound {
-                    upper: add_up(add_up(dc, dc_err), bound_zero),
-                    estimate: f64::NAN,
-                    point: None,
-                    certificate: Certificate::Fallback,
-                })
+                Ok((
+                    SupportBound {
+                        upper: add_up(add_up(dc, dc_err), bound_zero),
+                        estimate: f64::NAN,
+                        point: None,
+                        certificate: Certificate::Fallback,
+                    },
+                    None,
+                ))
             }
-            SolveStatus::Unbounded => Ok(SupportBound {
-                upper: f64::INFINITY,
-                estimate: f64::INFINITY,
-                point: None,
-                certificate: Certificate::Unbounded,
-            }),
+            SolveStatus::Unbounded => Ok((
+                SupportBound {
+                    upper: f64::INFINITY,
+                    estimate: f64::INFINITY,
+                    point: None,
+                    certificate: Certificate::Unbounded,
+                },
+                None,
+            )),
         }
     }
 }
@@ -226,7 +249,7 @@ fn closed_form(
     g_err: &[f64],
     dc: f64,
     dc_err: f64,
-) -> Result<SupportBound> {
+) -> Result<(SupportBound, Option<Vec<f64>>)> {
     if set.n_generators() == 0 && set.b().iter().any(|&v| v != 0.0) {
         // Rows `0 = b` with b ≠ 0: exactly empty.
         return Err(CcgError::EmptySet { op: "support" });
@@ -288,20 +311,26 @@ fn closed_form(
         }
     }
     if !bounded {
-        return Ok(SupportBound {
-            upper: f64::INFINITY,
-            estimate: f64::INFINITY,
-            point: None,
-            certificate: Certificate::Unbounded,
-        });
+        return Ok((
+            SupportBound {
+                upper: f64::INFINITY,
+                estimate: f64::INFINITY,
+                point: None,
+                certificate: Certificate::Unbounded,
+            },
+            None,
+        ));
     }
     let p = point_of(set, &xi);
-    Ok(SupportBound {
-        upper,
-        estimate: dot(d, &p),
-        point: Some(p),
-        certificate: Certificate::ClosedForm,
-    })
+    Ok((
+        SupportBound {
+            upper,
+            estimate: dot(d, &p),
+            point: Some(p),
+            certificate: Certificate::ClosedForm,
+        },
+        Some(xi),
+    ))
 }
 
 impl Ccg {

@@ -162,25 +162,22 @@ impl Ccg {
     ///
     /// # Errors
     /// [`CcgError::DimensionMismatch`] if `R` has not `n` columns;
-    /// [`CcgError::NonFinite`] if `R` has NaN/∞ entries.
+    /// [`CcgError::NonFinite`] if `R` has NaN/∞ entries;
+    /// [`CcgError::Overflow`] if an entry of `RG` or `Rc` overflows.
     pub fn linear_map(&self, r: MatRef<'_, f64>) -> Result<Ccg> {
         ensure_dim("linear_map (columns of R)", self.dim(), r.ncols())?;
         ensure_finite_mat("R", r)?;
         let g = r * self.g.as_ref();
         let c = mat_vec(r, &self.c);
-        Ok(Ccg::from_parts_unchecked(
-            g,
-            c,
-            self.a.clone(),
-            self.b.clone(),
-            self.blocks.clone(),
-        ))
+        Ccg::from_parts_unchecked(g, c, self.a.clone(), self.b.clone(), self.blocks.clone())
+            .finite_or_overflow("linear_map", self.magnitude().max(max_abs_mat(r)))
     }
 
     /// Affine map `R Z + t` [RS, Def. 2]. Exact.
     ///
     /// # Errors
-    /// As [`Ccg::linear_map`], and a mismatch if `t` has not `R.nrows()` entries.
+    /// As [`Ccg::linear_map`], and a mismatch if `t` has not `R.nrows()` entries
+    /// ([`CcgError::Overflow`] also if `Rc + t` overflows).
     pub fn affine_map(&self, r: MatRef<'_, f64>, t: &[f64]) -> Result<Ccg> {
         ensure_dim("affine_map (len of t)", r.nrows(), t.len())?;
         ensure_finite("t", t)?;
@@ -188,13 +185,16 @@ impl Ccg {
         for (ci, ti) in out.c.iter_mut().zip(t) {
             *ci += ti;
         }
-        Ok(out)
+        let inputs = self.magnitude().max(max_abs_mat(r));
+        let inputs = t.iter().fold(inputs, |m, v| m.max(v.abs()));
+        out.finite_or_overflow("affine_map", inputs)
     }
 
     /// Translation `Z + t`. Exact.
     ///
     /// # Errors
-    /// Dimension mismatch or non-finite `t`.
+    /// Dimension mismatch or non-finite `t`; [`CcgError::Overflow`] if
+    /// `c + t` overflows.
     pub fn translate(&self, t: &[f64]) -> Result<Ccg> {
         ensure_dim("translate", self.dim(), t.len())?;
         ensure_finite("t", t)?;
@@ -202,7 +202,8 @@ impl Ccg {
         for (ci, ti) in out.c.iter_mut().zip(t) {
             *ci += ti;
         }
-        Ok(out)
+        let inputs = t.iter().fold(self.magnitude(), |m, v| m.max(v.abs()));
+        out.finite_or_overflow("translate", inputs)
     }
 
     /// Projection onto the coordinates `coords` (in that order): the linear map by
@@ -234,20 +235,16 @@ impl Ccg {
     /// `([G_z G_w], c_z + c_w, blkdiag(A_z, A_w), [b_z; b_w], {C_z, C_w})`. Exact.
     ///
     /// # Errors
-    /// [`CcgError::DimensionMismatch`] if the dimensions differ.
+    /// [`CcgError::DimensionMismatch`] if the dimensions differ;
+    /// [`CcgError::Overflow`] if `c_z + c_w` overflows.
     pub fn minkowski_sum(&self, other: &Ccg) -> Result<Ccg> {
         ensure_dim("minkowski_sum", self.dim(), other.dim())?;
         let g = hcat(self.g.as_ref(), other.g.as_ref());
         let c = self.c.iter().zip(&other.c).map(|(x, y)| x + y).collect();
         let a = blkdiag(self.a.as_ref(), other.a.as_ref());
         let b = [self.b.as_slice(), other.b.as_slice()].concat();
-        Ok(Ccg::from_parts_unchecked(
-            g,
-            c,
-            a,
-            b,
-            concat_blocks(&self.blocks, &other.blocks),
-        ))
+        Ccg::from_parts_unchecked(g, c, a, b, concat_blocks(&self.blocks, &other.blocks))
+            .finite_or_overflow("minkowski_sum", self.magnitude().max(other.magnitude()))
     }
 
     /// Cartesian product `Z × Y = (blkdiag(G_z, G_y), [c_z; c_y], blkdiag(A_z, A_y), [b_z; b_y])`. Exact.
@@ -277,7 +274,8 @@ impl Ccg {
     /// only stacked and nothing is intersected.
     ///
     /// # Errors
-    /// [`CcgError::DimensionMismatch`] unless `R` is `m × n` with `m = dim(Y)`, `n = dim(Z)`.
+    /// [`CcgError::DimensionMismatch`] unless `R` is `m × n` with `m = dim(Y)`, `n = dim(Z)`;
+    /// [`CcgError::Overflow`] if `R G_z` or `c_y − R c_z` overflows.
     pub fn intersect_mapped(&self, r: MatRef<'_, f64>, y: &Ccg) -> Result<Ccg> {
         ensure_dim(
             "intersect_mapped (columns of R vs dim Z)",
@@ -313,13 +311,15 @@ impl Ccg {
         b.extend_from_slice(&self.b);
         b.extend_from_slice(&y.b);
         b.extend(y.c.iter().zip(&rc).map(|(cy, rcz)| cy - rcz));
-        Ok(Ccg::from_parts_unchecked(
+        let inputs = self.magnitude().max(y.magnitude()).max(max_abs_mat(r));
+        Ccg::from_parts_unchecked(
             g,
             self.c.clone(),
             a,
             b,
             concat_blocks(&self.blocks, &y.blocks),
-        ))
+        )
+        .finite_or_overflow("intersect_mapped", inputs)
     }
 
     /// Intersection `Z ∩ Y` (both in ℝⁿ): [`Ccg::intersect_mapped`] with `R = I`. Exact.
@@ -336,7 +336,8 @@ impl Ccg {
     /// non-negative slack `s`: rows `[A 0; hᵀG 1] (ξ, s) = (b, k − hᵀc)`.
     ///
     /// # Errors
-    /// Dimension mismatch, non-finite `h` or `k`, or `h = 0`.
+    /// Dimension mismatch, non-finite `h` or `k`, or `h = 0`;
+    /// [`CcgError::Overflow`] if `hᵀG` or `k − hᵀc` overflows.
     pub fn intersect_halfspace(&self, h: &[f64], k: f64) -> Result<Ccg> {
         ensure_dim("intersect_halfspace", self.dim(), h.len())?;
         ensure_finite("h", h)?;
@@ -364,7 +365,11 @@ impl Ccg {
         let mut b = self.b.clone();
         b.push(k - dot(h, &self.c));
         let blocks = concat_blocks(&self.blocks, &[Block::NonNegative(1)]);
-        Ok(Ccg::from_parts_unchecked(g, self.c.clone(), a, b, blocks))
+        let inputs = h
+            .iter()
+            .fold(self.magnitude().max(k.abs()), |m, v| m.max(v.abs()));
+        Ccg::from_parts_unchecked(g, self.c.clone(), a, b, blocks)
+            .finite_or_overflow("intersect_halfspace", inputs)
     }
 
     /// Drops the generator columns in `drop` (sorted or not) together with their
@@ -422,6 +427,41 @@ impl Ccg {
             out.b = b;
         }
         out
+    }
+}
+
+/// Largest magnitude of a matrix's entries.
+fn max_abs_mat(m: MatRef<'_, f64>) -> f64 {
+    let mut big = 0.0_f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            big = big.max(m[(i, j)].abs());
+        }
+    }
+    big
+}
+
+impl Ccg {
+    /// Largest magnitude of the set's data.
+    fn magnitude(&self) -> f64 {
+        let v = |x: &[f64]| x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        max_abs_mat(self.g.as_ref())
+            .max(max_abs_mat(self.a.as_ref()))
+            .max(v(&self.c))
+            .max(v(&self.b))
+    }
+
+    /// `Ok(self)` if every entry is finite, else [`CcgError::Overflow`] of
+    /// `op` with the given input magnitude.
+    fn finite_or_overflow(self, op: &'static str, inputs: f64) -> Result<Ccg> {
+        if self.magnitude().is_finite() {
+            Ok(self)
+        } else {
+            Err(CcgError::Overflow {
+                op,
+                magnitude: inputs,
+            })
+        }
     }
 }
 

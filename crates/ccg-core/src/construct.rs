@@ -209,9 +209,10 @@ impl Ccg {
     /// `σ_i = k_i` get no slack.
     ///
     /// Without a box, the interval hull of `P` is computed by `2n` linear
-    /// programs and padded outward by `1e-7·(1 + width)` (the LP optimum is
-    /// trusted to the solver's tolerance, then padded: a padded box can only
-    /// contain more of `P`).
+    /// programs and certified from their multipliers (every rounding
+    /// accounted for relative to the magnitudes of `H`, `k` and the box), so
+    /// the result still equals `P`; that `P` is empty or unbounded is then
+    /// the solver's claim.
     ///
     /// # Errors
     /// Size mismatch, non-finite data, [`CcgError::EmptySet`] if `P ∩ B = ∅` is

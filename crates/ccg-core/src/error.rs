@@ -47,6 +47,16 @@ pub enum CcgError {
         /// The operation that needed a bounded set.
         op: &'static str,
     },
+    /// An exact operation on finite data produced a value beyond the range of
+    /// `f64` (for example a translation of a set near `f64::MAX`): the set
+    /// it describes cannot be stored, so none is returned.
+    #[error("{op}: result overflows f64 (largest input magnitude {magnitude:e})")]
+    Overflow {
+        /// The operation whose result overflowed.
+        op: &'static str,
+        /// The largest magnitude among the operation's inputs.
+        magnitude: f64,
+    },
     /// The conic solver failed and no sound answer could be derived from its output.
     #[error("{query}: conic solve failed ({reason})")]
     SolveFailed {

@@ -511,7 +511,19 @@ pub(crate) fn interior_dual_direction(set: &Ccg) -> Option<Vec<f64>> {
 }
 
 /// Interval hull of `{x : Hx ≤ k}` by `2n` linear programs on one assembled
-/// problem, padded outward by `1e-7·(1 + width)` per side.
+/// problem, certified from their multipliers.
+///
+/// For the face `s·x_i` (`s = ±1`) the solver's multipliers `z ≥ 0` (clamped)
+/// give, for every `x` of the polytope, `s·x_i = zᵀHx − rᵀx ≤ kᵀz + |r|ᵀ|x|`
+/// with the residual `r = Hᵀz − s·e_i`. The term `|x|` needs a bound: the
+/// faces are certified under the hypothesis `x ∈ B_M`, the estimated box
+/// doubled around its centre. If the certified box lies strictly inside
+/// `B_M`, the hypothesis holds for the whole polytope (it is convex: a point
+/// outside `B_M` would put a point of `P ∩ ∂B_M` outside the certified box),
+/// provided `P ∩ B_M` is not empty: one point of it is checked (`Hx ≤ k`
+/// with rounding), the mean of the LP solutions.
+/// Every sum is rounded outward. Emptiness and unboundedness are the
+/// solver's claims (no certificate exists without a bound on `x`).
 pub(crate) fn lp_box(h: faer::MatRef<'_, f64>, k: &[f64]) -> Result<crate::IntervalHull> {
     let (m, n) = (h.nrows(), h.ncols());
     let mut rows = Vec::new();
@@ -538,6 +550,8 @@ pub(crate) fn lp_box(h: faer::MatRef<'_, f64>, k: &[f64]) -> Result<crate::Inter
         })?;
     let mut lo = vec![0.0; n];
     let mut hi = vec![0.0; n];
+    let mut duals: Vec<(usize, f64, Vec<f64>)> = Vec::with_capacity(2 * n);
+    let mut mean = vec![0.0; n];
     for i in 0..n {
         for sign in [1.0, -1.0] {
             let mut q = vec![0.0; n];
@@ -573,10 +587,51 @@ pub(crate) fn lp_box(h: faer::MatRef<'_, f64>, k: &[f64]) -> Result<crate::Inter
             } else {
                 lo[i] = v;
             }
+            duals.push((i, sign, sol.z.iter().map(|z| z.max(0.0)).collect()));
+            for (mj, xj) in mean.iter_mut().zip(&sol.x) {
+                *mj += xj / (2 * n) as f64;
+            }
         }
-        let pad = 1e-7 * (1.0 + (hi[i] - lo[i]).abs());
-        lo[i] -= pad;
-        hi[i] += pad;
     }
-    Ok(crate::IntervalHull { lo, hi })
+    // The hypothesis box B_M: the estimate doubled (plus 1e-6 relative).
+    let reach: Vec<f64> = (0..n)
+        .map(|i| {
+            let mid = 0.5 * lo[i] + 0.5 * hi[i];
+            let half = (hi[i] - lo[i]).abs() + 1e-6 * (1.0 + mid.abs());
+            mid.abs() + 2.0 * half
+        })
+        .collect();
+    let (mut clo, mut chi) = (vec![0.0; n], vec![0.0; n]);
+    for (i, sign, z) in duals {
+        let (kz, kz_err) = crate::rounding::dot_with_error(k, &z);
+        let mut bound = crate::rounding::add_up(kz, kz_err);
+        for j in 0..n {
+            let col: Vec<f64> = (0..m).map(|r| h[(r, j)]).collect();
+            let target = if j == i { sign } else { 0.0 };
+            let (hz, err) = crate::rounding::dot_with_error(&col, &z);
+            let r = crate::rounding::add_up((hz - target).abs(), err);
+            let r = crate::rounding::add_up(r, (hz - target).abs() * f64::EPSILON);
+            bound = crate::rounding::add_up(bound, crate::rounding::mul_up(r, reach[j]));
+        }
+        if sign > 0.0 {
+            chi[i] = bound;
+        } else {
+            clo[i] = -bound;
+        }
+    }
+    let inside = (0..n).all(|i| -reach[i] < clo[i] && clo[i] <= chi[i] && chi[i] < reach[i]);
+    // A point of P inside the hypothesis box, checked with rounding.
+    let member = (0..n).all(|j| mean[j].abs() < reach[j])
+        && (0..m).all(|r| {
+            let row: Vec<f64> = (0..n).map(|j| h[(r, j)]).collect();
+            let (v, err) = crate::rounding::dot_with_error(&row, &mean);
+            crate::rounding::add_up(v, err) <= k[r]
+        });
+    if !inside || !member {
+        return Err(CcgError::SolveFailed {
+            query: "polytope box",
+            reason: "the bounding box of the polytope could not be certified".into(),
+        });
+    }
+    Ok(crate::IntervalHull { lo: clo, hi: chi })
 }

@@ -26,8 +26,35 @@
 //! outward rounding at the solver's multipliers — an upper bound for *any*
 //! `λ` — so every outer approximation built from it (boxes, polygons, areas)
 //! is an outer bound even when a solve is inexact or fails. Emptiness is
-//! claimed only with a checked Farkas certificate; answers near a boundary are
-//! reported as undecided, with their margin.
+//! claimed only with a checked Farkas certificate, non-emptiness and
+//! containment only with a checked point (an exact correction of the
+//! solver's point, bounded through a verified right inverse, stays inside the
+//! blocks); answers near a boundary are reported as undecided, with their
+//! margin. Areas and polygons are certified from these, with every vertex's
+//! rounding bounded.
+//!
+//! ### Rounding error model
+//! Every certificate is checked on the stored data, in the original
+//! coordinates, under the standard model of binary64 arithmetic with round to
+//! nearest: for finite `x`, `y` and `∘ ∈ {+, −, ×, ÷, √}` whose result does
+//! not overflow, `fl(x ∘ y) = (x ∘ y)(1 + δ) + η` with `|δ| ≤ u = 2⁻⁵³`,
+//! `|η| ≤ η₀ = 2⁻¹⁰⁷⁴` and `δη = 0` (`η = 0` for `+` and `−`). Hence every
+//! dot product or residual of `n` terms, in any summation order, satisfies
+//!
+//! ```math
+//! \Big|\mathrm{fl}\Big(\sum_{i=1}^n a_i b_i\Big) - \sum_{i=1}^n a_i b_i\Big|
+//! \;\le\; \gamma_n \sum_{i=1}^n |a_i b_i| + n\,\eta_0, \qquad \gamma_n = \frac{n u}{1 - n u},
+//! ```
+//!
+//! relative to the **magnitudes** of the terms (the centre, `G`, `A`, `b`,
+//! the multipliers and the query point), not to the result: far from the
+//! origin a residual that cancels to zero is only known to within
+//! `γ_n·|c|`. The bounds are evaluated with outward rounding; an overflow
+//! makes a bound `+∞` or a check fail, never a wrong answer. Where the
+//! magnitudes leave no room (a set narrower than the spacing of the floats
+//! around it, data near `f64::MAX`), the answer is `Undecided`, an infinite
+//! bound, or [`CcgError::Overflow`] for an operation whose result does not
+//! fit in `f64`.
 //!
 //! ## Example
 //! ```

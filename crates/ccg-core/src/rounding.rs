@@ -1,27 +1,6 @@
-//! Floating-point error bounds: the one error model behind every certificate.
-//!
-//! # Error model
-//! All data are IEEE 754 binary64 numbers and every operation rounds to
-//! nearest. For finite `x`, `y` and `∘ ∈ {+, −, ×, ÷, √}` whose result does
-//! not overflow,
-//!
-//! ```math
-//! \mathrm{fl}(x \circ y) = (x \circ y)(1 + \delta) + \eta, \qquad |\delta| \le u = 2^{-53},\quad
-//! |\eta| \le \eta_0 = 2^{-1074},\quad \delta\,\eta = 0,
-//! ```
-//!
-//! where `η = 0` for `+` and `−` (a sum that underflows is exact). Hence a sum
-//! or dot product of `n` terms, evaluated in any order (with or without fused
-//! multiply–add), satisfies
-//!
-//! ```math
-//! \Big|\mathrm{fl}\Big(\sum_{i=1}^n x_i y_i\Big) - \sum_{i=1}^n x_i y_i\Big|
-//! \;\le\; \gamma_n \sum_{i=1}^n |x_i y_i| + n\,\eta_0, \qquad \gamma_n = \frac{n u}{1 - n u},
-//! ```
-//!
-//! relative to the *magnitudes* `Σ|x_i y_i|` of the terms, not to the result:
-//! a residual `Aξ − b` of entries near `10²⁵` that cancels to `0` is only
-//! known to within `γ_n·10²⁵`.
+//! Floating-point error bounds: the helpers behind every certificate, one
+//! implementation of the crate's rounding error model (crate docs,
+//! *Rounding error model*) for any solver or query to reuse.
 //!
 //! The bounds are themselves evaluated in floating point, from the computed
 //! magnitude `M̃ = fl(Σ|x_i y_i|)` (which may fall short of the exact one by
@@ -29,7 +8,10 @@
 //! with `γ̂_k = 1.01·γ_k`: the doubled index absorbs the error of `M̃`, the
 //! 1 % margin and the extra `η₀` the rounding of the bound's own evaluation.
 //! Upper bounds of sums of bounds are accumulated with [`add_up`], which is
-//! exact whenever the rounded sum already lies above the exact one.
+//! exact whenever the rounded sum already lies above the exact one; products
+//! and quotients of bounds go up by one ulp ([`mul_up`], [`div_up`]); norms
+//! scale by powers of two before squaring ([`norm2_up`]), so that neither
+//! `10⁻³⁰⁰` nor `10³⁰⁰` loses its square.
 //!
 //! Overflow and invalid operations fail closed: an intermediate `±∞` or NaN
 //! makes an upper bound `+∞` and a certificate check fail, so a magnitude near

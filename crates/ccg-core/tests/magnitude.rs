@@ -832,15 +832,26 @@ proptest! {
         }
     }
 
-    /// Planar boxes and discs: area bounds bracket the exact area.
+    /// Planar boxes and discs: area bounds bracket the exact area. (Areas
+    /// scale with the square of the set: exponents in −440…480 keep them
+    /// representable; the translation reaches 2⁶⁰ times the size, where the
+    /// points of the set are barely resolved.)
     #[test]
     fn prop_area_bounds_at_magnitude(
-        (disc, w, h, place) in (any::<bool>(), 1i32..8, 1i32..8, arb_placement(2, 0))
+        (disc, w, h, k, spread, t0, t1, signs) in (
+            any::<bool>(), 1i32..8, 1i32..8, -440i32..=480, -20i32..=20,
+            0i32..=60, 0i32..=60, any::<(bool, bool)>(),
+        )
     ) {
-        // Areas scale with the square of the set: keep them representable.
-        if place.exps[0].abs() > 480 {
-            return Ok(());
-        }
+        let exps = vec![k, if disc { k } else { k + spread }];
+        let sign = |b: bool| if b { -1.0 } else { 1.0 };
+        let place = Placement {
+            shift: vec![
+                sign(signs.0) * 1.37 * pow2(k + t0),
+                sign(signs.1) * 1.11 * pow2(exps[1] + t1),
+            ],
+            exps,
+        };
         let base = if disc {
             Ccg::ball_l2(&[0.0, 0.0], w as f64).unwrap()
         } else {
@@ -873,9 +884,7 @@ proptest! {
         prop_assert!(ge(&Exact::of(&[ab.outer]), &hi_area), "outer {:e} below the area", ab.outer);
         prop_assert!(ge(&lo_area, &Exact::of(&[ab.inner])), "inner {:e} above the area", ab.inner);
         // Liveness where the box is well resolved relative to its position.
-        let size = g0.max(g1);
-        let far = set.c()[0].abs().max(set.c()[1].abs());
-        if far < size * 2f64.powi(30) {
+        if set.c()[0].abs() < g0 * 2f64.powi(30) && set.c()[1].abs() < g1 * 2f64.powi(30) {
             let area: f64 = hi_area.parts.iter().sum();
             prop_assert!(ab.outer < 1.2 * area && ab.inner > 0.8 * area, "{ab:?} vs {area:e}");
         }

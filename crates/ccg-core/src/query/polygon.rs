@@ -297,13 +297,13 @@ const PULL_IN: [f64; 5] = [
     0.0625,                // 2⁻⁴
 ];
 
-/// The point `c + Gξ` of a certified `ξ` with the radius (`∞`-norm) within
+/// The point `c + Gξ` of a certified `ξ` with the radius (per coordinate) within
 /// which an exact member lies: the rounding of `c + Gξ` plus `‖G_i‖₂·δ` for
 /// the certified correction `δ`.
 fn member_of(set: &Ccg, xi: &[f64], delta: f64) -> bounds::Member {
     let g = set.g();
     let mut p = [0.0; 2];
-    let mut rho = 0.0_f64;
+    let mut rho = [0.0_f64; 2];
     for i in 0..2 {
         let ci = set.c()[i];
         let (mut s, mut mag, mut terms) = (ci, ci.abs(), usize::from(ci != 0.0));
@@ -318,10 +318,10 @@ fn member_of(set: &Ccg, xi: &[f64], delta: f64) -> bounds::Member {
         }
         p[i] = s;
         let r = add_up(dot_error(terms, mag), mul_up(norm2_up(&row), delta));
-        rho = rho.max(r);
+        rho[i] = r;
     }
     if !(p[0].is_finite() && p[1].is_finite()) {
-        rho = f64::INFINITY;
+        rho = [f64::INFINITY; 2];
     }
     bounds::Member { p, rho }
 }

@@ -11,18 +11,24 @@
 //!   is `h'_k ≥ h_k − d_kᵀo` (rounded up), so `P' = ⋂_k {x : d_kᵀx ≤ h'_k}`
 //!   contains `Z − o`.
 //! * **Vertices.** The intersection of lines `a`, `b` is computed by
-//!   Cramer's rule with an `∞`-norm error radius `ρ` from the error bounds of
-//!   the numerators `N` and of `D = det(d_a, d_b)` (which must be certified
+//!   Cramer's rule with an error radius per coordinate from the error bounds
+//!   of its numerator `N` and of `D = det(d_a, d_b)` (which must be certified
 //!   positive: consecutive directions less than `π` apart):
 //!   `ρ ≤ e_N/D_lo + |N̂| e_D / D_lo² + u|v̂| + η₀`, with `D_lo = D̂ − e_D`.
+//!   Radii are kept per coordinate: a set far thinner in one direction than
+//!   in the other would otherwise pay the large coordinate's error in the
+//!   small one.
 //! * **Outer area.** A line whose edge length `τ_kᵀ(v_k − v_{k−1})` is not
 //!   certified non-negative may be redundant; it is dropped (which only
 //!   enlarges `P'`) until every edge is. The polygon of the exact vertices is
 //!   then convex and equals `P'`; its shoelace area exceeds the computed one
-//!   by at most `½Σ_k ρ_k ‖v̂_{k+1} − v̂_{k−1}‖₁ + Σ_k ρ_k ρ_{k+1}` plus the
-//!   rounding of the sum.
+//!   by at most `½Σ_k (|δ_k × (v̂_{k+1} − v̂_{k−1})| + |δ_k × δ_{k+1}|)` with
+//!   `|δ × w| ≤ ρ_x|w_y| + ρ_y|w_x|`, plus the rounding of the sum. When
+//!   convexity cannot be certified (a degenerate set), the smallest box
+//!   around the vertices aligned with one of the lines bounds the area: the
+//!   intersection lies in the convex hull of the consecutive vertices.
 //! * **Outer vertices.** For a polygon to *contain* the set, the lines are
-//!   first moved outward by `s ≥ √2·(ρ + u|vertex|)`: the convex hull of the
+//!   first moved outward by `s ≥ ρ_x + ρ_y + 4u|vertex|`: the convex hull of the
 //!   consecutive intersections of lines with gaps below `π` contains their
 //!   intersection, and moving its vertices by less than `s` keeps it
 //!   containing the set before the shift.
@@ -59,11 +65,11 @@ pub(super) fn relative_lines(samples: &[([f64; 2], f64)], o: [f64; 2]) -> Vec<Li
         .collect()
 }
 
-/// A vertex with its `∞`-norm error radius.
+/// A vertex with its error radius per coordinate.
 #[derive(Debug, Clone, Copy)]
 struct Vertex {
     v: [f64; 2],
-    rho: f64,
+    rho: [f64; 2],
 }
 
 /// The certified determinant `det(d_a, d_b)` and its error bound.
@@ -97,8 +103,11 @@ fn vertex(a: &Line, b: &Line) -> Option<Vertex> {
     };
     let (x, rx) = coord(a.h * b.d[1], b.h * a.d[1]);
     let (y, ry) = coord(a.d[0] * b.h, b.d[0] * a.h);
-    let rho = rx.max(ry);
-    (x.is_finite() && y.is_finite() && rho.is_finite()).then_some(Vertex { v: [x, y], rho })
+    let ok = x.is_finite() && y.is_finite() && rx.is_finite() && ry.is_finite();
+    ok.then_some(Vertex {
+        v: [x, y],
+        rho: [rx, ry],
+    })
 }
 
 /// Consecutive vertices `v_k = lines[k] ∩ lines[k+1]` (cyclic), or `None` if
@@ -121,8 +130,8 @@ fn edge_slack(line: &Line, prev: &Vertex, next: &Vertex) -> f64 {
     let q = ty * dy;
     let len = p + q;
     // Errors: the two differences (rounding and vertex radii), then the dot.
-    let ex = add_up(add_up(prev.rho, next.rho), mul_up(dx.abs(), U));
-    let ey = add_up(add_up(prev.rho, next.rho), mul_up(dy.abs(), U));
+    let ex = add_up(add_up(prev.rho[0], next.rho[0]), mul_up(dx.abs(), U));
+    let ey = add_up(add_up(prev.rho[1], next.rho[1]), mul_up(dy.abs(), U));
     let err = add_up(
         add_up(mul_up(tx.abs(), ex), mul_up(ty.abs(), ey)),
         dot_error(2, p.abs() + q.abs()),
@@ -246,7 +255,10 @@ fn box_area_up(lines: &[Line], vs: &[Vertex]) -> f64 {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for v in vs {
                 let (p, err) = dot_with_error(&u, &v.v);
-                let r = add_up(err, mul_up(v.rho, u[0].abs() + u[1].abs()));
+                let r = add_up(
+                    err,
+                    add_up(mul_up(v.rho[0], u[0].abs()), mul_up(v.rho[1], u[1].abs())),
+                );
                 hi = hi.max(add_up(p, r));
                 lo = lo.min(sub_down(p, r));
             }
@@ -269,10 +281,15 @@ fn polygon_area_up(vs: &[Vertex]) -> f64 {
         let q = b[0] * a[1];
         s += p - q;
         mag += p.abs() + q.abs();
+        // |δ_k × (v_{k+1} − v_{k−1})| ≤ ρ_x|w_y| + ρ_y|w_x|, |w| ≤ |prev| + |next|.
         let (prev, next) = (vs[(k + n - 1) % n].v, vs[(k + 1) % n].v);
-        let spread = prev[0].abs() + next[0].abs() + prev[1].abs() + next[1].abs();
-        perturb = add_up(perturb, mul_up(vs[k].rho, spread));
-        perturb = add_up(perturb, mul_up(2.0 * vs[k].rho, vs[(k + 1) % n].rho));
+        let (r, r1) = (vs[k].rho, vs[(k + 1) % n].rho);
+        let wx = prev[0].abs() + next[0].abs();
+        let wy = prev[1].abs() + next[1].abs();
+        perturb = add_up(perturb, mul_up(r[0], wy));
+        perturb = add_up(perturb, mul_up(r[1], wx));
+        perturb = add_up(perturb, mul_up(r[0], r1[1]));
+        perturb = add_up(perturb, mul_up(r[1], r1[0]));
     }
     if !(s > 0.0) || !s.is_finite() {
         return f64::INFINITY;
@@ -288,12 +305,13 @@ pub(super) fn outer_vertices(lines: &[Line], o: [f64; 2]) -> Option<Vec<[f64; 2]
     let reach = |vs: &[Vertex]| {
         vs.iter().fold(0.0_f64, |m, v| {
             let big = (v.v[0] + o[0]).abs().max((v.v[1] + o[1]).abs());
-            m.max(add_up(v.rho, mul_up(2.0 * U, big)))
+            // ‖·‖₂ ≤ ρ_x + ρ_y, plus the translation's rounding.
+            m.max(add_up(add_up(v.rho[0], v.rho[1]), mul_up(4.0 * U, big)))
         })
     };
     let base = vertices(lines)?;
-    // √2 for the 2-norm of an ∞-norm radius, 1 + 4u for ‖d‖ ≠ 1.
-    let mut shift = mul_up(2.0 * std::f64::consts::SQRT_2, reach(&base));
+    // Twice the 2-norm reach, 1 + 4u for ‖d‖ ≠ 1.
+    let mut shift = mul_up(2.0, reach(&base));
     for _ in 0..4 {
         let moved: Vec<Line> = lines
             .iter()
@@ -303,10 +321,7 @@ pub(super) fn outer_vertices(lines: &[Line], o: [f64; 2]) -> Option<Vec<[f64; 2]
             })
             .collect();
         let vs = vertices(&moved)?;
-        let need = mul_up(
-            mul_up(std::f64::consts::SQRT_2.next_up(), reach(&vs)),
-            1.0 + 4.0 * U,
-        );
+        let need = mul_up(reach(&vs), 1.0 + 4.0 * U);
         if need <= shift {
             return Some(vs.iter().map(|v| [v.v[0] + o[0], v.v[1] + o[1]]).collect());
         }
@@ -315,11 +330,11 @@ pub(super) fn outer_vertices(lines: &[Line], o: [f64; 2]) -> Option<Vec<[f64; 2]
     None
 }
 
-/// A computed point `p̂` within `rho` (`∞`-norm) of an exact member.
+/// A computed point `p̂` within `rho` (per coordinate) of an exact member.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Member {
     pub p: [f64; 2],
-    pub rho: f64,
+    pub rho: [f64; 2],
 }
 
 /// Certified lower bound of the area of the set from members `ys` in
@@ -328,17 +343,20 @@ pub(super) fn inner_area(anchor: Member, ys: &[Member]) -> f64 {
     // Differences to the anchor with their radii (vertex and anchor error,
     // and the rounding of the subtraction). Points too close to the anchor
     // for their radius are of no use for the angle count: drop them.
-    let mut arms: Vec<([f64; 2], f64)> = ys
+    let mut arms: Vec<([f64; 2], [f64; 2])> = ys
         .iter()
         .filter_map(|y| {
             let a = [y.p[0] - anchor.p[0], y.p[1] - anchor.p[1]];
             let big = a[0].abs().max(a[1].abs());
-            let r = add_up(add_up(y.rho, anchor.rho), mul_up(big, U));
-            (a[0].is_finite() && a[1].is_finite() && r < 1e-3 * big).then_some((a, r))
+            let r = [0, 1].map(|i| add_up(add_up(y.rho[i], anchor.rho[i]), mul_up(a[i].abs(), U)));
+            let ok = a[0].is_finite() && a[1].is_finite();
+            (ok && add_up(r[0], r[1]) < 1e-3 * big).then_some((a, r))
         })
         .collect();
     // Work in units of the largest arm (a power of two), so that the
-    // products below neither under- nor overflow; radii rounded up.
+    // products below neither under- nor overflow; radii rounded up, and a
+    // scaled coordinate that lost bits in the subnormal range moves by at
+    // most η₀.
     let big = arms
         .iter()
         .fold(0.0_f64, |m, (a, _)| m.max(a[0].abs()).max(a[1].abs()));
@@ -347,27 +365,17 @@ pub(super) fn inner_area(anchor: Member, ys: &[Member]) -> f64 {
     } else {
         0
     };
-    for (a, r) in arms.iter_mut() {
-        let up = |v: f64| {
-            let w = ldexp(v, -e);
-            if w.abs() < f64::MIN_POSITIVE && v != 0.0 {
-                w.abs() + ETA
-            } else {
-                w.abs()
-            }
-        };
-        // A scaled coordinate that lost bits moves by at most η₀: add it to
-        // the radius.
-        let lost = if a
-            .iter()
-            .any(|v| ldexp(*v, -e).abs() < f64::MIN_POSITIVE && *v != 0.0)
-        {
+    let down = |v: f64| ldexp(v, -e);
+    let lost = |v: f64| {
+        if v != 0.0 && down(v).abs() < f64::MIN_POSITIVE {
             ETA
         } else {
             0.0
-        };
-        *a = [ldexp(a[0], -e), ldexp(a[1], -e)];
-        *r = add_up(up(*r), lost);
+        }
+    };
+    for (a, r) in arms.iter_mut() {
+        *r = [0, 1].map(|i| add_up(add_up(down(r[i]), lost(r[i])), lost(a[i])));
+        *a = [down(a[0]), down(a[1])];
     }
     loop {
         let n = arms.len();
@@ -401,19 +409,23 @@ pub(super) fn inner_area(anchor: Member, ys: &[Member]) -> f64 {
 }
 
 /// Lower bound of the area `½ a × b` of the triangle spanned by two arms
-/// (each within its radius of the exact arm).
-fn triangle_area_down(a: ([f64; 2], f64), b: ([f64; 2], f64)) -> f64 {
+/// (each within its per-coordinate radius of the exact arm).
+fn triangle_area_down(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
     let ((u, ru), (v, rv)) = (a, b);
     let p = u[0] * v[1];
     let q = u[1] * v[0];
     let cross = p - q;
-    let err = add_up(
-        add_up(
-            mul_up(ru, v[0].abs() + v[1].abs()),
-            mul_up(rv, u[0].abs() + u[1].abs()),
-        ),
-        add_up(mul_up(2.0 * ru, rv), dot_error(2, p.abs() + q.abs())),
-    );
+    // |δu × v| + |u × δv| + |δu × δv| and the rounding of the cross product.
+    let terms = [
+        mul_up(ru[0], v[1].abs()),
+        mul_up(ru[1], v[0].abs()),
+        mul_up(rv[0], u[1].abs()),
+        mul_up(rv[1], u[0].abs()),
+        mul_up(ru[0], rv[1]),
+        mul_up(ru[1], rv[0]),
+        dot_error(2, p.abs() + q.abs()),
+    ];
+    let err = terms.iter().fold(0.0, |acc, t| add_up(acc, *t));
     0.5 * sub_down(cross, err)
 }
 
@@ -468,11 +480,14 @@ mod tests {
     fn inner_fan_of_a_square() {
         let anchor = Member {
             p: [0.0, 0.0],
-            rho: 0.0,
+            rho: [0.0, 0.0],
         };
         let ys: Vec<Member> = [[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]]
             .iter()
-            .map(|&p| Member { p, rho: 1e-12 })
+            .map(|&p| Member {
+                p,
+                rho: [1e-12, 1e-12],
+            })
             .collect();
         let a = inner_area(anchor, &ys);
         assert!(a <= 4.0 && a > 4.0 - 1e-10, "{a}");

@@ -176,16 +176,7 @@ fn scaled_test(
 /// ([`PrimalCheck::certify`]) with a certified margin of at least
 /// [`EMPTINESS_TOL`].
 fn decide(check: &PrimalCheck, raw: &RawSolution) -> Option<(Emptiness, Option<Vec<f64>>)> {
-    let t0 = std::time::Instant::now();
-    let p = check.certify(&raw.xi);
-    if std::env::var("CCG_DEBUG").is_ok() {
-        eprintln!(
-            "certify {:?} in {:?}",
-            p.as_ref().map(|p| p.margin),
-            t0.elapsed()
-        );
-    }
-    let p = p?;
+    let p = check.certify(&raw.xi)?;
     (p.margin >= EMPTINESS_TOL).then(|| (Emptiness::NonEmpty { margin: p.margin }, Some(p.xi)))
 }
 

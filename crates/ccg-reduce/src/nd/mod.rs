@@ -93,14 +93,19 @@
 //! radii are rounded up. The "bound is implied" test of the exact elimination
 //! accepts `R_j` exceeding the unit bound by a relative `1e-9` (the tight box
 //! after rescaling touches `R_j` by construction), so an "exact" elimination
-//! may enlarge `ξ_j`'s range by that much; the substitution itself has the
-//! rounding of the exact operations of `ccg-core`. Rows reading `0 = b` with
+//! may enlarge `ξ_j`'s range by that much. Every substitution carries a
+//! rigorous bound of its rounding residual per row, which the result absorbs
+//! by inflating box columns by a certified factor (no generator) or by
+//! padding generators (see the working form's *Rounding residuals*).
+//! Substitutions whose residual would be infinite are not made. Rows reading `0 = b` with
 //! `|b| > 1e-9·scale` prove emptiness ([`ReduceError::Empty`]).
 //!
 //! References: \[RS\] the paper, \[Scott16\] Scott, Raimondo, Marseglia & Braatz
 //! (2016), Automatica 69; \[Girard05\], HSCC, LNCS 3414; \[Combastel03\],
 //! ECC; see `docs/references.md`.
 
+mod absorb;
+mod eliminate;
 mod scott;
 mod simplify;
 mod template;
@@ -502,9 +507,15 @@ fn scott_reduce(
         // Lifted reduction, then exact clean-up (rows relaxed by the absorbed
         // box often get inactive slacks). The clean-up frees generators, so
         // the internal budget is raised while the cleaned result still fits.
+        // An internal budget whose cleaned result overshoots is bisected
+        // against the last one that fitted: jumping by the whole slack and
+        // stopping at the first overshoot returned order 2 for order-3
+        // requests on zonotopes cut by a few half-spaces in ℝ³.
         let mut inner = budget;
+        let (mut fits, mut over) = (budget, usize::MAX);
+        let mut slack = 0;
         let mut best: Option<(Ccg, ScottStats)> = None;
-        for _ in 0..4 {
+        for _ in 0..8 {
             let mut s = stats;
             let z = scott::lifted_reduce(&w, inner, sort, options.normalize_lifted_rows, &mut s)?;
             let s_raw = s;
@@ -518,15 +529,24 @@ fn scott_reduce(
                 if best.is_none() && z.n_generators() <= budget {
                     best = Some((z, s_raw));
                 }
+                over = inner;
+            } else {
+                best = Some((cleaned, s));
+                fits = inner;
+                slack = budget - ng;
+                if slack * 20 < budget || inner >= w.n_alive_cols() {
+                    break;
+                }
+            }
+            let next = if over == usize::MAX {
+                fits + slack
+            } else {
+                fits + (over - fits) / 2
+            };
+            if next <= fits || next >= over {
                 break;
             }
-            let z = cleaned;
-            best = Some((z, s));
-            let slack = budget - ng;
-            if slack * 20 < budget || inner >= w.n_alive_cols() {
-                break;
-            }
-            inner += slack;
+            inner = next;
         }
         match best {
             Some((z, s)) => {

@@ -224,15 +224,27 @@ pub(crate) fn lifted_reduce(
             what: "the set".into(),
         });
     }
-    // The rounding residuals of the working rows (see `work`) are absorbed
-    // into the same lifted box: `|e_k| ≤ res_k` is one more summand.
-    let mut residual: Vec<f64> = rows.iter().map(|&k| w.res[k]).collect();
+    // The box of the absorbed units, row by row.
+    let mut residual = vec![0.0_f64; rows.len()];
     for (u, v) in radii.iter().enumerate() {
         if !keep[u] {
             stats.absorbed_generators += units[u].cols.len();
             for (r, x) in residual.iter_mut().zip(v) {
                 *r += x;
             }
+        }
+    }
+    // The rounding residuals of the working rows (see `work`): `|e_k| ≤
+    // res_k` is one more summand of the box where the row has a box
+    // generator anyway; the other rows keep them as residuals of the
+    // result, which `Work::to_ccg` absorbs without new generators when it
+    // can (see `absorb`).
+    let mut leftover = vec![0.0_f64; rows.len()];
+    for (t, &k) in rows.iter().enumerate() {
+        if residual[t] > 0.0 {
+            residual[t] += w.res[k];
+        } else {
+            leftover[t] = w.res[k];
         }
     }
     for r in residual.iter_mut() {
@@ -291,5 +303,21 @@ pub(crate) fn lifted_reduce(
         idx = end;
     }
     blocks.push(Block::Linf(res_rows.len()));
-    Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?)
+    let out = Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?;
+    if leftover.iter().all(|&r| r == 0.0) {
+        return Ok(out);
+    }
+    // Rows of `out`: the `n` rows of `G`, then `cons` in order.
+    let mut wo = Work::from_ccg(&out);
+    let mut next = n;
+    for (t, &k) in rows.iter().enumerate() {
+        let row = if k < n {
+            k
+        } else {
+            next += 1;
+            next - 1
+        };
+        wo.res[row] = leftover[t];
+    }
+    wo.to_ccg()
 }

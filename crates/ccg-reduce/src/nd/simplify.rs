@@ -72,7 +72,11 @@ pub(crate) fn eliminate_if_clean(
     let Some(i) = pivot_row(w, &rows, j) else {
         return false;
     };
-    w.eliminate(i, j);
+    if w.eliminate(i, j).is_none() {
+        // A rounding error would meet a coordinate without a finite bound:
+        // leaving the column alone is sound (and exact).
+        return false;
+    }
     for &k in &rows {
         dirty[k] = true;
     }

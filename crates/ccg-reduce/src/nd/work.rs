@@ -9,7 +9,7 @@
 //!
 //! Deleted rows and columns are only flagged; [`Work::to_ccg`] compacts.
 //!
-//! ## Rounding residuals (issue 12, defect 1)
+//! ## Rounding residuals
 //! Every substitution (Scott elimination, rescaling) is computed in floating
 //! point, and on nearly dependent rows its rounding error is amplified by the
 //! pivot growth: the computed rows are then *not* an outer description of the
@@ -25,19 +25,26 @@
 //! together with `|η_j| ≤ β_j = max(|lo_j|, |hi_j|)` for those points. Each
 //! elimination `M_k ← M_k − f M_i` with the *computed* multiplier `f` is an
 //! exact row operation up to the rounding of its own arithmetic, so
-//! `res_k ← res_k + |f| res_i + Σ_l err_kl β_l + err_kz` with the standard
-//! bound `|fl(a − fl(f p)) − (a − f p)| ≤ 2u(|fl(a − fl(f p))| + |fl(f p)|)`
-//! (`u = 2⁻⁵³`) per entry; the pivot column gets `u |M_kj| β_j` (the entry
-//! `M_kj − f M_ij` is set to zero). Interval propagation treats row `k` as
+//! `res_k ← res_k + |f| res_i + Σ_l err_kl β_l + err_kz`, where `err_kl` is
+//! the rounding error of the entry, taken exactly (a fused multiply–add for
+//! the product, TwoSum for the difference) and so `0` when the operation was
+//! exact, and the pivot column gets `|M_kj − f M_ij| β_j` (that exact
+//! remainder is set to zero). A cone tail's `β` is bounded by its head's
+//! (`|u_i| ≤ ‖u‖ ≤ t`). An elimination that would leave some residual
+//! infinite (a rounding error meeting a coordinate without a finite bound)
+//! is refused, so that no row is lost. Interval propagation treats row `k` as
 //! `M_kᵀη + z_k ∈ [−res_k, res_k]`, and [`Work::to_ccg`] (like the lifted
-//! reduction) turns the residuals into outward padding: one box generator
-//! per row, or, when the row has a box column of its own, a widened
-//! coefficient of that column. Sums of the non-negative error terms are
-//! rounded up by a relative `1e-10` (valid for fewer than `10⁵` terms).
+//! reduction) absorbs the residuals into a spanning set of box columns
+//! inflated by a certified factor ([`super::absorb`]: no new generator), or,
+//! when that check fails, pads them outward: one box generator per row, or,
+//! when the row has a box column of its own, a widened coefficient of that
+//! column. Sums of the non-negative error terms are rounded up by a relative
+//! `1e-10` (valid for fewer than `10⁵` terms).
 
 use ccg_core::faer::Mat;
 use ccg_core::{Block, Ccg};
 
+use super::absorb::absorb;
 use crate::error::{ReduceError, Result};
 
 /// What constrains one generator column.
@@ -73,9 +80,9 @@ pub(crate) const IMPLIED_TOL: f64 = 1e-9;
 const PROP_PAD: f64 = 1e-12;
 /// Twice the unit roundoff, `2u = 2⁻⁵²`: the error bound per rounded
 /// subtract-multiply, relative to `|result| + |product|`.
-const TWO_U: f64 = f64::EPSILON;
+pub(crate) const TWO_U: f64 = f64::EPSILON;
 /// Upward rounding of a float sum of non-negative error terms.
-fn round_up(x: f64) -> f64 {
+pub(crate) fn round_up(x: f64) -> f64 {
     x * (1.0 + 1e-10) + f64::MIN_POSITIVE
 }
 
@@ -165,16 +172,33 @@ impl Work {
         }
     }
 
-    /// `β_j = max(|lo_j|, |hi_j|)` (or the propagated bound if smaller): a bound of `|η_j|` over the original set.
+    /// `β_j = max(|lo_j|, |hi_j|)` (or the propagated bound if smaller): a
+    /// bound of `|η_j|` over the original set. A coordinate of a cone's
+    /// tail is also bounded by its head's bound (`|u_i| ≤ ‖u‖₂ ≤ t`).
     pub(crate) fn beta(&self, j: usize) -> f64 {
-        self.lo[j]
+        let own = self.lo[j]
             .abs()
             .max(self.hi[j].abs())
-            .min(self.implied_abs[j])
+            .min(self.implied_abs[j]);
+        match self.kind[j] {
+            Kind::Soc { group, head: false } => {
+                let head = (0..j)
+                    .rev()
+                    .find(|&h| self.kind[h] == Kind::Soc { group, head: true });
+                match head {
+                    Some(h) => own.min(self.beta(h)),
+                    None => own,
+                }
+            }
+            _ => own,
+        }
     }
 
     /// Alive columns after [`Work::to_ccg`] (padding columns included).
     pub(crate) fn n_padded_cols(&self) -> usize {
+        if absorb(self).is_some() {
+            return self.n_alive_cols();
+        }
         self.n_alive_cols() + self.padding_plan().iter().filter(|p| p.is_none()).count()
     }
 
@@ -239,7 +263,9 @@ impl Work {
     /// columns are merged into one block by [`Ccg::new`]).
     ///
     /// # Soundness
-    /// The rounding residuals are padded outward: a row `k` with `res_k > 0`
+    /// The rounding residuals are absorbed by inflating a spanning set of box
+    /// columns when a rigorous check allows it (see [`super::absorb`]: no new
+    /// generator). Otherwise they are padded outward: a row `k` with `res_k > 0`
     /// reads `M_kᵀη + z_k + e_k = t_k` with some `|e_k| ≤ res_k`; if an alive
     /// box column `j` appears in that row only, `{M_kj η_j + e_k : |η_j| ≤ 1}
     /// = [−(|M_kj| + res_k), |M_kj| + res_k]`, so its coefficient is widened
@@ -248,7 +274,8 @@ impl Work {
     ///
     /// # Errors
     /// [`ReduceError::Unbounded`] if a row of `G` has an infinite residual
-    /// (an unbounded coordinate met a rounding error); errors of [`Ccg::new`].
+    /// (not produced by [`Work::eliminate`], which refuses such a
+    /// substitution); errors of [`Ccg::new`].
     pub(crate) fn to_ccg(&self) -> Result<Ccg> {
         if (0..self.n).any(|k| !self.res[k].is_finite()) {
             return Err(ReduceError::Unbounded {
@@ -257,6 +284,15 @@ impl Work {
             });
         }
         let mut widened = self.clone();
+        if let Some(abs) = absorb(self) {
+            // The residuals fit in the inflated box columns (`absorb`).
+            for (j, values) in &abs.cols {
+                for (&k, &v) in abs.rows.iter().zip(values) {
+                    widened.m[k][*j] = v;
+                }
+            }
+            return widened.finish_ccg(&[]);
+        }
         let mut extra: Vec<usize> = Vec::new();
         let res_rows: Vec<usize> = (0..self.m.len())
             .filter(|&k| self.row_alive[k] && self.res[k] != 0.0)
@@ -602,80 +638,6 @@ impl Work {
         (self.n..self.m.len())
             .filter(|&k| self.row_alive[k] && self.m[k][j] != 0.0)
             .collect()
-    }
-
-    /// Scott's constraint elimination [Scott16, eqs. (27)–(29)] of the lifted
-    /// constraint row `i` with the pivot column `j`: `ξ_j` is solved from row
-    /// `i` and substituted everywhere,
-    ///
-    /// `c' = c + Λ_G b`, `G' = G − Λ_G A`, `A' = A − Λ_A A`, `b' = b − Λ_A b`
-    /// with `Λ_G = G e_j e_iᵀ / a_ij`, `Λ_A = A e_j e_iᵀ / a_ij` — on the
-    /// lifted rows this is `M_k ← M_k − (M_kj / M_ij) M_i`, `z_k ← z_k −
-    /// (M_kj / M_ij) z_i` for every row `k ≠ i`. Row `i` and column `j` are
-    /// deleted, so the bound of `ξ_j` is dropped: an outer bound, exact when
-    /// that bound is implied by the rest. Returns the rows that changed.
-    pub(crate) fn eliminate(&mut self, i: usize, j: usize) -> Vec<usize> {
-        debug_assert!(i >= self.n && self.row_alive[i] && self.col_alive[j]);
-        let piv = self.m[i][j];
-        let support: Vec<usize> = (0..self.ncols())
-            .filter(|&l| l != j && self.col_alive[l] && self.m[i][l] != 0.0)
-            .collect();
-        let zi = self.z[i];
-        let res_i = self.res[i];
-        let pivot_row: Vec<f64> = support.iter().map(|&l| self.m[i][l]).collect();
-        let betas: Vec<f64> = support.iter().map(|&l| self.beta(l)).collect();
-        // |η_j| over the original set, also from row i itself:
-        // |η_j| ≤ (|z_i| + Σ_l |M_il| β_l + res_i) / |piv|.
-        let from_row = round_up(
-            (zi.abs()
-                + pivot_row
-                    .iter()
-                    .zip(&betas)
-                    .map(|(p, b)| p.abs() * b)
-                    .sum::<f64>()
-                + res_i)
-                / piv.abs(),
-        );
-        let beta_j = self.beta(j).min(round_up(from_row));
-        let mut touched = Vec::new();
-        for k in 0..self.m.len() {
-            if k == i || !self.row_alive[k] {
-                continue;
-            }
-            let v = self.m[k][j];
-            if v == 0.0 {
-                continue;
-            }
-            let f = v / piv;
-            let row = &mut self.m[k];
-            // Rounding of this row operation (module docs): Σ_l err_l β_l.
-            let mut err = 0.0_f64;
-            for ((&l, &p), &bl) in support.iter().zip(&pivot_row).zip(&betas) {
-                let t = f * p;
-                row[l] -= t;
-                let e = TWO_U * (row[l].abs() + t.abs());
-                if e != 0.0 {
-                    err += e * bl;
-                }
-            }
-            // The pivot entry v − f·piv (set to 0) is at most u|v|.
-            err += 0.5 * TWO_U * v.abs() * beta_j;
-            row[j] = 0.0;
-            let t = f * zi;
-            self.z[k] -= t;
-            err += TWO_U * (self.z[k].abs() + t.abs());
-            let prop = if res_i == 0.0 { 0.0 } else { f.abs() * res_i };
-            self.res[k] = round_up(self.res[k] + prop + err);
-            if !self.res[k].is_finite() && k >= self.n {
-                // No usable information left in this equality: dropping it
-                // is sound (it enlarges the set).
-                self.row_alive[k] = false;
-            }
-            touched.push(k);
-        }
-        self.row_alive[i] = false;
-        self.col_alive[j] = false;
-        touched
     }
 
     /// Deletes alive columns that are zero in every alive row (exact for box,

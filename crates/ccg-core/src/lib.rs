@@ -65,6 +65,7 @@ pub use query::emptiness::{Containment, EMPTINESS_TOL, Emptiness};
 pub use query::hull::IntervalHull;
 pub use query::polygon::{AreaBounds, PlanarSampler, SupportSample, outer_vertices, polygon_area};
 pub use query::support::{Certificate, SupportBound, SupportSolver};
+pub use query::volume::{MAX_VOLUME_DIM, VolumeBounds, VolumeOptions};
 
 /// Re-export of the matrix crate used in the public API.
 pub use faer;

@@ -4,3 +4,4 @@ pub mod emptiness;
 pub mod hull;
 pub mod polygon;
 pub mod support;
+pub mod volume;

@@ -205,7 +205,7 @@ fn bad_headers_are_rejected() {
         b[n - 4..].copy_from_slice(&crc.to_le_bytes());
         b
     };
-    for (at, value) in [(0, 0xCD), (1, 2), (2, 2), (3, 1)] {
+    for (at, value) in [(0, 0xCD), (1, 2), (2, 3), (3, 1)] {
         let mut b = good.clone();
         b[at] = value;
         assert!(

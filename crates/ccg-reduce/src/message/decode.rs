@@ -1,7 +1,9 @@
 //! Decoding: every check a received message must pass before it becomes a
 //! [`Polygon`].
 
-use super::layout::{CHECKSUM_BYTES, FRAME_BYTES, HEADER_BYTES, MAGIC, VERSION, crc32};
+use super::compact::CompactForm;
+use super::layout::{CHECKSUM_BYTES, FRAME_BYTES, HEADER_BYTES, Precision, crc32};
+use super::layout::{bad_precision, check_magic_and_version};
 use crate::error::MessageError;
 use crate::planar::{Normals, Polygon};
 
@@ -10,17 +12,23 @@ use crate::planar::{Normals, Polygon};
 ///
 /// # Soundness
 /// Exact: every number is read bit for bit (f32 numbers widen to f64
-/// exactly) and nothing is rescaled (a normal that is not of unit length
-/// within [`NORMAL_TOL`](crate::planar::NORMAL_TOL) is an error), so the
-/// receiver holds the very polygon that [`encode`](fn@super::encode) wrote,
-/// which contains the sender's.
+/// exactly; a compact normal `(a, b)` becomes `(a/h, b/h)`, `h = √(a² + b²)`,
+/// and a compact offset `q·2^e`, both by correctly rounded operations that
+/// give the same bits on every IEEE-754 machine) and nothing is rescaled (a
+/// normal that is not of unit length within
+/// [`NORMAL_TOL`](crate::planar::NORMAL_TOL) is an error), so the receiver
+/// holds the very polygon that [`encode`](fn@super::encode) wrote, which
+/// contains the sender's. A compact message has no checksum: a corrupted one
+/// may decode to another valid polygon, which only the authenticated frame
+/// around it rules out.
 ///
 /// # Errors
 /// * [`MessageError::Truncated`]: fewer bytes than the header or the announced payload;
 /// * [`MessageError::TrailingBytes`]: more bytes than announced;
 /// * [`MessageError::BadHeader`]: wrong magic byte, version, precision,
 ///   reserved byte, or fewer than 3 sides;
-/// * [`MessageError::Checksum`]: the CRC-32 does not match (a corrupted message);
+/// * [`MessageError::Checksum`]: the CRC-32 does not match (a corrupted
+///   f64 or f32 message);
 /// * [`MessageError::NonFinite`]: a NaN or infinite number;
 /// * [`MessageError::InvalidPolygon`]: the numbers do not describe a bounded,
 ///   non-empty polygon with unit normals (see [`Polygon::new`]).
@@ -33,6 +41,12 @@ use crate::planar::{Normals, Polygon};
 /// assert!(matches!(decode(&[0u8; 64]), Err(MessageError::BadHeader(_))));
 /// ```
 pub fn decode(bytes: &[u8]) -> Result<Polygon, MessageError> {
+    if let [magic, version, precision, ..] = *bytes {
+        check_magic_and_version(magic, version)?;
+        if Precision::from_byte(precision) == Some(Precision::Compact) {
+            return CompactForm::read(bytes);
+        }
+    }
     let header: &[u8; HEADER_BYTES] = bytes
         .get(..HEADER_BYTES)
         .and_then(|h| h.try_into().ok())
@@ -40,26 +54,11 @@ pub fn decode(bytes: &[u8]) -> Result<Polygon, MessageError> {
             needed: FRAME_BYTES,
             got: bytes.len(),
         })?;
-    if header[0] != MAGIC {
-        return Err(MessageError::BadHeader(format!(
-            "magic byte {:#04x}, expected {MAGIC:#04x}",
-            header[0]
-        )));
-    }
-    if header[1] != VERSION {
-        return Err(MessageError::BadHeader(format!(
-            "version {}, this decoder reads version {VERSION}",
-            header[1]
-        )));
-    }
-    let w = match header[2] {
-        8 => 8,
-        4 => 4,
-        other => {
-            return Err(MessageError::BadHeader(format!(
-                "precision byte {other}, expected 8 (f64) or 4 (f32)"
-            )));
-        }
+    check_magic_and_version(header[0], header[1])?;
+    let w = match Precision::from_byte(header[2]) {
+        Some(Precision::F64) => 8,
+        Some(Precision::F32) => 4,
+        _ => return Err(bad_precision(header[2])),
     };
     if header[3] != 0 {
         return Err(MessageError::BadHeader(format!(

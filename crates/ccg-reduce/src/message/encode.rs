@@ -1,8 +1,30 @@
 //! Encoding, with the outward rounding of the f32 form (see the
 //! [module documentation](super), "Outward rounding in f32").
 
+use super::compact::CompactForm;
 use super::layout::{FRAME_BYTES, MAGIC, Precision, VERSION, crc32};
 use crate::planar::{Normals, Polygon};
+
+/// A certified upper bound of `max_{x ∈ P} dᵀ(x − c̃)`, the support of
+/// `polygon` in direction `d` about a new centre `c̃ = c − dc`:
+/// `max dᵀ(x − c̃) = max dᵀ(x − c) + dᵀ(c − c̃)`, every rounding bounded.
+///
+/// # Soundness
+/// Never below the true value: the support about `c` is certified
+/// ([`Polygon::support`]), and the shift and the sum are padded by `4ε` of
+/// their magnitudes (and a final step up), which dominates their rounding.
+pub(super) fn shifted_support(polygon: &Polygon, d: [f64; 2], dc: [f64; 2]) -> f64 {
+    let s = polygon.support_relative(d);
+    if dc == [0.0, 0.0] {
+        // Already centred there (e.g. a decoded message): no shift, no rounding.
+        return s;
+    }
+    let shift = d[0] * dc[0] + d[1] * dc[1];
+    let err = 4.0
+        * f64::EPSILON
+        * (s.abs() + (d[0] * dc[0]).abs() + (d[1] * dc[1]).abs() + dc[0].abs() + dc[1].abs());
+    (s + shift + err).next_up()
+}
 
 /// The smallest f32 not below `v` (`+∞` beyond the range).
 fn f32_up(v: f64) -> f32 {
@@ -29,22 +51,7 @@ fn round_f32(polygon: &Polygon) -> Option<F32Polygon> {
     for n in polygon.normals() {
         let n32 = [n[0] as f32, n[1] as f32];
         let nt = [f64::from(n32[0]), f64::from(n32[1])];
-        // max ñᵀ(x − c̃) = max ñᵀ(x − c) + ñᵀ(c − c̃).
-        let s = polygon.support_relative(nt);
-        let o = if dc == [0.0, 0.0] {
-            // Already f32-centred (e.g. a decoded message): no shift, no rounding.
-            s
-        } else {
-            let shift = nt[0] * dc[0] + nt[1] * dc[1];
-            let err = 4.0
-                * f64::EPSILON
-                * (s.abs()
-                    + (nt[0] * dc[0]).abs()
-                    + (nt[1] * dc[1]).abs()
-                    + dc[0].abs()
-                    + dc[1].abs());
-            (s + shift + err).next_up()
-        };
+        let o = shifted_support(polygon, nt, dc);
         let o32 = f32_up(o);
         if !o32.is_finite() {
             return None;
@@ -73,9 +80,13 @@ fn round_f32(polygon: &Polygon) -> Option<F32Polygon> {
 /// is the f32-rounded centre, and the sender should adopt
 /// `decode(&encode(p, F32))` as its `X^send` and `p̂`. If the f32 form cannot
 /// hold the polygon soundly, the message is written in f64 (and says so).
+/// [`Precision::Compact`] rounds outward the same way on a coarser grid
+/// (module documentation, "The compact form") and falls back to f32, then
+/// f64, when it cannot hold the polygon; a compact message carries no
+/// checksum and must travel inside an authenticated frame.
 ///
 /// # Soundness
-/// `decode(&encode(p, prec))` contains `p` for both precisions; for f64 it is `p`.
+/// `decode(&encode(p, prec))` contains `p` for every precision; for f64 it is `p`.
 ///
 /// # Examples
 /// ```
@@ -96,9 +107,14 @@ fn round_f32(polygon: &Polygon) -> Option<F32Polygon> {
 /// assert_eq!(decode(&encode(&hexagon, Precision::F64)).unwrap(), hexagon);
 /// ```
 pub fn encode(polygon: &Polygon, precision: Precision) -> Vec<u8> {
+    if precision == Precision::Compact
+        && let Some(form) = CompactForm::round(polygon)
+    {
+        return form.write();
+    }
     let m = polygon.sides();
     let rounded = match precision {
-        Precision::F32 => round_f32(polygon),
+        Precision::F32 | Precision::Compact => round_f32(polygon),
         Precision::F64 => None,
     };
     let w = if rounded.is_some() { 4 } else { 8 };

@@ -2,6 +2,8 @@
 //! sizes that follow from them, and the checksum (see the
 //! [module documentation](super) for the table).
 
+use crate::error::MessageError;
+
 /// First byte of every message.
 pub const MAGIC: u8 = 0xCC;
 /// The layout version this module writes and reads.
@@ -12,6 +14,14 @@ pub const HEADER_BYTES: usize = 6;
 pub const CHECKSUM_BYTES: usize = 4;
 /// Header plus checksum.
 pub const FRAME_BYTES: usize = HEADER_BYTES + CHECKSUM_BYTES;
+/// Bytes before the centre in the compact form: magic, version, precision,
+/// sides (`u8`) and the offset exponent (`i8`). It has no checksum.
+pub const COMPACT_HEADER_BYTES: usize = 5;
+/// Bytes of a compact message besides its `4m` bytes of normals and
+/// offsets: the header and the centre (two f32).
+pub const COMPACT_FIXED_BYTES: usize = COMPACT_HEADER_BYTES + 8;
+/// Most sides a compact message holds (its side count is a `u8`).
+pub const COMPACT_MAX_SIDES: usize = u8::MAX as usize;
 
 /// Number format of the payload.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -20,14 +30,43 @@ pub enum Precision {
     F64,
     /// IEEE-754 binary32 with outward rounding (the decoded polygon contains the sent one).
     F32,
+    /// The centre in f32, each normal as a pair of `i8`, each offset as a
+    /// `u16` count of a power-of-two step, all rounded outward (the decoded
+    /// polygon contains the sent one), and no checksum: for links where
+    /// every byte is airtime, **inside an authenticated frame only** (see
+    /// the [module documentation](super), "The compact form").
+    Compact,
 }
 
 impl Precision {
-    /// Bytes per number (8 or 4); also the precision byte of the header.
+    /// The precision byte of the header: the bytes per number for
+    /// [`F64`](Precision::F64) and [`F32`](Precision::F32) (8, 4), and 2 for
+    /// [`Compact`](Precision::Compact) (the bytes of an offset, and of a
+    /// normal's two components together).
     pub fn bytes(self) -> usize {
         match self {
             Precision::F64 => 8,
             Precision::F32 => 4,
+            Precision::Compact => 2,
+        }
+    }
+
+    /// The precision a header byte names (`None` for any other byte).
+    pub fn from_byte(byte: u8) -> Option<Precision> {
+        match byte {
+            8 => Some(Precision::F64),
+            4 => Some(Precision::F32),
+            2 => Some(Precision::Compact),
+            _ => None,
+        }
+    }
+
+    /// Its name: `"f64"`, `"f32"` or `"compact"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+            Precision::Compact => "compact",
         }
     }
 }
@@ -49,13 +88,90 @@ pub fn sides_per_message(n_transmit: usize) -> usize {
     (2 * n_transmit).saturating_sub(2)
 }
 
-/// Bytes of a whole message for `n_transmit`, header and checksum included.
+/// Bytes of a whole message for `n_transmit`, header and checksum included:
+/// `10 + (6n − 4)·w` for `w`-byte numbers, and `13 + 4(2n − 2)` for the
+/// compact form (which has no checksum).
+///
+/// # Examples
+/// ```
+/// use ccg_reduce::message::{Precision, message_bytes};
+/// assert_eq!(message_bytes(4, Precision::Compact), 37);
+/// ```
 pub fn message_bytes(n_transmit: usize, precision: Precision) -> usize {
-    FRAME_BYTES + numbers_per_message(n_transmit) * precision.bytes()
+    match precision {
+        Precision::Compact => COMPACT_FIXED_BYTES + 4 * sides_per_message(n_transmit),
+        _ => FRAME_BYTES + numbers_per_message(n_transmit) * precision.bytes(),
+    }
+}
+
+/// The length a message announces in its header, so that a message can be
+/// cut out of a longer buffer (a frame) without a length field. Reads the
+/// header only: the message itself may still be ill-formed.
+///
+/// # Errors
+/// [`MessageError::Truncated`] when `bytes` is shorter than the header;
+/// [`MessageError::BadHeader`] for a wrong magic byte, version or precision.
+///
+/// # Examples
+/// ```
+/// use ccg_reduce::message::{Precision, encode, encoded_len};
+/// use ccg_reduce::planar::Polygon;
+/// let square = Polygon::new(
+///     [0.0, 0.0],
+///     vec![[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
+///     vec![1.0; 4],
+/// )
+/// .unwrap();
+/// let mut bytes = encode(&square, Precision::Compact);
+/// let len = bytes.len();
+/// bytes.extend_from_slice(b"what follows");
+/// assert_eq!(encoded_len(&bytes), Ok(len));
+/// ```
+pub fn encoded_len(bytes: &[u8]) -> Result<usize, MessageError> {
+    let truncated = |needed| MessageError::Truncated {
+        needed,
+        got: bytes.len(),
+    };
+    let head = bytes.get(..3).ok_or_else(|| truncated(3))?;
+    check_magic_and_version(head[0], head[1])?;
+    match Precision::from_byte(head[2]) {
+        Some(Precision::Compact) => {
+            let m = *bytes.get(3).ok_or_else(|| truncated(4))?;
+            Ok(COMPACT_FIXED_BYTES + 4 * usize::from(m))
+        }
+        Some(p) => {
+            let m = bytes.get(4..6).ok_or_else(|| truncated(HEADER_BYTES))?;
+            let m = usize::from(u16::from_le_bytes([m[0], m[1]]));
+            Ok(FRAME_BYTES + (3 * m + 2) * p.bytes())
+        }
+        None => Err(bad_precision(head[2])),
+    }
+}
+
+/// The header's first two bytes are this layout's.
+pub(super) fn check_magic_and_version(magic: u8, version: u8) -> Result<(), MessageError> {
+    if magic != MAGIC {
+        return Err(MessageError::BadHeader(format!(
+            "magic byte {magic:#04x}, expected {MAGIC:#04x}"
+        )));
+    }
+    if version != VERSION {
+        return Err(MessageError::BadHeader(format!(
+            "version {version}, this decoder reads version {VERSION}"
+        )));
+    }
+    Ok(())
+}
+
+/// The error of an unknown precision byte.
+pub(super) fn bad_precision(byte: u8) -> MessageError {
+    MessageError::BadHeader(format!(
+        "precision byte {byte}, expected 8 (f64), 4 (f32) or 2 (compact)"
+    ))
 }
 
 /// Bits of a whole message for `n_transmit`, header and checksum included
-/// (`8·(10 + (6n − 4)·w)`).
+/// (`8·(10 + (6n − 4)·w)`; `8·(13 + 4(2n − 2))` compact).
 ///
 /// # Examples
 /// ```

@@ -244,7 +244,7 @@ pub struct Bounds {
 ///
 /// With the `serde` feature it (de)serializes with its field names as keys,
 /// the variant as `"ccg"`, `"cz"` or `"noncoop"` (as [`Variant::label`]),
-/// the precision as `"f64"` or `"f32"`, angles in radians, and
+/// the precision as `"f64"`, `"f32"` or `"compact"`, angles in radians, and
 /// [`ReferenceVelocity`] tagged by `kind` (`"zero"`, `"constant"`,
 /// `"turning"`); a missing field takes its value from [`Default`], an
 /// unknown one is an error. Deserializing does not validate: call
@@ -308,26 +308,25 @@ impl Default for FleetConfig {
     }
 }
 
-/// [`Precision`] as `"f64"` or `"f32"` (serde's `with` module).
+/// [`Precision`] as `"f64"`, `"f32"` or `"compact"` (serde's `with` module).
 #[cfg(feature = "serde")]
 mod precision_name {
     use ccg_reduce::message::Precision;
     use serde::de::Error as _;
     use serde::{Deserialize, Deserializer, Serializer};
 
+    const NAMES: [Precision; 3] = [Precision::F64, Precision::F32, Precision::Compact];
+
     pub(super) fn serialize<S: Serializer>(p: &Precision, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(match p {
-            Precision::F64 => "f64",
-            Precision::F32 => "f32",
-        })
+        s.serialize_str(p.name())
     }
 
     pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
-        match String::deserialize(d)?.as_str() {
-            "f64" => Ok(Precision::F64),
-            "f32" => Ok(Precision::F32),
-            other => Err(D::Error::unknown_variant(other, &["f64", "f32"])),
-        }
+        let name = String::deserialize(d)?;
+        NAMES
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| D::Error::unknown_variant(&name, &["f64", "f32", "compact"]))
     }
 }
 
@@ -412,6 +411,19 @@ impl FleetConfig {
                 format!(
                     "must be at least 3 (a 4-gon or more), got {}",
                     self.n_transmit
+                ),
+            ));
+        }
+        if self.precision == Precision::Compact
+            && self.broadcast_sides() > message::COMPACT_MAX_SIDES
+        {
+            return Err(bad(
+                "precision",
+                format!(
+                    "a compact message holds at most {} sides, n_transmit = {} sends {}",
+                    message::COMPACT_MAX_SIDES,
+                    self.n_transmit,
+                    self.broadcast_sides()
                 ),
             ));
         }
@@ -725,12 +737,27 @@ mod tests {
         assert!(d.validate().is_ok());
     }
 
+    #[test]
+    fn compact_messages_bound_the_side_count() {
+        let mut c = FleetConfig {
+            precision: Precision::Compact,
+            ..FleetConfig::default()
+        };
+        assert!(c.validate().is_ok());
+        c.n_transmit = 128;
+        assert!(c.validate().is_ok());
+        c.n_transmit = 129;
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().contains("precision"), "{e}");
+    }
+
     #[cfg(feature = "serde")]
     #[test]
     fn serde_round_trips_through_toml() {
-        let tolerant = FleetConfig::drone_paper(Variant::ConstrainedZonotope)
+        let mut tolerant = FleetConfig::drone_paper(Variant::ConstrainedZonotope)
             .loss_tolerant()
             .real_time();
+        tolerant.precision = Precision::Compact;
         let mut recovering = FleetConfig::auv_paper(Variant::NonCooperative);
         recovering.precision = Precision::F32;
         recovering.recovery = Some(Recovery {

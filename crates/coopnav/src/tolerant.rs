@@ -4,12 +4,14 @@
 //! once inputs are confirmed.
 //!
 //! # The argument (see also `docs/loss-tolerance.md`)
-//! Every vehicle `j` applies `u^j_t = round_f32(limit(ū, u^j_{t−1}))`, where
+//! Every vehicle `j` applies `u^j_t = round(limit(ū, u^j_{t−1}))`, where
+//! `round` is the rounding to what a frame carries (f32, or the compact
+//! frames' input grid: [`crate::frame::ControlGrid`]) and
 //! `limit` clamps the change to `‖u − u_{t−1}‖₂ ≤ δ` and then the speed to
 //! `‖u‖₂ ≤ v̄` (`formation::limit`). Radial projection onto the speed disc
 //! does not increase the distance to a point inside it, so per axis
 //! `|u^j_{t,a} − u^j_{t−1,a}| ≤ δ'` and `|u^j_{t,a}| ≤ v̄'`, with `δ'` and `v̄'`
-//! covering the f32 rounding ([`InputBook::slack`]). Hence, if node `i`
+//! covering the rounding ([`InputBook::slack`], plus the compact input step). Hence, if node `i`
 //! knows `u^j` exactly at slots `t₀ < t < t₁`,
 //!
 //! ```math
@@ -50,8 +52,10 @@ pub(crate) struct InputBook {
 }
 
 impl InputBook {
-    pub(crate) fn new(n: usize, max_speed: f64, max_speed_change: f64) -> InputBook {
-        let slack = InputBook::slack(max_speed);
+    /// `grain`: the largest change per axis the rounding of a carried input
+    /// makes beyond the f32 rounding ([`crate::frame::ControlGrid::input_grain`]).
+    pub(crate) fn new(n: usize, max_speed: f64, max_speed_change: f64, grain: f64) -> InputBook {
+        let slack = InputBook::slack(max_speed) + grain;
         InputBook {
             known: vec![BTreeMap::new(); n],
             rate: max_speed_change * (1.0 + 1e-12) + slack,
@@ -272,7 +276,7 @@ mod tests {
             max_speed in 0.1f64..3.0,
             rate in 0.001f64..0.5,
         ) {
-            let mut book = InputBook::new(1, max_speed, rate);
+            let mut book = InputBook::new(1, max_speed, rate, 0.0);
             let mut applied = Vec::new();
             let mut prev = [0.0, 0.0];
             for (t, (x, y)) in commands.iter().enumerate() {

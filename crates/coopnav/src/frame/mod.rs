@@ -12,7 +12,8 @@
 //!   own; a mismatch shows, within one TDMA round, that the lossless
 //!   assumption of [RS, Sec. 2.3] has been broken somewhere.
 //! * **loss-tolerant mode** ([`SyncMode::LossTolerant`]): the sender's
-//!   controller state `(x̂_k, u_k)` in f32, which every receiver adopts (so all
+//!   controller state `(x̂_k, u_k)` in f32 (fixed point in compact frames,
+//!   [`ControlGrid`]), which every receiver adopts (so all
 //!   receivers of a frame leave the slot bit-identical with its sender), and the
 //!   inputs the sender's own vehicle applied in the last slots, which turn the
 //!   receivers' input intervals for that vehicle back into points.
@@ -37,6 +38,14 @@
 //! (`u8`), then the sender's own applied inputs at slots `k − h, …, k − 1`,
 //! `2h` f32.
 //!
+//! A configuration of [`Precision::Compact`] writes and reads **version 3**
+//! instead (`compact` below; 55 B in the paper mode and 116 B loss-tolerant at
+//! `N = 4`, `n_transmit = 4`): the low 16 bits of the slot in the clear and
+//! the whole slot as associated data of the tag ([`full_slot`]), the compact
+//! polygon message (no CRC of its own, no length field), and the controller
+//! state in fixed point ([`ControlGrid`]). Authentication and the order of
+//! the checks are those of version 2.
+//!
 //! # What a receiver checks, and in which order
 //! 1. **Length** against the largest frame the configuration allows
 //!    ([`max_frame_bytes`]), before a single byte is hashed: a frame of any
@@ -55,12 +64,20 @@
 //! this slot of this mission, and describes nothing the configuration rules
 //! out.
 
-use ccg_reduce::message;
+use ccg_reduce::message::{self, Precision};
 use ccg_reduce::planar::Polygon;
 use thiserror::Error;
 
 use crate::auth::{Domain, FrameAuth, TAG_BYTES};
 use crate::config::{FleetConfig, SyncMode};
+
+mod compact;
+mod grid;
+mod limits;
+
+pub use compact::{COMPACT_FRAME_HEADER_BYTES, COMPACT_FRAME_VERSION, full_slot};
+pub use grid::{ControlGrid, INPUT_COUNT_MAX, POSITION_COUNT_MAX, POSITION_STEP};
+pub use limits::ContentLimits;
 
 /// First byte of every frame.
 pub const FRAME_MAGIC: u8 = 0xCF;
@@ -212,8 +229,12 @@ fn push_f32(out: &mut Vec<u8>, v: f64) {
 }
 
 /// Encodes and tags a frame. Values in [`SyncData::State`] are written as
-/// f32: the sender must hold them already rounded to f32 (see [`round_f32`])
-/// for the receivers to adopt exactly its state.
+/// f32, or on the compact grid for a configuration of
+/// [`Precision::Compact`] ([`ControlGrid`]): the sender must hold them
+/// already rounded so ([`ControlGrid::round_inputs`],
+/// [`ControlGrid::round_positions`] against its polygon's centre, which a
+/// compact frame's `x̂` of the sender must equal) for the receivers to adopt
+/// exactly its state.
 pub fn encode(
     auth: &FrameAuth,
     config: &FleetConfig,
@@ -222,6 +243,9 @@ pub fn encode(
     polygon_bytes: &[u8],
     sync: &SyncData,
 ) -> Vec<u8> {
+    if config.precision == Precision::Compact {
+        return compact::encode(auth, config, sender, k, polygon_bytes, sync);
+    }
     let mut out = Vec::with_capacity(FRAME_HEADER_BYTES + polygon_bytes.len() + 64);
     out.push(FRAME_MAGIC);
     out.push(FRAME_VERSION);
@@ -269,6 +293,23 @@ struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
+    /// Little-endian two's complement integers of `width` bytes (≤ 4), `n` pairs.
+    fn int_pairs(&mut self, n: usize, width: usize) -> Result<Vec<[i32; 2]>, RejectReason> {
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            let mut p = [0; 2];
+            for v in &mut p {
+                let b = self.take(width)?;
+                let mut word = [0u8; 4];
+                word[..width].copy_from_slice(b);
+                // Sign-extend from the top bit of the field.
+                let shift = 32 - 8 * width as u32;
+                *v = (i32::from_le_bytes(word) << shift) >> shift;
+            }
+            out.push(p);
+        }
+        Ok(out)
+    }
     fn take(&mut self, n: usize) -> Result<&'a [u8], RejectReason> {
         let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
         let end = end.ok_or_else(|| {
@@ -314,135 +355,6 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// What a frame's content may hold under a configuration: the checks of
-/// step 5 in the [module documentation](self).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContentLimits {
-    /// Sides of the polygon: at least 3, at most `2 n_transmit − 2`
-    /// (fewer when the sender fell back to its interval hull).
-    pub max_sides: usize,
-    /// The precision byte of the polygon message (8 or 4).
-    pub precision_bytes: usize,
-    /// `|x| ≤ position_limit` for every coordinate of a position or a
-    /// polygon vertex `[m]`.
-    pub position_limit: f64,
-    /// `‖u‖₂ ≤ max_speed` for every input (the limiter), widened by the f32
-    /// rounding of the carried values.
-    pub max_speed: f64,
-    /// Largest change per axis between consecutive own applied inputs of the
-    /// history (the rate limit), widened by the f32 rounding.
-    pub max_speed_change: f64,
-    /// Largest history length `h` (the configuration's `input_history`).
-    pub max_history: usize,
-}
-
-impl ContentLimits {
-    /// The limits a configuration implies.
-    pub fn of(config: &FleetConfig) -> ContentLimits {
-        // f32 rounding of a value v moves it by at most 2⁻²⁴|v|; widen by
-        // twice that and an absolute grain, so no honest frame is refused.
-        let widen = |v: f64| v * (1.0 + 2.0f64.powi(-22)) + 1e-30;
-        ContentLimits {
-            max_sides: config.broadcast_sides(),
-            precision_bytes: config.precision.bytes(),
-            position_limit: POSITION_LIMIT,
-            max_speed: widen(config.max_speed),
-            // A difference of two rounded inputs: the rounding of both, relative
-            // to the speed limit, on top of the rate limit.
-            max_speed_change: (config.max_speed_change
-                + 2.0f64.powi(-21) * config.max_speed
-                + 1e-30)
-                .min(widen(2.0 * config.max_speed)),
-            max_history: match config.sync {
-                SyncMode::Lossless => 0,
-                SyncMode::LossTolerant { input_history } => input_history,
-            },
-        }
-    }
-
-    fn check_polygon(&self, p: &Polygon) -> Result<(), RejectReason> {
-        if p.sides() > self.max_sides {
-            return Err(RejectReason::OutOfBounds(format!(
-                "a polygon of {} sides, the configuration sends at most {}",
-                p.sides(),
-                self.max_sides
-            )));
-        }
-        // Certified supports along ±e₁, ±e₂: the polygon's bounding box.
-        let reach = [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]
-            .iter()
-            .map(|d| p.support(*d))
-            .fold(0.0f64, f64::max);
-        if reach <= self.position_limit {
-            Ok(())
-        } else {
-            Err(RejectReason::OutOfBounds(format!(
-                "a polygon reaching {reach:e} m, beyond ±{:e} m",
-                self.position_limit
-            )))
-        }
-    }
-
-    fn check_position(&self, what: &str, p: [f64; 2]) -> Result<(), RejectReason> {
-        if p.iter().all(|v| v.abs() <= self.position_limit) {
-            Ok(())
-        } else {
-            Err(RejectReason::OutOfBounds(format!(
-                "{what} ({:e}, {:e}) beyond ±{:e} m",
-                p[0], p[1], self.position_limit
-            )))
-        }
-    }
-
-    fn check_input(&self, what: &str, u: [f64; 2]) -> Result<(), RejectReason> {
-        if u[0].hypot(u[1]) <= self.max_speed {
-            Ok(())
-        } else {
-            Err(RejectReason::OutOfBounds(format!(
-                "{what} ({:e}, {:e}) beyond the speed limit {:e} m/s",
-                u[0], u[1], self.max_speed
-            )))
-        }
-    }
-
-    fn check_sync(&self, sync: &SyncData) -> Result<(), RejectReason> {
-        let SyncData::State {
-            x_hat,
-            inputs,
-            history,
-            ..
-        } = sync
-        else {
-            return Ok(());
-        };
-        if history.len() > self.max_history {
-            return Err(RejectReason::OutOfBounds(format!(
-                "a history of {} inputs, the configuration carries at most {}",
-                history.len(),
-                self.max_history
-            )));
-        }
-        for p in x_hat {
-            self.check_position("x̂ entry", *p)?;
-        }
-        for u in inputs {
-            self.check_input("input", *u)?;
-        }
-        for u in history {
-            self.check_input("history input", *u)?;
-        }
-        for w in history.windows(2) {
-            let step = (w[1][0] - w[0][0]).abs().max((w[1][1] - w[0][1]).abs());
-            if step > self.max_speed_change {
-                return Err(RejectReason::OutOfBounds(format!(
-                    "consecutive history inputs {step:e} m/s apart, beyond the rate limit"
-                )));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Decodes and checks a frame received in slot `now` by a node of `config`
 /// holding `auth`. Never panics; the work is bounded by
 /// [`max_frame_bytes`] whatever arrives.
@@ -456,7 +368,13 @@ pub fn decode(
     now: u64,
     bytes: &[u8],
 ) -> Result<Frame, RejectReason> {
-    let min = FRAME_HEADER_BYTES + FRAME_TAG_BYTES;
+    let compact = config.precision == Precision::Compact;
+    let (version, header) = if compact {
+        (COMPACT_FRAME_VERSION, COMPACT_FRAME_HEADER_BYTES)
+    } else {
+        (FRAME_VERSION, FRAME_HEADER_BYTES)
+    };
+    let min = header + FRAME_TAG_BYTES;
     let max = max_frame_bytes(config);
     if bytes.len() < min || bytes.len() > max {
         return Err(RejectReason::Length(format!(
@@ -464,13 +382,16 @@ pub fn decode(
             bytes.len(),
         )));
     }
-    if bytes[0] != FRAME_MAGIC || bytes[1] != FRAME_VERSION {
+    if bytes[0] != FRAME_MAGIC || bytes[1] != version {
         return Err(RejectReason::Header(format!(
-            "magic {:#04x} version {}, expected {FRAME_MAGIC:#04x} version {FRAME_VERSION}",
+            "magic {:#04x} version {}, expected {FRAME_MAGIC:#04x} version {version}",
             bytes[0], bytes[1]
         )));
     }
     let (body, tag) = bytes.split_at(bytes.len() - FRAME_TAG_BYTES);
+    if compact {
+        return compact::decode_body(auth, config, now, body, tag);
+    }
     if !auth.verify(Domain::Frame, body, tag) {
         return Err(RejectReason::Authentication);
     }
@@ -478,6 +399,37 @@ pub fn decode(
     let mode = r.u8()?;
     let sender = usize::from(r.u8()?);
     let k = u64::from(r.u32()?);
+    check_route(config, now, mode, sender, k)?;
+    let limits = ContentLimits::of(config);
+    let len = usize::from(r.u16()?);
+    let polygon = read_polygon(&limits, r.take(len)?)?;
+    let n = config.n_vehicles;
+    let sync = match state_head(&mut r, config)? {
+        None => SyncData::Digest(r.u32()?),
+        Some(authoritative) => {
+            let x_hat = r.f32_pairs(n)?;
+            let inputs = r.f32_pairs(n)?;
+            let h = history_len(&mut r, &limits)?;
+            let history = r.f32_pairs(h)?;
+            SyncData::State {
+                authoritative,
+                x_hat,
+                inputs,
+                history,
+            }
+        }
+    };
+    finish(&r, &limits, sender, k, polygon, sync)
+}
+
+/// Step 4 once the tag has verified: the mode, the slot and the sender.
+fn check_route(
+    config: &FleetConfig,
+    now: u64,
+    mode: u8,
+    sender: usize,
+    k: u64,
+) -> Result<(), RejectReason> {
     let lossless = matches!(config.sync, SyncMode::Lossless);
     if (mode == 0) != lossless || mode > 1 {
         return Err(RejectReason::Mode);
@@ -495,56 +447,71 @@ pub fn decode(
             got: sender,
         });
     }
-    let limits = ContentLimits::of(config);
-    let len = usize::from(r.u16()?);
-    let polygon_bytes = r.take(len)?;
+    Ok(())
+}
+
+/// The polygon message: the configured precision, then its own checks, then
+/// the content limits.
+fn read_polygon(limits: &ContentLimits, polygon_bytes: &[u8]) -> Result<Polygon, RejectReason> {
     if let Some(&p) = polygon_bytes.get(2)
         && usize::from(p) != limits.precision_bytes
     {
         return Err(RejectReason::OutOfBounds(format!(
-            "a polygon of {p}-byte numbers, the configuration sends {}-byte numbers",
+            "a polygon of precision byte {p}, the configuration sends precision byte {}",
             limits.precision_bytes
         )));
     }
     let polygon =
         message::decode(polygon_bytes).map_err(|e| RejectReason::Malformed(e.to_string()))?;
     limits.check_polygon(&polygon)?;
+    Ok(polygon)
+}
+
+/// The start of the sync section: `None` in the paper mode; the fleet size
+/// (checked) and the authoritative flag in the loss-tolerant mode.
+fn state_head(r: &mut Reader<'_>, config: &FleetConfig) -> Result<Option<bool>, RejectReason> {
+    if matches!(config.sync, SyncMode::Lossless) {
+        return Ok(None);
+    }
     let n = config.n_vehicles;
-    let sync = if lossless {
-        SyncData::Digest(r.u32()?)
-    } else {
-        let count = usize::from(r.u8()?);
-        if count != n {
-            return Err(RejectReason::Malformed(format!(
-                "state of {count} vehicles, the fleet has {n}"
-            )));
-        }
-        let authoritative = match r.u8()? {
-            0 => false,
-            1 => true,
-            other => return Err(RejectReason::Malformed(format!("flags byte {other}"))),
-        };
-        let x_hat = r.f32_pairs(n)?;
-        let inputs = r.f32_pairs(n)?;
-        let h = usize::from(r.u8()?);
-        if h > limits.max_history {
-            return Err(RejectReason::OutOfBounds(format!(
-                "a history of {h} inputs, the configuration carries at most {}",
-                limits.max_history
-            )));
-        }
-        let history = r.f32_pairs(h)?;
-        SyncData::State {
-            authoritative,
-            x_hat,
-            inputs,
-            history,
-        }
-    };
-    if r.at != body.len() {
+    let count = usize::from(r.u8()?);
+    if count != n {
+        return Err(RejectReason::Malformed(format!(
+            "state of {count} vehicles, the fleet has {n}"
+        )));
+    }
+    match r.u8()? {
+        0 => Ok(Some(false)),
+        1 => Ok(Some(true)),
+        other => Err(RejectReason::Malformed(format!("flags byte {other}"))),
+    }
+}
+
+/// The history length `h`, within the configuration's.
+fn history_len(r: &mut Reader<'_>, limits: &ContentLimits) -> Result<usize, RejectReason> {
+    let h = usize::from(r.u8()?);
+    if h > limits.max_history {
+        return Err(RejectReason::OutOfBounds(format!(
+            "a history of {h} inputs, the configuration carries at most {}",
+            limits.max_history
+        )));
+    }
+    Ok(h)
+}
+
+/// No trailing bytes, the sync content within the limits: the frame.
+fn finish(
+    r: &Reader<'_>,
+    limits: &ContentLimits,
+    sender: usize,
+    k: u64,
+    polygon: Polygon,
+    sync: SyncData,
+) -> Result<Frame, RejectReason> {
+    if r.at != r.bytes.len() {
         return Err(RejectReason::Length(format!(
             "{} bytes after the content",
-            body.len() - r.at
+            r.bytes.len() - r.at
         )));
     }
     limits.check_sync(&sync)?;
@@ -597,14 +564,26 @@ pub fn check_own(
 }
 
 /// Bytes of a frame: header, polygon message, sync section and tag, for a
-/// polygon message of `polygon_bytes` bytes and the longest history.
+/// polygon message of `polygon_bytes` bytes and the longest history:
+/// `10 + L + 4 + 8` in the paper mode and `10 + L + (3 + 16N + 8h) + 8`
+/// loss-tolerant; compact (version 3), `6 + L + 4 + 8` and
+/// `6 + L + (3 + 6(N − 1) + 4N + 4h) + 8`.
 pub fn frame_bytes(config: &FleetConfig, polygon_bytes: usize) -> usize {
     let n = config.n_vehicles;
+    let compact = config.precision == Precision::Compact;
     let sync = match config.sync {
         SyncMode::Lossless => 4,
-        SyncMode::LossTolerant { input_history, .. } => 2 + 16 * n + 1 + 8 * input_history,
+        SyncMode::LossTolerant { input_history } if compact => {
+            3 + 6 * n.saturating_sub(1) + 4 * n + 4 * input_history
+        }
+        SyncMode::LossTolerant { input_history } => 2 + 16 * n + 1 + 8 * input_history,
     };
-    FRAME_HEADER_BYTES + polygon_bytes + sync + FRAME_TAG_BYTES
+    let header = if compact {
+        COMPACT_FRAME_HEADER_BYTES
+    } else {
+        FRAME_HEADER_BYTES
+    };
+    header + polygon_bytes + sync + FRAME_TAG_BYTES
 }
 
 /// The largest frame a node of `config` sends or accepts: a polygon of
@@ -613,6 +592,6 @@ pub fn frame_bytes(config: &FleetConfig, polygon_bytes: usize) -> usize {
 pub fn max_frame_bytes(config: &FleetConfig) -> usize {
     frame_bytes(
         config,
-        message::message_bits(config.n_transmit, config.precision) / 8,
+        message::message_bytes(config.n_transmit, config.precision),
     )
 }

@@ -5,13 +5,12 @@
 use ccg_reduce::message;
 use ccg_reduce::planar::{PolygonOptions, enclosing_polygon_with};
 
-use super::rate_limit::round_all;
 use super::sets::hull_polygon;
 use super::{Node, NodeEvent};
 use crate::config::FleetConfig;
 use crate::error::Result;
 use crate::formation::formation_inputs;
-use crate::frame::{self, Frame, SyncData};
+use crate::frame::{self, ControlGrid, Frame, SyncData};
 
 /// What the broadcaster's step leaves for the rest of the slot.
 pub(super) struct Sent {
@@ -71,18 +70,22 @@ impl Node {
         let sync = match &self.tolerant {
             None => SyncData::Digest(frame::state_digest(&self.x_hat, u_prev)),
             Some(t) => {
-                round_all(&mut self.x_hat);
+                // The state as the frame carries it, before it is used: the
+                // positions against the polygon's centre, which every
+                // receiver holds from the same frame.
+                let grid = ControlGrid::of(&self.config);
+                grid.round_positions(&mut self.x_hat, Some(sent.center()));
                 let mut u = formation_inputs(&self.config, k, &self.x_hat, u_prev);
-                round_all(&mut u);
+                grid.round_inputs(&mut u);
                 // The own applied inputs at k − h … k − 1, newest back to
                 // the first gap (there is none after a join).
                 let mut history: Vec<[f64; 2]> = (k.saturating_sub(t.history as u64)..k)
                     .rev()
                     .map_while(|slot| t.book.get(self.id, slot))
-                    // Only values an f32 carries exactly: a receiver
+                    // Only values a frame carries exactly: a receiver
                     // takes them as exact (a joiner's prior input,
                     // say, need not be one).
-                    .take_while(|u| u.iter().all(|&v| frame::round_f32(v) == v))
+                    .take_while(|u| u.iter().all(|&v| grid.carries_input(v)))
                     .collect();
                 history.reverse();
                 let sync = SyncData::State {

@@ -4,7 +4,6 @@
 use ccg_core::Ccg;
 use ccg_reduce::nd::NdReduceOptions;
 
-use super::rate_limit::round_all;
 use super::replay::Tolerant;
 use super::{FaultCounts, JoinPrior, Node};
 use crate::auth::{Credentials, FrameAuth};
@@ -12,6 +11,7 @@ use crate::config::{FleetConfig, SyncMode};
 use crate::directions::fleet_directions;
 use crate::error::{NodeError, Result};
 use crate::formation::formation_inputs;
+use crate::frame::ControlGrid;
 use crate::tolerant::{InputBook, ReplayLog};
 
 impl Node {
@@ -46,10 +46,16 @@ impl Node {
         let tolerant = match config.sync {
             SyncMode::Lossless => None,
             SyncMode::LossTolerant { input_history } => {
-                round_all(&mut x_hat);
+                let grid = ControlGrid::of(&config);
+                grid.round_positions(&mut x_hat, None);
                 inputs = formation_inputs(&config, 0, &x_hat, &zero);
-                round_all(&mut inputs);
-                let mut book = InputBook::new(n, config.max_speed, config.max_speed_change);
+                grid.round_inputs(&mut inputs);
+                let mut book = InputBook::new(
+                    n,
+                    config.max_speed,
+                    config.max_speed_change,
+                    grid.input_grain(),
+                );
                 // Every node starts from the same configuration: u_0 is common knowledge.
                 for (j, u) in inputs.iter().enumerate() {
                     book.confirm(j, 0, *u);
@@ -134,7 +140,8 @@ impl Node {
         }
         node.set = Ccg::interval(&lo, &hi)?;
         node.x_hat = prior.boxes.iter().map(|(c, _)| *c).collect();
-        round_all(&mut node.x_hat);
+        let grid = ControlGrid::of(&node.config);
+        grid.round_positions(&mut node.x_hat, None);
         let mut inputs = vec![[0.0; 2]; n];
         inputs[id] = prior.own_input;
         node.inputs = inputs;
@@ -142,7 +149,12 @@ impl Node {
         node.joined_at = prior.k;
         node.in_sync = false;
         node.authoritative = false;
-        let mut book = InputBook::new(n, node.config.max_speed, node.config.max_speed_change);
+        let mut book = InputBook::new(
+            n,
+            node.config.max_speed,
+            node.config.max_speed_change,
+            grid.input_grain(),
+        );
         book.confirm(id, prior.k, prior.own_input);
         node.tolerant = Some(Tolerant {
             book,

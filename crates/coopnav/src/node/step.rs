@@ -8,7 +8,6 @@ use ccg_core::measure::{position_set, range_bearing_set};
 use ccg_reduce::nd::reduce_outer;
 
 use super::faults::Update;
-use super::rate_limit::round_all;
 use super::sets::{hull_box, relative_selector, selector, vehicles_of};
 use super::{DesyncCause, FaultSource, Measurement, Node, NodeEvent, SlotInput, SlotOutput};
 use crate::error::{NodeError, Result};
@@ -221,7 +220,7 @@ impl Node {
             None => {
                 let mut u = formation_inputs(&self.config, k, &self.x_hat, &u_prev);
                 if self.tolerant.is_some() {
-                    round_all(&mut u);
+                    crate::frame::ControlGrid::of(&self.config).round_inputs(&mut u);
                 }
                 u
             }

@@ -93,7 +93,8 @@ pub struct FleetSection {
     /// Largest change of a velocity reference per slot `[m/s]` (`inf` disables).
     #[serde(default = "infinity")]
     pub max_speed_change: f64,
-    /// Number format of the broadcast message: `"f64"` or `"f32"`.
+    /// Number format of the broadcast message: `"f64"`, `"f32"` or
+    /// `"compact"` (the acoustic-modem frames of `docs/frame.md`).
     #[serde(default)]
     pub precision: PrecisionName,
     /// The measured real-time settings of [`coopnav::FleetConfig::real_time`]
@@ -120,6 +121,8 @@ pub enum PrecisionName {
     F64,
     /// IEEE binary32 with outward rounding.
     F32,
+    /// The compact message and frames (fixed point, rounded outward).
+    Compact,
 }
 
 impl PrecisionName {
@@ -127,6 +130,7 @@ impl PrecisionName {
         match self {
             PrecisionName::F64 => Precision::F64,
             PrecisionName::F32 => Precision::F32,
+            PrecisionName::Compact => Precision::Compact,
         }
     }
 }

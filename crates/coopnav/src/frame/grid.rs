@@ -75,6 +75,12 @@ impl ControlGrid {
     }
 
     /// `v` rounded to the nearest value a frame carries as an input.
+    ///
+    /// # Soundness
+    /// A point value, not a bound: the vehicle applies the rounded input
+    /// and every node is told it exactly, so nothing is approximated. The
+    /// input intervals of the loss-tolerant mode, which bound inputs a node
+    /// was not told, are widened by [`input_grain`](Self::input_grain).
     pub fn input(self, v: f64) -> f64 {
         match self {
             ControlGrid::F32 => super::round_f32(v),
@@ -132,6 +138,10 @@ impl ControlGrid {
 
     /// The position `v` as a frame carries it, relative to `reference` (the
     /// sender's polygon centre) on the fixed grid; f32 ignores the reference.
+    ///
+    /// # Soundness
+    /// A point value: `x̂` is the controller's estimate, which only has to
+    /// be the same on every node; no set depends on it.
     pub fn position(self, v: f64, reference: f64) -> f64 {
         match self {
             ControlGrid::F32 => super::round_f32(v),

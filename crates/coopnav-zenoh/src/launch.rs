@@ -278,7 +278,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         world_args.push(r.clone());
     }
     println!(
-        "launch: world + {} vehicle processes on {endpoint} (mutual TLS, mission {mission})",
+        "launch: world + {} vehicle processes on {endpoint} (QUIC with mutual TLS, mission {mission})",
         n - opts.skip.iter().filter(|&&i| i < n).count()
     );
     let mut world = Command::new(&exe)

@@ -22,7 +22,7 @@
 //! multicast and gossip scouting off.
 //!
 //! # Trust
-//! Every link is mutual TLS with certificates of the fleet's authority
+//! Every link is QUIC with mutual TLS and certificates of the fleet's authority
 //! ([`pki`], [`transport`]); Zenoh's access control lets each member
 //! publish and subscribe only on the keys of its role ([`acl`]); every
 //! frame carries a tag under the fleet key and the mission

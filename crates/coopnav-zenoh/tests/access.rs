@@ -165,3 +165,62 @@ fn only_fleet_members_connect_publish_or_subscribe() {
     assert!(!linked(&rogue), "a client of another authority got a link");
     assert!(linked(&stranger), "the stranger's TLS link did not come up");
 }
+
+/// `provision` writes a fleet's files; a world started from them takes the
+/// fleet key from the environment, refuses a malformed one, and never
+/// prints either.
+#[test]
+fn provisioned_files_and_a_key_from_the_environment_start_a_world() {
+    let dir = std::env::temp_dir().join(format!("coopnav-provision-{}", std::process::id()));
+    let exe = env!("CARGO_BIN_EXE_coopnav-zenoh");
+    let out = std::process::Command::new(exe)
+        .args(["provision", "--fleet-id", "0", "--vehicles", "2"])
+        .args(["--host", "world=127.0.0.1", "--dir", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let key = std::fs::read_to_string(dir.join("fleet.key")).unwrap();
+    let key = key.trim();
+    assert_eq!(key.len(), 64);
+    let world = |key: &str| {
+        let mission = "00112233445566778899aabbccddeeff";
+        let port = transport::free_port().unwrap();
+        let file = |f: &str| dir.join(f).to_str().unwrap().to_string();
+        std::process::Command::new(exe)
+            .args(["world", "--config", "auv", "--join-timeout", "0.2"])
+            .args(["--listen", &transport::loopback_endpoint(port)])
+            .args(["--tls-ca", &file("ca.pem")])
+            .args(["--tls-cert", &file("world.fleet-0.coopnav.pem")])
+            .args(["--tls-key", &file("world.fleet-0.coopnav.key")])
+            .args(["--mission", mission])
+            .env("COOPNAV_FLEET_KEY", key)
+            .output()
+            .unwrap()
+    };
+    let text = |o: &std::process::Output| {
+        format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    };
+    // A good key: the world gets ready, then no vehicle comes.
+    let good = world(key);
+    let t = text(&good);
+    assert!(
+        t.contains("ready") && t.contains("no vehicle said hello"),
+        "{t}"
+    );
+    assert!(!t.contains(key), "the key was printed: {t}");
+    // A key that is not 64 hex digits: refused before anything starts.
+    let bad = format!("{}zz", &key[..62]);
+    let refused = world(&bad);
+    let t = text(&refused);
+    assert!(!refused.status.success() && t.contains("fleet key"), "{t}");
+    assert!(!t.contains(&bad[..20]), "the key was printed: {t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

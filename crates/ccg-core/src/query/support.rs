@@ -3,6 +3,7 @@
 use crate::block::Block;
 use crate::ccg::{Ccg, dot, mat_t_vec, mat_vec};
 use crate::error::{CcgError, Result, ensure_dim, ensure_finite};
+use crate::rounding::{add_up, dot_with_error};
 use crate::solve::{Certifier, ConicProblem, Mode, SolveStatus, dot_error_bounds};
 
 /// How a [`SupportBound::upper`] value was obtained.
@@ -94,26 +95,34 @@ impl<'a> SupportSolver<'a> {
     /// evaluated with outward rounding at the solver's multipliers `λ` and at
     /// `λ = 0`, whichever is smaller; both are upper bounds for any `λ`. If the
     /// solver fails, the same bound is returned with [`Certificate::Fallback`].
+    /// Every dot product pays the crate's error bound `γ_n Σ|a_i b_i| + nη₀`,
+    /// relative to the magnitudes of `d`, `c`, `G`, `A`, `b` and `λ`, so the
+    /// bound holds at every finite magnitude (far from the origin it is
+    /// loose by about `u·|dᵀc|`); an overflow gives `+∞`.
     ///
     /// # Errors
     /// [`CcgError::DimensionMismatch`]/[`CcgError::NonFinite`] for a bad `d`;
     /// [`CcgError::EmptySet`] only when emptiness is *certified* (a Farkas
     /// multiplier was checked), never on the solver's word alone.
     pub fn support(&mut self, d: &[f64]) -> Result<SupportBound> {
+        Ok(self.support_with_coefficients(d)?.0)
+    }
+
+    /// As [`SupportSolver::support`], also returning the generator
+    /// coefficients `ξ` behind `point` (when there is a point), for callers
+    /// that certify the point as a member.
+    pub(crate) fn support_with_coefficients(
+        &mut self,
+        d: &[f64],
+    ) -> Result<(SupportBound, Option<Vec<f64>>)> {
         ensure_dim("support", self.set.dim(), d.len())?;
         ensure_finite("direction", d)?;
         let set = self.set;
-        let dc = dot(d, set.c());
+        // `dᵀc` and `g = Gᵀd` are rounded; their errors (relative to the
+        // magnitudes of `d`, `c` and `G`) enter every bound below.
+        let (dc, dc_err) = dot_with_error(d, set.c());
         let g = mat_t_vec(set.g(), d);
-        // `g = Gᵀd` is rounded; its error enters every bound below.
         let g_err = dot_error_bounds(set.g(), d);
-        let dc_err = d
-            .iter()
-            .zip(set.c())
-            .map(|(x, y)| (x * y).abs())
-            .sum::<f64>()
-            * (set.dim() + 2) as f64
-            * f64::EPSILON;
         let Some(problem) = self.problem.as_mut() else {
             return closed_form(set, d, &g, &g_err, dc, dc_err);
         };
@@ -151,7 +160,7 @@ impl<'a> SupportSolver<'a> {
                 let solved = raw.status == SolveStatus::Solved;
                 let mut point = finite_vec(&raw.xi).then(|| point_of(set, &raw.xi));
                 let mut estimate = point.as_ref().map_or(f64::NAN, |p| dot(d, p));
-                let upper = dc + dc_err + inner;
+                let upper = add_up(add_up(dc, dc_err), inner);
                 if estimate > upper + POLISH_GAP_REL * scale {
                     // Far beyond a certified bound (the solver's feasibility
                     // tolerance is 1e-8): the point is outside the set and
@@ -167,40 +176,53 @@ impl<'a> SupportSolver<'a> {
                 } else {
                     Certificate::Fallback
                 };
+                let xi = point.is_some().then_some(raw.xi);
                 if inner == f64::INFINITY && certificate == Certificate::Fallback {
                     // No finite certificate: +∞ is the only sound answer.
-                    return Ok(SupportBound {
-                        upper: f64::INFINITY,
+                    return Ok((
+                        SupportBound {
+                            upper: f64::INFINITY,
+                            estimate,
+                            point,
+                            certificate,
+                        },
+                        xi,
+                    ));
+                }
+                Ok((
+                    SupportBound {
+                        upper,
                         estimate,
                         point,
                         certificate,
-                    });
-                }
-                Ok(SupportBound {
-                    upper,
-                    estimate,
-                    point,
-                    certificate,
-                })
+                    },
+                    xi,
+                ))
             }
             SolveStatus::Infeasible => {
                 let zero = vec![0.0; set.n_generators()];
                 if cert.bound(&zero, None, &raw.lambda).value < 0.0 {
                     return Err(CcgError::EmptySet { op: "support" });
                 }
-                Ok(SupportBound {
-                    upper: dc + dc_err + bound_zero,
-                    estimate: f64::NAN,
-                    point: None,
-                    certificate: Certificate::Fallback,
-                })
+                Ok((
+                    SupportBound {
+                        upper: add_up(add_up(dc, dc_err), bound_zero),
+                        estimate: f64::NAN,
+                        point: None,
+                        certificate: Certificate::Fallback,
+                    },
+                    None,
+                ))
             }
-            SolveStatus::Unbounded => Ok(SupportBound {
-                upper: f64::INFINITY,
-                estimate: f64::INFINITY,
-                point: None,
-                certificate: Certificate::Unbounded,
-            }),
+            SolveStatus::Unbounded => Ok((
+                SupportBound {
+                    upper: f64::INFINITY,
+                    estimate: f64::INFINITY,
+                    point: None,
+                    certificate: Certificate::Unbounded,
+                },
+                None,
+            )),
         }
     }
 }
@@ -227,12 +249,12 @@ fn closed_form(
     g_err: &[f64],
     dc: f64,
     dc_err: f64,
-) -> Result<SupportBound> {
+) -> Result<(SupportBound, Option<Vec<f64>>)> {
     if set.n_generators() == 0 && set.b().iter().any(|&v| v != 0.0) {
         // Rows `0 = b` with b ≠ 0: exactly empty.
         return Err(CcgError::EmptySet { op: "support" });
     }
-    let mut upper = dc + dc_err;
+    let mut upper = add_up(dc, dc_err);
     let mut xi = vec![0.0; set.n_generators()];
     let mut bounded = true;
     let mut worst = Vec::new();
@@ -260,8 +282,7 @@ fn closed_form(
         if s.is_infinite() {
             bounded = false;
         }
-        // Round each partial sum upward (`next_up` of a rounded-to-nearest sum).
-        upper = (upper + s).next_up();
+        upper = add_up(upper, s);
         let x = &mut xi[range];
         match blk {
             Block::Linf(_) => {
@@ -290,20 +311,26 @@ fn closed_form(
         }
     }
     if !bounded {
-        return Ok(SupportBound {
-            upper: f64::INFINITY,
-            estimate: f64::INFINITY,
-            point: None,
-            certificate: Certificate::Unbounded,
-        });
+        return Ok((
+            SupportBound {
+                upper: f64::INFINITY,
+                estimate: f64::INFINITY,
+                point: None,
+                certificate: Certificate::Unbounded,
+            },
+            None,
+        ));
     }
     let p = point_of(set, &xi);
-    Ok(SupportBound {
-        upper,
-        estimate: dot(d, &p),
-        point: Some(p),
-        certificate: Certificate::ClosedForm,
-    })
+    Ok((
+        SupportBound {
+            upper,
+            estimate: dot(d, &p),
+            point: Some(p),
+            certificate: Certificate::ClosedForm,
+        },
+        Some(xi),
+    ))
 }
 
 impl Ccg {

@@ -2,7 +2,7 @@
 //! and serialization. The queries' answers are the classes of `queries.rs`.
 
 use ccg_core::faer::Mat;
-use ccg_core::{Block, Ccg, IntervalHull, SupportBound, SupportSolver};
+use ccg_core::{Block, Ccg, IntervalHull, SupportBound, SupportSolver, VolumeOptions};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -10,7 +10,9 @@ use pyo3::types::PyDict;
 use crate::block::{PyBlock, extract_block};
 use crate::convert::{into_vector, matrix, rows, to_matrix, to_points, to_vector, vector};
 use crate::errors::{PyResultExt, invalid};
-use crate::queries::{PyAreaBounds, PyContainment, PyEmptiness, PyIntervalHull, PySupportBound};
+use crate::queries::{
+    PyAreaBounds, PyContainment, PyEmptiness, PyIntervalHull, PySupportBound, PyVolumeBounds,
+};
 
 /// A constrained convex generator (CCG):
 ///
@@ -469,6 +471,30 @@ impl PyCcg {
             .detach(|| set.area_bounds(rel_gap, max_directions))
             .py()?
             .into())
+    }
+
+    /// Certified volume bounds (:class:`VolumeBounds`) of a set in ``ℝⁿ``,
+    /// ``1 ≤ n ≤ 8``: refined along the outward normals of the inner hull's
+    /// facets until ``outer − inner ≤ rel_gap · outer`` or the budget of
+    /// support directions is spent (``max_directions=None``: ``64n`` up to
+    /// 4-D, 160 in 5-D, 120 in 6-D, 96 beyond); ``max_facets`` caps every
+    /// hull. A set proved empty has bounds ``0 ≤ vol ≤ 0``; an unbounded
+    /// one raises :class:`UnboundedError`.
+    #[pyo3(signature = (rel_gap = 1e-2, max_directions = None, max_facets = 200_000))]
+    fn volume_bounds(
+        &self,
+        py: Python<'_>,
+        rel_gap: f64,
+        max_directions: Option<usize>,
+        max_facets: usize,
+    ) -> PyResult<PyVolumeBounds> {
+        let opts = VolumeOptions {
+            rel_gap,
+            max_directions,
+            max_facets,
+        };
+        let set = &self.inner;
+        Ok(py.detach(|| set.volume_bounds(&opts)).py()?.into())
     }
 
     // ------------------------------------------------------------------

@@ -16,6 +16,7 @@ pyo3::import_exception!(ccg_coopnav._errors, NonFiniteError);
 pyo3::import_exception!(ccg_coopnav._errors, InvalidArgumentError);
 pyo3::import_exception!(ccg_coopnav._errors, EmptySetError);
 pyo3::import_exception!(ccg_coopnav._errors, UnboundedError);
+pyo3::import_exception!(ccg_coopnav._errors, NumericOverflowError);
 pyo3::import_exception!(ccg_coopnav._errors, SolveError);
 pyo3::import_exception!(ccg_coopnav._errors, MessageError);
 pyo3::import_exception!(ccg_coopnav._errors, ConfigError);
@@ -37,6 +38,7 @@ impl ToPyError for CcgError {
             CcgError::InvalidArgument { .. } => InvalidArgumentError::new_err(msg),
             CcgError::EmptySet { .. } => EmptySetError::new_err(msg),
             CcgError::Unbounded { .. } => UnboundedError::new_err(msg),
+            CcgError::Overflow { .. } => NumericOverflowError::new_err(msg),
             CcgError::SolveFailed { .. } => SolveError::new_err(msg),
             _ => CcgCoopnavError::new_err(msg),
         }

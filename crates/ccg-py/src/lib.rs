@@ -6,8 +6,8 @@
 //! * `ccg-core`: [`Ccg`](ccg_core::Ccg) with its blocks, the exact
 //!   operations, the certified queries (support with its certificate and
 //!   maximizer, emptiness and point containment with their doubt, interval
-//!   hull, centre, planar polygons and area bounds), and the measurement sets
-//!   of `ccg_core::measure`;
+//!   hull, centre, planar polygons, area bounds and n-D volume bounds), and
+//!   the measurement sets of `ccg_core::measure`;
 //! * `ccg-reduce`: the planar enclosing polygon, `reduce_outer`,
 //!   `simplify_exact` and the message codec;
 //! * `coopnav`: [`FleetConfig`](coopnav::FleetConfig), the frame
@@ -48,6 +48,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<queries::PyContainment>()?;
     m.add_class::<queries::PyIntervalHull>()?;
     m.add_class::<queries::PyAreaBounds>()?;
+    m.add_class::<queries::PyVolumeBounds>()?;
     m.add_class::<measure::PyRangeBearing>()?;
     m.add_class::<measure::PyRangeBearingNoise>()?;
     m.add_function(wrap_pyfunction!(measure::range_bearing_set, m)?)?;

@@ -9,20 +9,24 @@ use pyo3::types::PyBytes;
 use crate::errors::{PyResultExt, invalid};
 use crate::reduce::PyPolygon;
 
-/// A precision by name: `"f64"` or `"f32"`.
+/// A precision by name: `"f64"`, `"f32"` or `"compact"`.
 pub(crate) fn precision(name: &str) -> PyResult<Precision> {
     match name {
         "f64" => Ok(Precision::F64),
         "f32" => Ok(Precision::F32),
+        "compact" => Ok(Precision::Compact),
         other => Err(invalid(format!(
-            "unknown precision {other:?} (expected \"f64\" or \"f32\")"
+            "unknown precision {other:?} (expected \"f64\", \"f32\" or \"compact\")"
         ))),
     }
 }
 
 /// Encodes a polygon as a message (``bytes``). ``"f64"`` is lossless;
 /// ``"f32"`` rounds outward, so the decoded polygon contains the sent one
-/// (falling back to f64 when f32 cannot hold it, as the header says).
+/// (falling back to f64 when f32 cannot hold it, as the header says);
+/// ``"compact"`` (f32 centre, normals as pairs of small integers, offsets
+/// on a power-of-two grid, all rounded outward, no checksum) is for
+/// authenticated frames only.
 #[pyfunction]
 #[pyo3(signature = (polygon, precision = "f64"))]
 pub(crate) fn encode_message<'py>(

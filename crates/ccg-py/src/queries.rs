@@ -2,7 +2,9 @@
 //! are methods of `Ccg`, in `ccg.rs`): support bounds, emptiness and
 //! containment with their doubt, interval hulls and area bounds.
 
-use ccg_core::{AreaBounds, Certificate, Containment, Emptiness, IntervalHull, SupportBound};
+use ccg_core::{
+    AreaBounds, Certificate, Containment, Emptiness, IntervalHull, SupportBound, VolumeBounds,
+};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
@@ -250,6 +252,74 @@ impl PyAreaBounds {
             pyf(self.inner),
             pyf(self.outer),
             self.directions
+        )
+    }
+}
+
+/// Certified volume bounds ``inner ≤ vol ≤ outer`` of a set in ``ℝⁿ``
+/// (``1 ≤ n ≤ 8``, meant for ``n ≤ 6``).
+///
+/// ``inner`` is the volume of cones whose vertices were all certified inside
+/// the set; ``outer`` the same cones scaled out to certified support planes
+/// (or the certified interval hull's volume). Neither depends on a solver
+/// tolerance. ``directions`` support queries were made, ``inner_points``
+/// points certified inside; ``converged`` says every facet of the inner
+/// hull was confirmed as a face of the set (a polytope, found whole).
+#[pyclass(module = "ccg_coopnav", name = "VolumeBounds", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyVolumeBounds {
+    inner: VolumeBounds,
+}
+
+impl From<VolumeBounds> for PyVolumeBounds {
+    fn from(inner: VolumeBounds) -> Self {
+        PyVolumeBounds { inner }
+    }
+}
+
+#[pymethods]
+impl PyVolumeBounds {
+    /// Certified lower bound.
+    #[getter(inner)]
+    fn inner_bound(&self) -> f64 {
+        self.inner.inner
+    }
+    /// Certified upper bound.
+    #[getter]
+    fn outer(&self) -> f64 {
+        self.inner.outer
+    }
+    /// Support directions used.
+    #[getter]
+    fn directions(&self) -> usize {
+        self.inner.directions
+    }
+    /// Points certified inside.
+    #[getter]
+    fn inner_points(&self) -> usize {
+        self.inner.inner_points
+    }
+    /// Whether every facet of the inner hull was confirmed as a face of the set.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.converged
+    }
+    /// ``(outer − inner) / outer`` (0 for a set of zero volume).
+    #[getter]
+    fn relative_gap(&self) -> f64 {
+        self.inner.relative_gap()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "VolumeBounds(inner={}, outer={}, directions={}, converged={})",
+            pyf(self.inner.inner),
+            pyf(self.inner.outer),
+            self.inner.directions,
+            if self.inner.converged {
+                "True"
+            } else {
+                "False"
+            }
         )
     }
 }

@@ -16,6 +16,7 @@ def test_the_hierarchy():
         "InvalidArgumentError",
         "EmptySetError",
         "UnboundedError",
+        "NumericOverflowError",
         "SolveError",
         "MessageError",
         "ConfigError",
@@ -79,6 +80,13 @@ def test_nan_and_infinity(bad):
         z.translate([0.0, bad])
     with pytest.raises(cc.NonFiniteError):
         cc.range_bearing_set(cc.RangeBearing(bad, 0.0), cc.RangeBearingNoise.symmetric(0.1, 0.1))
+
+
+def test_overflow():
+    z = cc.Ccg.ball_linf([1e308, 0.0], 1.0)
+    with pytest.raises(cc.NumericOverflowError, match="overflows f64"):
+        z.translate([1e308, 0.0])
+    assert issubclass(cc.NumericOverflowError, OverflowError)
 
 
 def test_none_in_a_list_is_nan():

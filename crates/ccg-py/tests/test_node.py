@@ -178,3 +178,15 @@ def test_join_needs_the_loss_tolerant_mode():
         cc.Node.join(1, cfg, CREDS, 10, boxes, [0.0, 0.0])
     node = cc.Node.join(1, cfg.loss_tolerant(), CREDS, 10, boxes, [0.0, 0.0])
     assert node.slot == 10 and not node.in_sync and node.replay_window == (10, 0)
+
+
+def test_compact_frames():
+    cfg = two_node_config()
+    compact = cfg.replace(precision="compact")
+    assert compact.to_dict()["precision"] == "compact"
+    nodes = [cc.Node(0, compact, CREDS), cc.Node(1, compact, CREDS)]
+    truth, out0, out1 = first_slot(compact, nodes)
+    assert len(out0["broadcast"]) < cfg.broadcast_bytes
+    kinds = {e["kind"] for e in out1["events"]}
+    assert not kinds & {"fault", "frame_rejected", "message_missing"}, out1
+    assert not nodes[1].fleet_set.contains_point(truth.ravel()).is_outside

@@ -103,6 +103,20 @@ def test_message_f32_contains_the_sent_polygon(rng):
         assert q.support(d) >= p.support(d) - 1e-12 * (1 + abs(p.support(d)))
 
 
+def test_compact_message_contains_the_sent_polygon(rng):
+    z, _, _ = random_cz(rng, 2, 12, 5)
+    p = cc.enclosing_polygon(z, 6)
+    data = cc.encode_message(p, "compact")
+    assert len(data) == cc.message_bytes(4, "compact") < cc.message_bytes(4, "f32")
+    q = cc.decode_message(data)
+    for v in p.vertices():
+        assert q.contains(v)
+    for d in directions(rng, 2, 32):
+        assert q.support(d) >= p.support(d) - 1e-12 * (1 + abs(p.support(d)))
+    with pytest.raises(cc.InvalidArgumentError, match="unknown precision"):
+        cc.encode_message(p, "f16")
+
+
 def test_damaged_messages_are_rejected():
     data = bytearray(cc.encode_message(hexagon()))
     with pytest.raises(cc.MessageError, match="truncated"):

@@ -17,6 +17,7 @@ from ._errors import (
     MessageError as MessageError,
     NodeInputError as NodeInputError,
     NonFiniteError as NonFiniteError,
+    NumericOverflowError as NumericOverflowError,
     SlotOrderError as SlotOrderError,
     SolveError as SolveError,
     UnboundedError as UnboundedError,
@@ -45,6 +46,7 @@ __all__ = [
     "Node",
     "NodeInputError",
     "NonFiniteError",
+    "NumericOverflowError",
     "Polygon",
     "RangeBearing",
     "RangeBearingNoise",
@@ -52,6 +54,7 @@ __all__ = [
     "SolveError",
     "SupportBound",
     "UnboundedError",
+    "VolumeBounds",
     "__version__",
     "annular_sector_polygon",
     "decode_message",
@@ -76,7 +79,7 @@ _Vector = npt.NDArray[np.float64]
 _Matrix = npt.NDArray[np.float64]
 _BlockKind = Literal["linf", "l2", "l1", "second_order_cone", "non_negative"]
 _Family = Literal["ccg", "cz", "constrained_zonotope"]
-_Precision = Literal["f64", "f32"]
+_Precision = Literal["f64", "f32", "compact"]
 _Variant = Literal["ccg", "cz", "noncoop"]
 
 @final
@@ -171,6 +174,23 @@ class AreaBounds:
     def relative_gap(self) -> float: ...
 
 @final
+class VolumeBounds:
+    """Certified volume bounds inner <= vol <= outer of a set in R^n."""
+
+    @property
+    def inner(self) -> float: ...
+    @property
+    def outer(self) -> float: ...
+    @property
+    def directions(self) -> int: ...
+    @property
+    def inner_points(self) -> int: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def relative_gap(self) -> float: ...
+
+@final
 class Ccg:
     """A constrained convex generator {G ξ + c : A ξ = b, ξ ∈ C_1 × … × C_p}."""
 
@@ -254,6 +274,9 @@ class Ccg:
     def outer_polygon(self, k: int = 64) -> _Matrix: ...
     def inner_polygon(self, k: int = 64) -> _Matrix: ...
     def area_bounds(self, rel_gap: float = 1e-3, max_directions: int = 512) -> AreaBounds: ...
+    def volume_bounds(
+        self, rel_gap: float = 1e-2, max_directions: Optional[int] = None, max_facets: int = 200000
+    ) -> VolumeBounds: ...
     # Serialization
     def to_json(self) -> str: ...
     @staticmethod

@@ -34,6 +34,11 @@ class UnboundedError(CcgCoopnavError):
     """The set is unbounded where the operation needs a bounded set."""
 
 
+class NumericOverflowError(CcgCoopnavError, OverflowError):
+    """An exact operation on finite data gave a value beyond the range of
+    float64 (a translation of a set near 1.8e308, say): no set is returned."""
+
+
 class SolveError(CcgCoopnavError):
     """The conic solver failed and no sound answer could be derived."""
 
@@ -64,6 +69,7 @@ for _cls in (
     InvalidArgumentError,
     EmptySetError,
     UnboundedError,
+    NumericOverflowError,
     SolveError,
     MessageError,
     ConfigError,
@@ -80,6 +86,7 @@ __all__ = [
     "InvalidArgumentError",
     "EmptySetError",
     "UnboundedError",
+    "NumericOverflowError",
     "SolveError",
     "MessageError",
     "ConfigError",

@@ -414,17 +414,11 @@ impl FleetConfig {
                 ),
             ));
         }
-        if self.precision == Precision::Compact
-            && self.broadcast_sides() > message::COMPACT_MAX_SIDES
-        {
+        let (sides, max) = (self.broadcast_sides(), message::COMPACT_MAX_SIDES);
+        if self.precision == Precision::Compact && sides > max {
             return Err(bad(
                 "precision",
-                format!(
-                    "a compact message holds at most {} sides, n_transmit = {} sends {}",
-                    message::COMPACT_MAX_SIDES,
-                    self.n_transmit,
-                    self.broadcast_sides()
-                ),
+                format!("a compact message holds at most {max} sides, n_transmit sends {sides}"),
             ));
         }
         non_negative("gain", self.gain)?;
@@ -743,12 +737,10 @@ mod tests {
             precision: Precision::Compact,
             ..FleetConfig::default()
         };
-        assert!(c.validate().is_ok());
-        c.n_transmit = 128;
-        assert!(c.validate().is_ok());
-        c.n_transmit = 129;
-        let e = c.validate().unwrap_err();
-        assert!(e.to_string().contains("precision"), "{e}");
+        for (n, ok) in [(4, true), (128, true), (129, false)] {
+            c.n_transmit = n;
+            assert_eq!(c.validate().is_ok(), ok, "n_transmit = {n}");
+        }
     }
 
     #[cfg(feature = "serde")]

@@ -108,6 +108,10 @@ pub fn message_bytes(n_transmit: usize, precision: Precision) -> usize {
 /// cut out of a longer buffer (a frame) without a length field. Reads the
 /// header only: the message itself may still be ill-formed.
 ///
+/// # Soundness
+/// Exact: the length follows from the header's precision and side count
+/// as [`decode`](fn@super::decode) computes it.
+///
 /// # Errors
 /// [`MessageError::Truncated`] when `bytes` is shorter than the header;
 /// [`MessageError::BadHeader`] for a wrong magic byte, version or precision.

@@ -63,7 +63,7 @@
 //! announces. The f64 form is lossless (`decode(encode(P)) == P`).
 //!
 //! # The compact form
-//! For acoustic links, where a modem carries a few tens of bytes per slot,
+//! For acoustic links, where a modem carries a few tens of bytes per message,
 //! [`Precision::Compact`] writes the same `6n − 4` numbers in 4 bytes per
 //! side plus 13:
 //!
@@ -79,7 +79,7 @@
 //! | 13 + 2m | 2m | offsets as counts `q_k`, `u16` each |
 //!
 //! and **no checksum**: a compact message must travel inside an
-//! authenticated frame (`coopnav`'s frames carry a 64-bit tag), which
+//! authenticated envelope (a message authentication tag over it), which
 //! detects corruption as well as forgery. The receiver rebuilds
 //!
 //! ```math

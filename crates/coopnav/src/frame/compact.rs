@@ -39,13 +39,18 @@ use super::{
 use crate::auth::{Domain, FrameAuth};
 use crate::config::{FleetConfig, SyncMode};
 
-/// The frame layout written for compact configurations.
+/// The frame layout written for compact configurations (the table of
+/// `docs/frame.md`, "Compact frames").
 pub const COMPACT_FRAME_VERSION: u8 = 3;
 /// Bytes before the polygon message in a compact frame.
 pub const COMPACT_FRAME_HEADER_BYTES: usize = 6;
 
 /// The slot `k ≡ low (mod 2¹⁶)` nearest to `now` (the earlier one of two
-/// at equal distance; never below 0).
+/// at equal distance; never below 0): how a receiver reads the 16 bits of
+/// slot a compact frame carries. The tag covers the whole slot, so a frame
+/// of slot `k` verifies only when read as `k`, which happens whenever
+/// `|k − now| < 2¹⁵` (and it is then rejected as stale or future unless
+/// `k = now`); older replays fail the tag.
 pub fn full_slot(now: u64, low: u16) -> u64 {
     // now − k mod 2¹⁶, as a signed distance in [−2¹⁵, 2¹⁵).
     let back = i64::from((now as u16).wrapping_sub(low) as i16);

@@ -1,22 +1,5 @@
-//! The numbers a loss-tolerant frame carries for the controller state, and
-//! the rounding every node applies to its controller values **before** it
-//! uses them, so that a receiver that adopts a frame's state holds exactly
-//! the sender's, bit for bit.
-//!
-//! * Frames of f64 or f32 precision carry f32: every value is rounded to
-//!   the nearest f32.
-//! * Compact frames carry fixed-point numbers. An input `u` becomes
-//!   `q·s_u` with `q` the nearest integer to `u/s_u` in `i16`, where the
-//!   step `s_u = 2^⌈log₂(v̄/32767)⌉` is the smallest power of two for which
-//!   the speed limit `v̄` fits (`6.1·10⁻⁵ m/s` for `v̄ = 1 m/s`). A position
-//!   `x` is carried relative to the sender's polygon centre `c̃` (which every
-//!   receiver holds from the same frame) as `c̃ + q·s_x`, `q` the nearest
-//!   integer to `(x − c̃)/s_x` in 24 bits, `s_x = 2⁻⁷ m` (7.8 mm): within
-//!   `±65.5 km` of `c̃`; a position farther away is clamped to that range
-//!   (it is the controller's point estimate, not a set, so nothing sound
-//!   depends on it). Steps are powers of two, so `q·s` is exact, and
-//!   `c̃ + q·s_x` is one correctly rounded addition that every IEEE-754
-//!   machine computes alike.
+//! The numbers a loss-tolerant frame carries for the controller state
+//! ([`ControlGrid`]).
 
 use crate::config::FleetConfig;
 use ccg_reduce::message::Precision;
@@ -28,8 +11,25 @@ pub const POSITION_COUNT_MAX: i32 = (1 << 23) - 1;
 /// Largest input count of a compact frame (16-bit signed, symmetric).
 pub const INPUT_COUNT_MAX: i32 = i16::MAX as i32;
 
-/// How the controller values of a loss-tolerant frame are carried (see the
-/// [module documentation](self)).
+/// The numbers a loss-tolerant frame carries for the controller state, and
+/// the rounding every node applies to its controller values **before** it
+/// uses them, so that a receiver that adopts a frame's state holds exactly
+/// the sender's, bit for bit.
+///
+/// * Frames of f64 or f32 precision carry f32: every value is rounded to
+///   the nearest f32.
+/// * Compact frames carry fixed-point numbers. An input `u` becomes
+///   `q·s_u` with `q` the nearest integer to `u/s_u` in `i16`, where the
+///   step `s_u = 2^⌈log₂(v̄/32767)⌉` is the smallest power of two for which
+///   the speed limit `v̄` fits (`6.1·10⁻⁵ m/s` for `v̄ = 1 m/s`). A position
+///   `x` is carried relative to the sender's polygon centre `c̃` (which every
+///   receiver holds from the same frame) as `c̃ + q·s_x`, `q` the nearest
+///   integer to `(x − c̃)/s_x` in 24 bits, `s_x = 2⁻⁷ m` (7.8 mm): within
+///   `±65.5 km` of `c̃`; a position farther away is clamped to that range
+///   (it is the controller's point estimate, not a set, so nothing sound
+///   depends on it). Steps are powers of two, so `q·s` is exact, and
+///   `c̃ + q·s_x` is one correctly rounded addition that every IEEE-754
+///   machine computes alike.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControlGrid {
     /// IEEE-754 binary32 (frames of f64 and f32 precision).

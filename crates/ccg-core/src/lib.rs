@@ -17,8 +17,16 @@
 //!   [`Ccg::project`];
 //! * certified queries (Clarabel): [`Ccg::support`] / [`SupportSolver`],
 //!   [`Ccg::emptiness`], [`Ccg::contains_point`], [`Ccg::interval_hull`],
-//!   [`Ccg::center`], and for planar sets [`Ccg::outer_polygon`],
-//!   [`Ccg::inner_polygon`], [`Ccg::area_bounds`].
+//!   [`Ccg::center`], for planar sets [`Ccg::outer_polygon`],
+//!   [`Ccg::inner_polygon`], [`Ccg::area_bounds`], and in up to six or so
+//!   dimensions [`Ccg::volume_bounds`] (certified inner and outer volumes);
+//! * further operations ([`ops`]), exact where the representation allows,
+//!   outer bounds otherwise: [`Ccg::convex_hull`],
+//!   [`Ccg::pontryagin_difference`] with a zonotope or box,
+//!   [`Ccg::contains_set`] (certified yes, no with a witness, or undecided),
+//!   [`Ccg::outer_hpolytope`] and [`Ccg::outer_vertex_set`] in low
+//!   dimension, [`Ccg::interval_map_outer`] (an interval matrix),
+//!   [`Ccg::lift`] and [`Ccg::lift_unbounded`].
 //!
 //! ## Soundness
 //! No number taken from the solver is trusted as is. A support value is the
@@ -53,6 +61,7 @@ mod error;
 #[cfg(feature = "serde")]
 mod json;
 pub mod measure;
+pub mod ops;
 pub mod query;
 mod solve;
 #[cfg(feature = "testkit")]
@@ -61,6 +70,7 @@ pub mod testkit;
 pub use block::Block;
 pub use ccg::Ccg;
 pub use error::{CcgError, Result};
+pub use ops::{HPolytope, MAX_EXACT_GENERATORS, PontryaginMethod, SetContainment};
 pub use query::emptiness::{Containment, EMPTINESS_TOL, Emptiness};
 pub use query::hull::IntervalHull;
 pub use query::polygon::{AreaBounds, PlanarSampler, SupportSample, outer_vertices, polygon_area};

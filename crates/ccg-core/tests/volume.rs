@@ -166,9 +166,7 @@ fn simplices_as_orthant_blocks_and_from_halfspaces() {
 fn zonotopes_match_the_determinant_sum() {
     for n in 3..=6 {
         let mut r = Lcg(100 + n as u64);
-        let g = Mat::from_fn(n, n + 2, |i, j| {
-            r.next() + if i == j { 1.5 } else { 0.0 }
-        });
+        let g = Mat::from_fn(n, n + 2, |i, j| r.next() + if i == j { 1.5 } else { 0.0 });
         let exact = zonotope_volume(&g);
         let set = Ccg::zonotope(g.as_ref(), &vec![0.3; n]).unwrap();
         let v = bounds(&set, &VolumeOptions::default());
@@ -187,12 +185,20 @@ fn balls_ellipsoids_and_cross_polytopes() {
         assert_brackets(&v, exact, 0.995, &format!("ball in R^{n}"));
         let mut q = Lcg(7 * n as u64);
         let g = Mat::from_fn(n, n, |i, j| q.next() * 0.2 + if i == j { 1.0 } else { 0.0 });
-        let rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| g[(i, j)]).collect()).collect();
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| (0..n).map(|j| g[(i, j)]).collect())
+            .collect();
         let exact = det(&rows) * unit_ball(n);
-        let v = bounds(&Ccg::ellipsoid(g.as_ref(), &vec![0.0; n]).unwrap(), &VolumeOptions::default());
+        let v = bounds(
+            &Ccg::ellipsoid(g.as_ref(), &vec![0.0; n]).unwrap(),
+            &VolumeOptions::default(),
+        );
         assert_brackets(&v, exact, 0.995, &format!("ellipsoid in R^{n}"));
         let exact = 2f64.powi(n as i32) / factorial(n);
-        let v = bounds(&Ccg::ball_l1(&vec![0.0; n], 1.0).unwrap(), &VolumeOptions::default());
+        let v = bounds(
+            &Ccg::ball_l1(&vec![0.0; n], 1.0).unwrap(),
+            &VolumeOptions::default(),
+        );
         assert_brackets(&v, exact, 0.995, &format!("cross-polytope in R^{n}"));
     }
 }
@@ -202,14 +208,28 @@ fn cut_cube_and_a_ball_written_as_a_cone() {
     // [0, 1]ⁿ ∩ {Σx ≤ n − 1}: the cube minus a corner simplex.
     for n in 3..=4 {
         let cube = Ccg::interval(&vec![0.0; n], &vec![1.0; n]).unwrap();
-        let cut = cube.intersect_halfspace(&vec![1.0; n], (n - 1) as f64).unwrap();
+        let cut = cube
+            .intersect_halfspace(&vec![1.0; n], (n - 1) as f64)
+            .unwrap();
         let v = bounds(&cut, &VolumeOptions::default());
-        assert_brackets(&v, 1.0 - 1.0 / factorial(n), 1e-3, &format!("cut cube in R^{n}"));
+        assert_brackets(
+            &v,
+            1.0 - 1.0 / factorial(n),
+            1e-3,
+            &format!("cut cube in R^{n}"),
+        );
     }
     // The unit ball of ℝ³ as {u : ‖u‖ ≤ t, t = 1} (a second-order cone block).
     let g = Mat::from_fn(3, 4, |i, j| if j == i + 1 { 1.0 } else { 0.0 });
     let a = Mat::from_fn(1, 4, |_, j| if j == 0 { 1.0 } else { 0.0 });
-    let cone_ball = Ccg::new(g.as_ref(), &[0.0; 3], a.as_ref(), &[1.0], &[Block::SecondOrderCone(4)]).unwrap();
+    let cone_ball = Ccg::new(
+        g.as_ref(),
+        &[0.0; 3],
+        a.as_ref(),
+        &[1.0],
+        &[Block::SecondOrderCone(4)],
+    )
+    .unwrap();
     let v = bounds(&cone_ball, &VolumeOptions::default());
     assert_brackets(&v, unit_ball(3), 0.5, "ball as a cone");
 }
@@ -243,7 +263,10 @@ fn degenerate_and_invalid_inputs() {
     // One dimension: the interval's length.
     let seg = Ccg::interval(&[-1.0], &[2.5]).unwrap();
     let v = bounds(&seg, &VolumeOptions::default());
-    assert!(v.inner <= 3.5 && 3.5 <= v.outer && v.relative_gap() < 1e-3, "{v:?}");
+    assert!(
+        v.inner <= 3.5 && 3.5 <= v.outer && v.relative_gap() < 1e-3,
+        "{v:?}"
+    );
     // Empty: 0 ≤ vol ≤ 0.
     let a = Ccg::ball_l2(&[0.0; 3], 1.0).unwrap();
     let b = Ccg::ball_l2(&[3.0, 0.0, 0.0], 1.0).unwrap();

@@ -3,14 +3,14 @@
 //! Points certified inside the set ([`Ccg::contains_point`], `Inside`: the
 //! solver's support points pulled a little towards a certified interior point
 //! `o`) span an **inner polytope** `Q`. Its facets `σ`, seen from `o`, are
-//! checked to wrap `o` exactly once ([`certify`]), so
+//! checked to wrap `o` exactly once (see the module `certify`), so
 //! * the cones `conv(o, σ)` lie in the set and do not overlap:
 //!   `inner = Σ_σ D_σ / n! ≤ vol(Z)` (`D_σ = det[w_k − o]`, enclosed
 //!   rigorously and rounded down);
 //! * for a certified support half-space `dᵀx ≤ h̄(d)` with `dᵀ(w_k − o) > 0`
 //!   at every vertex of `σ`, the part of `Z` seen through `σ` lies in the
 //!   cone scaled by `T_σ = (h̄ − dᵀo) / min_k dᵀ(w_k − o)` about `o`:
-//!   `vol(Z) ≤ outer = Σ_σ T_σⁿ |D_σ| / n!`, rounded up ([`cover`]).
+//!   `vol(Z) ≤ outer = Σ_σ T_σⁿ |D_σ| / n!`, rounded up (the module `cover`).
 //!
 //! Hence `inner ≤ vol(Z) ≤ outer`, with no solver tolerance on either side.
 //! [`Ccg::volume_bounds`] refines along the outward normals of the inner
@@ -19,8 +19,10 @@
 //! (`T_σ → 1`) and either a point beyond it or the facet confirmed as a face
 //! of the set. On polytopes (boxes, simplices, zonotopes) the bounds meet up
 //! to the pull towards `o` (a relative `10⁻⁵`); on curved sets both converge
-//! as the budget grows, the outer one more slowly (for the unit ball the
-//! default budget gives a relative gap of about 0.07 in 2-D… 0.6 in 4-D).
+//! as the budget grows, the outer one more slowly. Measured on the unit ball
+//! with the default budget: relative gaps 0.003 in 2-D, 0.15 in 3-D, 0.6 in
+//! 4-D, above 0.9 in 5-D and 6-D (where the budget must grow for a useful
+//! outer bound); boxes, simplices and zonotopes reach `10⁻⁵` up to 4-D.
 //!
 //! # Cost
 //! One support query and one to three point-containment solves per
@@ -51,8 +53,9 @@ pub struct VolumeOptions {
     pub rel_gap: f64,
     /// Largest number of support directions; `None` (the default) picks
     /// `64n` up to four dimensions and fewer beyond (`160` in 5-D, `120` in
-    /// 6-D, `96` above): about 0.2 s for a ball in 4-D on the reference
-    /// machine (`docs/performance.md`).
+    /// 6-D, `96` above). Measured on the 2-core build machine (release
+    /// build): 0.06 s for the unit ball in 4-D, 0.03 s for a zonotope with
+    /// six generators.
     pub max_directions: Option<usize>,
     /// Largest number of facets of any hull built on the way. Default
     /// `200 000`.
@@ -70,6 +73,40 @@ impl Default for VolumeOptions {
 }
 
 impl VolumeOptions {
+    /// The validated budget of a sandwich run in dimension `n` (in one
+    /// dimension the interval hull and the span of the certified points are
+    /// the bounds: no refinement).
+    pub(crate) fn budget(&self, op: &'static str, n: usize) -> Result<Budget> {
+        if n == 0 || n > MAX_VOLUME_DIM {
+            return Err(CcgError::InvalidArgument {
+                op,
+                reason: format!("dimension must be 1..={MAX_VOLUME_DIM}, got {n}"),
+            });
+        }
+        if !(self.rel_gap.is_finite() && self.rel_gap > 0.0) {
+            return Err(CcgError::InvalidArgument {
+                op,
+                reason: format!(
+                    "relative gap must be positive and finite, got {}",
+                    self.rel_gap
+                ),
+            });
+        }
+        let max_directions = self.directions_for(n);
+        if max_directions == 0 || self.max_facets == 0 {
+            return Err(CcgError::InvalidArgument {
+                op,
+                reason: "the direction and facet budgets must be positive".into(),
+            });
+        }
+        Ok(Budget {
+            max_directions: if n == 1 { 6 } else { max_directions },
+            rel_gap: (n > 1).then_some(self.rel_gap),
+            final_bounds: n > 1,
+            max_facets: self.max_facets,
+        })
+    }
+
     /// The direction budget for dimension `n`.
     pub fn directions_for(&self, n: usize) -> usize {
         self.max_directions.unwrap_or(match n {
@@ -142,33 +179,7 @@ impl Ccg {
     /// ```
     pub fn volume_bounds(&self, options: &VolumeOptions) -> Result<VolumeBounds> {
         let n = self.dim();
-        if n == 0 || n > MAX_VOLUME_DIM {
-            return Err(CcgError::InvalidArgument {
-                op: "volume_bounds",
-                reason: format!("dimension must be 1..={MAX_VOLUME_DIM}, got {n}"),
-            });
-        }
-        if !(options.rel_gap.is_finite() && options.rel_gap > 0.0) {
-            return Err(CcgError::InvalidArgument {
-                op: "volume_bounds",
-                reason: format!("relative gap must be positive and finite, got {}", options.rel_gap),
-            });
-        }
-        let max_directions = options.directions_for(n);
-        if max_directions == 0 || options.max_facets == 0 {
-            return Err(CcgError::InvalidArgument {
-                op: "volume_bounds",
-                reason: "the direction and facet budgets must be positive".into(),
-            });
-        }
-        // In one dimension the interval hull and the span of the certified
-        // points are the bounds: no refinement.
-        let budget = Budget {
-            max_directions: if n == 1 { 6 } else { max_directions },
-            rel_gap: (n > 1).then_some(options.rel_gap),
-            final_bounds: n > 1,
-            max_facets: options.max_facets,
-        };
+        let budget = options.budget("volume_bounds", n)?;
         let s = match Sandwich::run(self, budget) {
             Ok(s) => s,
             Err(CcgError::EmptySet { .. }) => {

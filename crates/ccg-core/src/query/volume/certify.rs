@@ -81,7 +81,7 @@ pub(crate) fn degenerate_pad(
             })
             .fold(f64::INFINITY, f64::min)
             * (1.0 - 4.0 * f64::EPSILON);
-        if !(rho_min > 0.0) {
+        if rho_min.is_nan() || rho_min <= 0.0 {
             return f64::INFINITY;
         }
         let ratio = (rho_max / rho_min) * (1.0 + 4.0 * f64::EPSILON);
@@ -142,13 +142,17 @@ pub(crate) fn ray_degree(
         // Through the centroid, nudged off any symmetric position by a
         // thousandth of the simplex's size.
         let mut dir: Vec<f64> = (0..n)
-            .map(|k| {
-                facets[f0].iter().map(|&v| points[v][k]).sum::<f64>() / n as f64 - o[k]
-            })
+            .map(|k| facets[f0].iter().map(|&v| points[v][k]).sum::<f64>() / n as f64 - o[k])
             .collect();
         let size = facets[f0]
             .iter()
-            .map(|&v| points[v].iter().zip(&points[facets[f0][0]]).map(|(a, b)| (a - b).abs()).sum::<f64>())
+            .map(|&v| {
+                points[v]
+                    .iter()
+                    .zip(&points[facets[f0][0]])
+                    .map(|(a, b)| (a - b).abs())
+                    .sum::<f64>()
+            })
             .fold(0.0, f64::max);
         for x in dir.iter_mut() {
             state = state
@@ -166,13 +170,21 @@ pub(crate) fn ray_degree(
             let mut diam: f64 = 0.0;
             for (i, &v) in f.iter().enumerate() {
                 for &w in &f[i + 1..] {
-                    let d2: f64 = points[v].iter().zip(&points[w]).map(|(a, b)| (a - b) * (a - b)).sum();
+                    let d2: f64 = points[v]
+                        .iter()
+                        .zip(&points[w])
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum();
                     diam = diam.max(d2.sqrt());
                 }
             }
             let w0: Vec<f64> = points[f[0]].iter().zip(o).map(|(a, b)| a - b).collect();
             let along: f64 = w0.iter().zip(&unit).map(|(a, b)| a * b).sum();
-            let off2: f64 = w0.iter().zip(&unit).map(|(a, b)| (a - along * b).powi(2)).sum();
+            let off2: f64 = w0
+                .iter()
+                .zip(&unit)
+                .map(|(a, b)| (a - along * b).powi(2))
+                .sum();
             if off2.sqrt() > 1.01 * diam + 1e-9 * along.abs() {
                 continue;
             }
@@ -203,9 +215,7 @@ pub(crate) fn ray_degree(
                 continue;
             };
             let crosses = x[..n].iter().all(|&l| l > margin) && x[n] > margin;
-            let clear = crosses
-                || x[..n].iter().any(|&l| l < -margin)
-                || x[n] < -margin;
+            let clear = crosses || x[..n].iter().any(|&l| l < -margin) || x[n] < -margin;
             if !clear {
                 continue 'rays;
             }

@@ -107,7 +107,10 @@ pub(crate) fn cover(
             .enumerate()
             .map(|(j, (d, _))| {
                 let align = match &normal {
-                    Some(a) => d.iter().zip(a).map(|(x, y)| x * y).sum::<f64>() / rel[j].1.max(f64::MIN_POSITIVE),
+                    Some(a) => {
+                        d.iter().zip(a).map(|(x, y)| x * y).sum::<f64>()
+                            / rel[j].1.max(f64::MIN_POSITIVE)
+                    }
                     None => 0.0,
                 };
                 (align, j)
@@ -118,7 +121,7 @@ pub(crate) fn cover(
         for &(_, j) in cands.iter().take(CANDIDATES.max(1)) {
             let d = &halfspaces[j].0;
             let num = rel[j].0;
-            if !(num > 0.0) {
+            if num.is_nan() || num <= 0.0 {
                 continue;
             }
             // min_k dᵀ(w_k − o), rounded down.

@@ -107,9 +107,11 @@ fn extent(points: &[Vec<f64>]) -> f64 {
     let n = points[0].len();
     let mut e: f64 = 0.0;
     for k in 0..n {
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-            (l.min(p[k]), h.max(p[k]))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[k]), h.max(p[k]))
+            });
         e = e.max(hi - lo).max(lo.abs()).max(hi.abs());
     }
     e

@@ -50,6 +50,9 @@ pub(crate) struct Sandwich {
     pub hi: Vec<f64>,
     /// Support queries made.
     pub queries: usize,
+    /// Indices into `halfspaces` of the facet normals confirmed as faces of
+    /// the set (their support value met the inner facet's plane).
+    pub confirmed: Vec<usize>,
     /// Every facet of the last inner hull was confirmed by a support query.
     pub converged: bool,
     /// Last certified bounds (inner, outer).
@@ -114,6 +117,7 @@ impl Sandwich {
             lo: vec![0.0; n],
             hi: vec![0.0; n],
             queries: 0,
+            confirmed: Vec::new(),
             converged: false,
             inner_volume: 0.0,
             outer_volume: f64::INFINITY,
@@ -140,7 +144,7 @@ impl Sandwich {
                 e[k] = 0.0;
             }
         }
-        let mut dirs = Directions(0x5eed_0f_d1e5 + n as u64);
+        let mut dirs = Directions(0x005e_ed0f_d1e5 + n as u64);
         for _ in 0..2 * n {
             if s.queries >= budget.max_directions {
                 break;
@@ -148,25 +152,26 @@ impl Sandwich {
             let d = dirs.next(n);
             s.query_point(set, &mut solver, &d)?;
         }
-        let size = s
-            .lo
-            .iter()
-            .zip(&s.hi)
-            .map(|(l, h)| h - l)
-            .fold(0.0_f64, f64::max);
+        let size =
+            s.lo.iter()
+                .zip(&s.hi)
+                .map(|(l, h)| h - l)
+                .fold(0.0_f64, f64::max);
         let tol = CONFIRM * size.max(f64::MIN_POSITIVE);
         let mut confirmed: HashSet<Vec<usize>> = HashSet::new();
+        // Facets already queried: a facet whose query found nothing new (its
+        // support point was already a vertex) is not queried again.
+        let mut queried: HashSet<Vec<usize>> = HashSet::new();
         s.outer_volume = box_volume(&s.lo, &s.hi);
         loop {
             let left = budget.max_directions.saturating_sub(s.queries);
             let Some(hull) = s.inner_hull(budget.max_facets) else {
                 // A flat box: the set has no volume, nothing to refine.
-                let thin = s
-                    .lo
-                    .iter()
-                    .zip(&s.hi)
-                    .map(|(l, h)| h - l)
-                    .fold(f64::INFINITY, f64::min);
+                let thin =
+                    s.lo.iter()
+                        .zip(&s.hi)
+                        .map(|(l, h)| h - l)
+                        .fold(f64::INFINITY, f64::min);
                 if left == 0 || thin <= 1e-9 * size {
                     break;
                 }
@@ -178,6 +183,7 @@ impl Sandwich {
                 continue;
             };
             let apex = hull.interior.clone();
+            let mut unconfirmed = 0usize;
             let mut open: Vec<(f64, Vec<f64>, f64, Vec<usize>)> = Vec::new();
             for f in &hull.facets {
                 let mut key = f.clone();
@@ -185,8 +191,12 @@ impl Sandwich {
                 if confirmed.contains(&key) {
                     continue;
                 }
-                let Some((a, b)) = facet_plane(&s.raw, f, &apex)
-                    .or_else(|| facet_plane(&s.points, f, &apex))
+                unconfirmed += 1;
+                if queried.contains(&key) {
+                    continue;
+                }
+                let Some((a, b)) =
+                    facet_plane(&s.raw, f, &apex).or_else(|| facet_plane(&s.points, f, &apex))
                 else {
                     continue;
                 };
@@ -204,15 +214,16 @@ impl Sandwich {
                     .fold(0.0, f64::max);
                 open.push((height * spread.powi(n as i32 - 1), a, b, key));
             }
-            if open.is_empty() {
-                s.converged = true;
-            }
+            s.converged = unconfirmed == 0;
+            let stalled = open.is_empty();
             open.sort_by(|x, y| y.0.total_cmp(&x.0));
             for (_, a, b, key) in open.into_iter().take(left) {
                 let h = s.query_point(set, &mut solver, &a)?;
                 if h <= b + tol {
-                    confirmed.insert(key);
+                    confirmed.insert(key.clone());
+                    s.confirmed.push(s.halfspaces.len() - 1);
                 }
+                queried.insert(key);
             }
             // The bounds of this hull, whose facets now have their own
             // support planes (the new points wait for the next hull).
@@ -220,6 +231,7 @@ impl Sandwich {
                 s.bounds(set, &hull)?;
             }
             let done = s.converged
+                || stalled
                 || s.queries >= budget.max_directions
                 || budget
                     .rel_gap
@@ -229,10 +241,10 @@ impl Sandwich {
             }
         }
         // The last points improve the inner bound.
-        if budget.rel_gap.is_some() || budget.final_bounds {
-            if let Some(hull) = s.inner_hull(budget.max_facets) {
-                s.bounds(set, &hull)?;
-            }
+        if (budget.rel_gap.is_some() || budget.final_bounds)
+            && let Some(hull) = s.inner_hull(budget.max_facets)
+        {
+            s.bounds(set, &hull)?;
         }
         Ok(s)
     }
@@ -253,12 +265,7 @@ impl Sandwich {
 
     /// [`Sandwich::query`] plus the support point, pulled towards the apex
     /// and certified inside.
-    fn query_point(
-        &mut self,
-        set: &Ccg,
-        solver: &mut SupportSolver<'_>,
-        d: &[f64],
-    ) -> Result<f64> {
+    fn query_point(&mut self, set: &Ccg, solver: &mut SupportSolver<'_>, d: &[f64]) -> Result<f64> {
         let b = solver.support(d)?;
         self.queries += 1;
         if !b.upper.is_finite() {
@@ -270,12 +277,15 @@ impl Sandwich {
         if let (Some(p), Some(o)) = (b.point, self.apex.as_ref()) {
             // The scale of o + (1 − θ)(p − o) is at most 1 − θ·margin(o):
             // twice the pull the Inside test needs, then ten times more.
-            let first = (2.0 * crate::EMPTINESS_TOL / self.apex_margin.max(1e-3)).clamp(1e-7, MAX_PULL);
+            let first =
+                (2.0 * crate::EMPTINESS_TOL / self.apex_margin.max(1e-3)).clamp(1e-7, MAX_PULL);
             // A per-point jitter of the pull keeps the pulled points of one
             // face of a polytope off a common plane (a homothety would keep
             // them coplanar, which the hull handles badly).
             let k = self.points.len() as u64;
-            let jitter = 1.0 + 0.5 * ((k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64);
+            let jitter = 1.0
+                + 0.5
+                    * ((k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64);
             for theta in [first, 10.0 * first, 100.0 * first] {
                 let theta = theta * jitter;
                 if theta > MAX_PULL * 1.5 {
@@ -334,31 +344,40 @@ impl Sandwich {
     }
 
     /// Certified bounds from an inner hull ([`cover`]), kept when better than
-    /// the best so far (every one is certified, so the best of each holds):
-    /// the apex is the set's certified centre or, when that lies on or
-    /// outside the hull, the hull's own interior point once certified inside.
+    /// the best so far (every one is certified, so the best of each holds).
+    /// Apexes tried: the set's certified centre, the hull's own interior
+    /// point and the centroid of the points, the last two once certified
+    /// inside. The centre can lie on the boundary (a set with orthant blocks
+    /// is centred only in its ball coordinates): its cones are then fine for
+    /// the inner bound but give the facets through it no scale.
     fn bounds(&mut self, set: &Ccg, hull: &Hull) -> Result<()> {
         let boxed = box_volume(&self.lo, &self.hi);
         self.outer_volume = self.outer_volume.min(boxed);
+        let n = self.lo.len();
+        let centroid: Vec<f64> = (0..n)
+            .map(|k| self.points.iter().map(|p| p[k]).sum::<f64>() / self.points.len() as f64)
+            .collect();
         let mut apexes: Vec<Vec<f64>> = self.apex.iter().cloned().collect();
         apexes.push(hull.interior.clone());
+        apexes.push(centroid);
         for (k, o) in apexes.into_iter().enumerate() {
             let Some(c) = cover(&self.points, &hull.facets, &o, &self.halfspaces) else {
                 continue;
             };
-            if k > 0 && !matches!(set.contains_point(&o)?, Containment::Inside { .. }) {
+            if (k > 0 || self.apex.is_none())
+                && !matches!(set.contains_point(&o)?, Containment::Inside { .. })
+            {
                 continue;
             }
             self.inner_volume = self.inner_volume.max(c.inner.min(boxed));
-            if let Some(outer) = c.outer
-                && outer < self.outer_volume
-            {
-                self.outer_volume = outer;
-                self.cover = Some((hull.clone(), o, c));
+            if let Some(outer) = c.outer {
+                if outer < self.outer_volume {
+                    self.outer_volume = outer;
+                    self.cover = Some((hull.clone(), o, c));
+                }
+                return Ok(());
             }
-            return Ok(());
         }
         Ok(())
     }
-
 }

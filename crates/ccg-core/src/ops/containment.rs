@@ -51,11 +51,13 @@ impl Ccg {
     ///
     /// # Comparison
     /// CORA's `conZonotope/contains_` decides containment exactly by vertex
-    /// or halfspace enumeration (`exact`), or soundly but incompletely by the
-    /// linear program of Sadraddini and Tedrake (`approx`), whose floating-
-    /// point solution is trusted; its sampling methods give an unverified
-    /// no. ZonoOpt offers point containment only. Here both answers are
-    /// certificates, and the doubt is reported as [`SetContainment::Undecided`].
+    /// or halfspace enumeration (`exact`, exponential), or incompletely by the
+    /// linear program of Sadraddini and Tedrake (`approx`: a yes when the LP
+    /// is feasible), with a tolerance and the LP solution taken at its word;
+    /// its sampling methods search for a counterexample, as the witness
+    /// search here does. ZonoOpt offers point containment only. Here both
+    /// answers are certificates (no tolerance), the doubt is reported as
+    /// [`SetContainment::Undecided`], and the cost is set by the budget.
     ///
     /// # Soundness
     /// `Inside` rests on point containments certified by

@@ -98,11 +98,16 @@ impl Ccg {
     /// representation (up to `10⁻⁷` of its size, and the box faces).
     ///
     /// # Comparison
-    /// CORA's `polytope(conZonotope)` projects the lifted set exactly
-    /// (vertex or halfspace enumeration, exponential); ZonoOpt converts its
-    /// sets to H-representation only in 2-D (for plotting). Here the result
-    /// is a certified outer polytope in any dimension up to
-    /// [`crate::MAX_VOLUME_DIM`], exact only after convergence.
+    /// CORA's `conZonotope/polytope` is exact: it enumerates the halfspaces
+    /// of the lifted zonotope `⟨[c; −b], [G; A]⟩` (a number exponential in
+    /// the generators) and keeps their slice at the constraint coordinates 0
+    /// (in 2-D, the hull of the vertices). ZonoOpt has no H-representation;
+    /// its Python `get_vertices` (for plotting) refines vertices along the
+    /// facet normals of their hull, the rule used here, with SciPy's linear
+    /// programs and Qhull taken at their word. Here the result is a certified
+    /// outer polytope in any dimension up to [`crate::MAX_VOLUME_DIM`], exact
+    /// (to the tolerance above) only after convergence, at a cost set by the
+    /// budget rather than by the number of faces.
     ///
     /// # Soundness
     /// Every offset is a certified support value (weak duality, rounded up),

@@ -4,22 +4,25 @@
 use ccg_core::Ccg;
 use ccg_reduce::nd::NdReduceOptions;
 
-use super::rate_limit::round_all;
 use super::replay::Tolerant;
 use super::{FaultCounts, JoinPrior, Node};
+use crate::auth::{Credentials, FrameAuth};
 use crate::config::{FleetConfig, SyncMode};
 use crate::directions::fleet_directions;
 use crate::error::{NodeError, Result};
 use crate::formation::formation_inputs;
+use crate::frame::ControlGrid;
 use crate::tolerant::{InputBook, ReplayLog};
 
 impl Node {
-    /// A node for vehicle `id` (0-based) with the fleet-wide `config`.
+    /// A node for vehicle `id` (0-based) with the fleet-wide `config`, taking
+    /// part in the mission of `credentials` ([`crate::auth`]): it tags its
+    /// frames with the fleet key and applies no frame whose tag fails.
     /// `X_0` is the product of the boxes `initial_guess ± initial_radius`.
     ///
     /// # Errors
     /// [`NodeError::Config`] for an invalid configuration or `id ≥ N`.
-    pub fn new(id: usize, config: FleetConfig) -> Result<Node> {
+    pub fn new(id: usize, config: FleetConfig, credentials: &Credentials) -> Result<Node> {
         config.validate()?;
         let n = config.n_vehicles;
         if id >= n {
@@ -43,10 +46,16 @@ impl Node {
         let tolerant = match config.sync {
             SyncMode::Lossless => None,
             SyncMode::LossTolerant { input_history } => {
-                round_all(&mut x_hat);
+                let grid = ControlGrid::of(&config);
+                grid.round_positions(&mut x_hat, None);
                 inputs = formation_inputs(&config, 0, &x_hat, &zero);
-                round_all(&mut inputs);
-                let mut book = InputBook::new(n, config.max_speed, config.max_speed_change);
+                grid.round_inputs(&mut inputs);
+                let mut book = InputBook::new(
+                    n,
+                    config.max_speed,
+                    config.max_speed_change,
+                    grid.input_grain(),
+                );
                 // Every node starts from the same configuration: u_0 is common knowledge.
                 for (j, u) in inputs.iter().enumerate() {
                     book.confirm(j, 0, *u);
@@ -68,6 +77,7 @@ impl Node {
         };
         Ok(Node {
             id,
+            auth: FrameAuth::new(credentials, &config),
             config,
             set,
             x_hat,
@@ -96,8 +106,13 @@ impl Node {
     /// [`NodeError::Config`] for an invalid configuration, `id ≥ N` or the
     /// paper mode; [`NodeError::Input`] for a prior of the wrong size or with
     /// non-finite or negative values.
-    pub fn join(id: usize, config: FleetConfig, prior: &JoinPrior) -> Result<Node> {
-        let mut node = Node::new(id, config)?;
+    pub fn join(
+        id: usize,
+        config: FleetConfig,
+        credentials: &Credentials,
+        prior: &JoinPrior,
+    ) -> Result<Node> {
+        let mut node = Node::new(id, config, credentials)?;
         let n = node.config.n_vehicles;
         let SyncMode::LossTolerant { input_history } = node.config.sync else {
             return Err(NodeError::Config {
@@ -125,7 +140,8 @@ impl Node {
         }
         node.set = Ccg::interval(&lo, &hi)?;
         node.x_hat = prior.boxes.iter().map(|(c, _)| *c).collect();
-        round_all(&mut node.x_hat);
+        let grid = ControlGrid::of(&node.config);
+        grid.round_positions(&mut node.x_hat, None);
         let mut inputs = vec![[0.0; 2]; n];
         inputs[id] = prior.own_input;
         node.inputs = inputs;
@@ -133,7 +149,12 @@ impl Node {
         node.joined_at = prior.k;
         node.in_sync = false;
         node.authoritative = false;
-        let mut book = InputBook::new(n, node.config.max_speed, node.config.max_speed_change);
+        let mut book = InputBook::new(
+            n,
+            node.config.max_speed,
+            node.config.max_speed_change,
+            grid.input_grain(),
+        );
         book.confirm(id, prior.k, prior.own_input);
         node.tolerant = Some(Tolerant {
             book,

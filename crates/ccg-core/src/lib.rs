@@ -81,6 +81,10 @@
 //!
 //! Layering: this crate knows nothing of vehicles, fleets or messages.
 
+// `!(x > 0.0)` is deliberate throughout the certificates: a NaN fails the
+// test and takes the sound branch, which `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod block;
 mod ccg;
 mod construct;

@@ -232,12 +232,15 @@ mod tests {
         let tiny = [1e-170, 1e-170];
         let n = norm2_up(&tiny);
         assert!(
-            n >= 1e-170 * std::f64::consts::SQRT_2 && n < 1.5e-170,
+            (1e-170 * std::f64::consts::SQRT_2..1.5e-170).contains(&n),
             "{n}"
         );
         let huge = [1e200, 1e200];
         let n = norm2_up(&huge);
-        assert!(n >= 1e200 * std::f64::consts::SQRT_2 && n < 1.5e200, "{n}");
+        assert!(
+            (1e200 * std::f64::consts::SQRT_2..1.5e200).contains(&n),
+            "{n}"
+        );
         let sub = [ETA, 3.0 * ETA];
         assert!(norm2_up(&sub) >= 10f64.sqrt() * ETA);
         let five = norm2_up(&[3.0, 4.0]);

@@ -13,7 +13,12 @@
 //! interval hulls with `lo ≤ hi` that contain every member; area bounds that
 //! bracket exact areas. Liveness checks make sure the answers are not
 //! vacuous where the magnitudes allow a decision.
-#![allow(clippy::unwrap_used, unreachable_pub)]
+#![allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::type_complexity,
+    clippy::unwrap_used,
+    unreachable_pub
+)]
 
 use std::cmp::Ordering;
 

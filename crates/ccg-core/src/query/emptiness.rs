@@ -177,7 +177,7 @@ fn scaled_test(
 /// [`EMPTINESS_TOL`].
 fn decide(check: &PrimalCheck, raw: &RawSolution) -> Option<(Emptiness, Option<Vec<f64>>)> {
     let p = check.certify(&raw.xi)?;
-    (p.margin >= EMPTINESS_TOL).then(|| (Emptiness::NonEmpty { margin: p.margin }, Some(p.xi)))
+    (p.margin >= EMPTINESS_TOL).then_some((Emptiness::NonEmpty { margin: p.margin }, Some(p.xi)))
 }
 
 fn with_rows(set: &Ccg, extra: &[(Vec<f64>, f64)]) -> Ccg {

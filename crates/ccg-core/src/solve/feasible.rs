@@ -153,10 +153,10 @@ impl PrimalCheck {
                     .chain(std::iter::once(bi))
                     .map(exact)
                     .collect();
-                if let Some(key) = key {
-                    if seen.insert(key, ()).is_some() {
-                        continue;
-                    }
+                if let Some(key) = key
+                    && seen.insert(key, ()).is_some()
+                {
+                    continue;
                 }
             }
             rows.push(row);

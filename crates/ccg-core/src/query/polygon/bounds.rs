@@ -473,7 +473,7 @@ mod tests {
             })
             .collect();
         let a = outer_area(relative_lines(&samples, [1e12 + 0.25, -3e12]));
-        assert!(a >= 4.0 && a < 4.1, "{a}");
+        assert!((4.0..4.1).contains(&a), "{a}");
     }
 
     #[test]

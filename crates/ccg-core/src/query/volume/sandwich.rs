@@ -108,50 +108,8 @@ impl Sandwich {
     pub(crate) fn run(set: &Ccg, budget: Budget) -> Result<Sandwich> {
         let n = set.dim();
         let mut solver = SupportSolver::new(set)?;
-        let mut s = Sandwich {
-            halfspaces: Vec::new(),
-            points: Vec::new(),
-            raw: Vec::new(),
-            apex: None,
-            apex_margin: 0.0,
-            lo: vec![0.0; n],
-            hi: vec![0.0; n],
-            queries: 0,
-            confirmed: Vec::new(),
-            converged: false,
-            inner_volume: 0.0,
-            outer_volume: f64::INFINITY,
-            cover: None,
-        };
-        // The box faces first: they bound the outer polytope.
-        let mut e = vec![0.0; n];
-        for k in 0..n {
-            e[k] = 1.0;
-            s.hi[k] = s.query(&mut solver, &e)?;
-            e[k] = -1.0;
-            s.lo[k] = -s.query(&mut solver, &e)?;
-            e[k] = 0.0;
-        }
-        if let Some((o, margin)) = s.certified_apex(set)? {
-            s.apex = Some(o);
-            s.apex_margin = margin;
-        }
-        // Support points of the box faces, once an apex exists to pull them in.
-        for k in 0..n {
-            for sign in [1.0, -1.0] {
-                e[k] = sign;
-                s.query_point(set, &mut solver, &e)?;
-                e[k] = 0.0;
-            }
-        }
         let mut dirs = Directions(0x005e_ed0f_d1e5 + n as u64);
-        for _ in 0..2 * n {
-            if s.queries >= budget.max_directions {
-                break;
-            }
-            let d = dirs.next(n);
-            s.query_point(set, &mut solver, &d)?;
-        }
+        let mut s = Sandwich::start(set, &mut solver, &mut dirs, budget)?;
         let size =
             s.lo.iter()
                 .zip(&s.hi)
@@ -162,7 +120,6 @@ impl Sandwich {
         // Facets already queried: a facet whose query found nothing new (its
         // support point was already a vertex) is not queried again.
         let mut queried: HashSet<Vec<usize>> = HashSet::new();
-        s.outer_volume = box_volume(&s.lo, &s.hi);
         loop {
             let left = budget.max_directions.saturating_sub(s.queries);
             let Some(hull) = s.inner_hull(budget.max_facets) else {
@@ -182,41 +139,9 @@ impl Sandwich {
                 }
                 continue;
             };
-            let apex = hull.interior.clone();
-            let mut unconfirmed = 0usize;
-            let mut open: Vec<(f64, Vec<f64>, f64, Vec<usize>)> = Vec::new();
-            for f in &hull.facets {
-                let mut key = f.clone();
-                key.sort_unstable();
-                if confirmed.contains(&key) {
-                    continue;
-                }
-                unconfirmed += 1;
-                if queried.contains(&key) {
-                    continue;
-                }
-                let Some((a, b)) =
-                    facet_plane(&s.raw, f, &apex).or_else(|| facet_plane(&s.points, f, &apex))
-                else {
-                    continue;
-                };
-                // Cone size from the apex: (b − aᵀo) times the facet's spread.
-                let height = b - a.iter().zip(&apex).map(|(x, y)| x * y).sum::<f64>();
-                let spread = f
-                    .iter()
-                    .map(|&v| {
-                        s.points[v]
-                            .iter()
-                            .zip(&s.points[f[0]])
-                            .map(|(x, y)| (x - y).abs())
-                            .sum::<f64>()
-                    })
-                    .fold(0.0, f64::max);
-                open.push((height * spread.powi(n as i32 - 1), a, b, key));
-            }
+            let (open, unconfirmed) = s.open_facets(&hull, &confirmed, &queried);
             s.converged = unconfirmed == 0;
             let stalled = open.is_empty();
-            open.sort_by(|x, y| y.0.total_cmp(&x.0));
             for (_, a, b, key) in open.into_iter().take(left) {
                 let h = s.query_point(set, &mut solver, &a)?;
                 if h <= b + tol {
@@ -247,6 +172,107 @@ impl Sandwich {
             s.bounds(set, &hull)?;
         }
         Ok(s)
+    }
+
+    /// The first queries: the box faces (they bound the outer polytope), a
+    /// certified apex, the support points of the box faces and `2n` fixed
+    /// directions.
+    fn start(
+        set: &Ccg,
+        solver: &mut SupportSolver<'_>,
+        dirs: &mut Directions,
+        budget: Budget,
+    ) -> Result<Sandwich> {
+        let n = set.dim();
+        let mut s = Sandwich {
+            halfspaces: Vec::new(),
+            points: Vec::new(),
+            raw: Vec::new(),
+            apex: None,
+            apex_margin: 0.0,
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            queries: 0,
+            confirmed: Vec::new(),
+            converged: false,
+            inner_volume: 0.0,
+            outer_volume: f64::INFINITY,
+            cover: None,
+        };
+        let mut e = vec![0.0; n];
+        for k in 0..n {
+            e[k] = 1.0;
+            s.hi[k] = s.query(solver, &e)?;
+            e[k] = -1.0;
+            s.lo[k] = -s.query(solver, &e)?;
+            e[k] = 0.0;
+        }
+        if let Some((o, margin)) = s.certified_apex(set)? {
+            s.apex = Some(o);
+            s.apex_margin = margin;
+        }
+        // Support points of the box faces, once an apex exists to pull them in.
+        for k in 0..n {
+            for sign in [1.0, -1.0] {
+                e[k] = sign;
+                s.query_point(set, solver, &e)?;
+                e[k] = 0.0;
+            }
+        }
+        for _ in 0..2 * n {
+            if s.queries >= budget.max_directions {
+                break;
+            }
+            let d = dirs.next(n);
+            s.query_point(set, solver, &d)?;
+        }
+        s.outer_volume = box_volume(&s.lo, &s.hi);
+        Ok(s)
+    }
+
+    /// The facets of `hull` still to query, largest cone first, as
+    /// `(size, normal, offset, key)`, and the number not yet confirmed.
+    fn open_facets(
+        &self,
+        hull: &Hull,
+        confirmed: &HashSet<Vec<usize>>,
+        queried: &HashSet<Vec<usize>>,
+    ) -> (Vec<(f64, Vec<f64>, f64, Vec<usize>)>, usize) {
+        let n = self.lo.len();
+        let apex = &hull.interior;
+        let mut unconfirmed = 0usize;
+        let mut open = Vec::new();
+        for f in &hull.facets {
+            let mut key = f.clone();
+            key.sort_unstable();
+            if confirmed.contains(&key) {
+                continue;
+            }
+            unconfirmed += 1;
+            if queried.contains(&key) {
+                continue;
+            }
+            let Some((a, b)) =
+                facet_plane(&self.raw, f, apex).or_else(|| facet_plane(&self.points, f, apex))
+            else {
+                continue;
+            };
+            // Cone size from the apex: (b − aᵀo) times the facet's spread.
+            let height = b - a.iter().zip(apex).map(|(x, y)| x * y).sum::<f64>();
+            let spread = f
+                .iter()
+                .map(|&v| {
+                    self.points[v]
+                        .iter()
+                        .zip(&self.points[f[0]])
+                        .map(|(x, y)| (x - y).abs())
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            open.push((height * spread.powi(n as i32 - 1), a, b, key));
+        }
+        open.sort_by(|x, y| y.0.total_cmp(&x.0));
+        (open, unconfirmed)
     }
 
     /// One certified support value in direction `d` (a half-space of the

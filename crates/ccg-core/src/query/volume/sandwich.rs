@@ -73,6 +73,9 @@ pub(crate) struct Budget {
     pub max_facets: usize,
 }
 
+/// A facet to query: `(cone size, normal, offset, sorted vertex key)`.
+type OpenFacet = (f64, Vec<f64>, f64, Vec<usize>);
+
 /// A deterministic direction generator (SplitMix64, uniform in the cube,
 /// normalised).
 struct Directions(u64);
@@ -230,14 +233,14 @@ impl Sandwich {
         Ok(s)
     }
 
-    /// The facets of `hull` still to query, largest cone first, as
-    /// `(size, normal, offset, key)`, and the number not yet confirmed.
+    /// The facets of `hull` still to query, largest cone first, and the
+    /// number not yet confirmed.
     fn open_facets(
         &self,
         hull: &Hull,
         confirmed: &HashSet<Vec<usize>>,
         queried: &HashSet<Vec<usize>>,
-    ) -> (Vec<(f64, Vec<f64>, f64, Vec<usize>)>, usize) {
+    ) -> (Vec<OpenFacet>, usize) {
         let n = self.lo.len();
         let apex = &hull.interior;
         let mut unconfirmed = 0usize;

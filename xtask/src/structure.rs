@@ -43,10 +43,6 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "one elimination loop whose pivot guard, residual bookkeeping and fallback must see the same state",
     ),
     (
-        "crates/ccg-core/src/query/volume/sandwich.rs::run",
-        "one refinement loop of the volume sandwich; its inner and outer hulls must see the same state",
-    ),
-    (
         "crates/coopnav/src/config.rs::validate",
         "one check per field, in field order: long, flat and easy to read",
     ),

@@ -27,8 +27,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 /// The figure stems `scenarios reproduce` must produce (Figs. 1–3, 5–14):
-/// the one list, shared with the `scenarios` crate.
-const FIGURES_TXT: &str = include_str!("../../crates/scenarios/figures.txt");
+/// the one list, shared with the `scenarios-cli` crate.
+const FIGURES_TXT: &str = include_str!("../../crates/scenarios-cli/figures.txt");
 
 fn expected_figures() -> impl Iterator<Item = &'static str> {
     FIGURES_TXT
@@ -127,6 +127,8 @@ fn reproduce_figures(args: &[String]) -> Result<PathBuf, String> {
         "--release",
         "--quiet",
         "-p",
+        "scenarios-cli",
+        "--bin",
         "scenarios",
         "--",
         "reproduce",

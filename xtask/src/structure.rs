@@ -22,6 +22,20 @@ pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
         "scenarios",
         &["ccg-core", "ccg-reduce", "coopnav", "vehicles"],
     ),
+    ("scenarios-plot", &["ccg-core", "coopnav", "scenarios"]),
+    (
+        "scenarios-cli",
+        &[
+            "ccg-core",
+            "ccg-reduce",
+            "coopnav",
+            "vehicles",
+            "scenarios",
+            "scenarios-plot",
+        ],
+    ),
+    // The transport may drive the run library, never the figures or the
+    // command line (their plotting, font and terminal crates).
     (
         "coopnav-zenoh",
         &["ccg-core", "ccg-reduce", "coopnav", "vehicles", "scenarios"],
@@ -51,7 +65,7 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "one check per field of the scenario file, in file order: long, flat and easy to read",
     ),
     (
-        "crates/scenarios/src/campaign/spec.rs::preset",
+        "crates/scenarios-cli/src/campaign/spec.rs::preset",
         "the table of campaign presets, one literal each",
     ),
     (
@@ -77,23 +91,23 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "not yet split: start, wait and collect of a local fleet",
     ),
     (
-        "crates/scenarios/src/campaign/mod.rs::run_campaign",
+        "crates/scenarios-cli/src/campaign/mod.rs::run_campaign",
         "not yet split: shard, run and collect",
     ),
     (
-        "crates/scenarios/src/campaign/report.rs::write_report",
+        "crates/scenarios-cli/src/campaign/report.rs::write_report",
         "not yet split: one section of the report after another",
     ),
     (
-        "crates/scenarios/src/campaign/spec.rs::plan",
+        "crates/scenarios-cli/src/campaign/spec.rs::plan",
         "not yet split: the campaign's cross product of axes",
     ),
     (
-        "crates/scenarios/src/plot/area_figure.rs::render",
+        "crates/scenarios-plot/src/plot/area_figure.rs::render",
         "not yet split: axes, series, bands and legend of one figure",
     ),
     (
-        "crates/scenarios/src/reproduce.rs::reproduce",
+        "crates/scenarios-cli/src/reproduce.rs::reproduce",
         "not yet split: the experiments, figures and summary in order",
     ),
     (

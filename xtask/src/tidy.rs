@@ -11,7 +11,7 @@
 //!   `ccg-reduce` whose name says it approximates (supports, hulls, areas,
 //!   polygons, reductions, emptiness and membership, outward encodings) has a
 //!   `# Soundness` section in its doc comment.
-//! * **One list of figures.** `crates/scenarios/figures.txt` is the list; the
+//! * **One list of figures.** `crates/scenarios-cli/figures.txt` is the list; the
 //!   figure test and xtask read it, and xtask names no figure itself.
 //! * **Layering.** `ccg-reduce` names no vehicle, fleet or slot
 //!   ([`FLEET_WORDS`]).
@@ -261,9 +261,9 @@ pub(crate) fn check_soundness_sections(root: &Path) -> Vec<String> {
 /// One list of figures.
 pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
     let mut findings = Vec::new();
-    let list = root.join("crates/scenarios/figures.txt");
+    let list = root.join("crates/scenarios-cli/figures.txt");
     let Ok(text) = std::fs::read_to_string(&list) else {
-        return vec!["crates/scenarios/figures.txt is missing".into()];
+        return vec!["crates/scenarios-cli/figures.txt is missing".into()];
     };
     let stems: Vec<&str> = text
         .lines()
@@ -273,7 +273,7 @@ pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
     // The figure test checks every stem of the list (and may look into a
     // few of them by name); xtask names none.
     for (reader, may_name) in [
-        ("crates/scenarios/tests/figures.rs", true),
+        ("crates/scenarios-cli/tests/figures.rs", true),
         ("xtask/src/main.rs", false),
     ] {
         let Ok(src) = std::fs::read_to_string(root.join(reader)) else {
@@ -282,7 +282,7 @@ pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
         };
         if !src.contains("figures.txt") && !src.contains("expected_figures(") {
             findings.push(format!(
-                "{reader} does not read crates/scenarios/figures.txt"
+                "{reader} does not read crates/scenarios-cli/figures.txt"
             ));
         }
         for stem in stems.iter().filter(|_| !may_name) {

@@ -88,7 +88,7 @@ pub enum ScenarioError {
         /// The figure stem.
         figure: String,
         /// The underlying error.
-        source: crate::plot::PlotError,
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 

@@ -1,4 +1,4 @@
-//! The paper's experiments: AUV formation and drone fire detection, figures and summaries
+//! The paper's experiments: AUV formation and drone fire detection, their runs and summaries
 //!
 //! Reproduces Sec. 3 of Rego & Silvestre, *Cooperative navigation using
 //! constrained convex generators* (\[RS\]):
@@ -9,25 +9,23 @@
 //! * [`run`](mod@run): the scenario loop — real vehicle models (the Medusa AUV with
 //!   its velocity tracker, or drones) driven by the synchronized observers of
 //!   `coopnav`, with shadow observers on the same trajectory;
-//! * [`reproduce`]: the whole `reproduce` command (figures, summary,
-//!   manifest);
+//! * [`loss_study`]: the area-under-loss study (the runs of Figs. 13–14
+//!   and their summary section);
 //! * [`summary`]: the `summary.md` tables (areas, ratios, containment,
-//!   faults, tracking error, message size, wall time);
-//! * [`figures`]: Figs. 1–3, 5–12 of the paper as SVG + PNG + CSV;
-//! * [`plot`]: the pure-Rust figure writer.
+//!   faults, tracking error, message size, wall time), and
+//!   [`summary_json`] the same figures as data.
 //!
-//! The `scenarios` binary is a thin `clap` command line over them
-//! (`src/cli/`): `scenarios reproduce --out DIR [--quick]` (what `cargo xtask
-//! reproduce-figures` runs), `scenarios run --config FILE [--seed N]
-//! [--variant V] [--steps K | --quick]`, `check`, `print-config` and
-//! `campaign`; `scenarios COMMAND --help` lists every option.
+//! This crate is the run library: it knows configurations, runs and their
+//! records and the text of their summaries, and deliberately nothing of
+//! figures, terminals or command lines, so a transport that drives the same
+//! runs (the Zenoh world) links no plotting, font or terminal code. The
+//! figures of the paper are `scenarios-plot`; the `scenarios` binary
+//! (`reproduce`, `run`, `check`, `print-config`, `campaign`) with its
+//! progress bar is `scenarios-cli`.
 
-pub mod campaign;
 pub mod config;
 pub mod error;
-pub mod figures;
-pub mod plot;
-pub mod reproduce;
+pub mod loss_study;
 pub mod run;
 pub mod summary;
 pub mod summary_json;

@@ -11,7 +11,7 @@
 
 use serde_json::{Value, json};
 
-use crate::reproduce::LossRun;
+use crate::loss_study::LossRun;
 use crate::run::{RunResult, VariantRun};
 use crate::summary::{agent_areas, containment_percent, variant_title};
 

@@ -63,7 +63,7 @@ use coopnav::sim::{Sensors, SimError, SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeError, Variant};
 
 pub use options::{RunOptions, default_threads};
-pub use progress::{Progress, Reporter, Terminal, progress_line};
+pub use progress::{Progress, Reporter, progress_line};
 pub use record::{
     AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, RecordedSets,
     RunResult, TrackingSummary, VariantRun,

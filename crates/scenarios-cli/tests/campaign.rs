@@ -8,13 +8,13 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use scenarios::campaign::spec::NoiseMode;
-use scenarios::campaign::{
+use scenarios::config::{Source, VehicleSection};
+use scenarios::run::{RunOptions, RunResult, run, run_valid};
+use scenarios_cli::campaign::spec::NoiseMode;
+use scenarios_cli::campaign::{
     Axis, AxisSpec, CampaignOptions, ProgressMode, SeedSpec, Shard, SweepSpec, merge, read_records,
     run_campaign, runs_file_name,
 };
-use scenarios::config::{Source, VehicleSection};
-use scenarios::run::{RunOptions, RunResult, run, run_valid};
 
 /// The CI campaign: every run of the `ci` preset passes, shards merge into
 /// the whole, and the report is written. Must stay well under 60 s in debug.
@@ -92,7 +92,7 @@ fn failures_are_reported_with_a_reproduce_command() {
     let conf = &plan.configurations[0];
     let job = plan.jobs[0];
     // A record of a run that aborted, and one with a failed check.
-    let aborted = scenarios::campaign::RunRecord::new(
+    let aborted = scenarios_cli::campaign::RunRecord::new(
         &spec.name,
         2,
         &job,
@@ -104,7 +104,7 @@ fn failures_are_reported_with_a_reproduce_command() {
     failed.job = 1;
     failed.aborted = false;
     failed.error = None;
-    failed.variants = vec![scenarios::campaign::VariantRecord {
+    failed.variants = vec![scenarios_cli::campaign::VariantRecord {
         variant: "ccg".into(),
         checks: 10,
         node_slots: 5,
@@ -184,7 +184,7 @@ fn a_failing_runs_file_reproduces_it_with_its_noise_mode() {
         opts.set_step = None;
         let ran = run(&cfg, &opts, &mut |_| {}).unwrap();
         // Recorded as failed, so that the report writes its file.
-        let rec = scenarios::campaign::RunRecord::new(
+        let rec = scenarios_cli::campaign::RunRecord::new(
             &spec.name,
             plan.jobs.len(),
             job,
@@ -401,7 +401,7 @@ fn a_stopped_campaign_resumes_where_it_stopped() {
     std::fs::write(&path, cut).unwrap();
     let resumed = run_campaign(&spec, &plan, &options(true)).unwrap();
     assert!(resumed.passed());
-    let after = scenarios::campaign::read_records(&path).unwrap();
+    let after = scenarios_cli::campaign::read_records(&path).unwrap();
     let mut jobs: Vec<usize> = after.iter().map(|r| r.job).collect();
     jobs.sort_unstable();
     assert_eq!(

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand};
 
-use scenarios::campaign::{
+use scenarios_cli::campaign::{
     CampaignOptions, ProgressMode, Report, Shard, SweepSpec, merge, run_campaign,
 };
 

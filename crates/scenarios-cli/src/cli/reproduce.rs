@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use scenarios::reproduce::{ReproduceOptions, reproduce as reproduce_all};
-use scenarios::run::Terminal;
+use scenarios_cli::reproduce::{ReproduceOptions, reproduce as reproduce_all};
+use scenarios_cli::terminal::Terminal;
 
 use super::{BoxError, parse_count};
 

@@ -19,9 +19,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::config::NoiseMode;
-use crate::config::{Kind, ScenarioConfig, VariantName, VehicleSection};
-use crate::error::{Result, ScenarioError};
+pub use scenarios::config::NoiseMode;
+use scenarios::config::{Kind, ScenarioConfig, VariantName, VehicleSection};
+use scenarios::error::{Result, ScenarioError};
 
 /// One swept parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

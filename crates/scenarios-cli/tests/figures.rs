@@ -7,8 +7,8 @@ mod common;
 use std::path::Path;
 
 use scenarios::config::Kind;
-use scenarios::figures::{MeasurementFigureConfig, experiment_figures, measurement_figures};
-use scenarios::reproduce::{ReproduceOptions, expected_figures, reproduce};
+use scenarios_cli::reproduce::{ReproduceOptions, expected_figures, reproduce};
+use scenarios_plot::figures::{MeasurementFigureConfig, experiment_figures, measurement_figures};
 
 fn assert_valid(dir: &Path, rel: &Path) {
     let path = dir.join(rel);

@@ -42,7 +42,7 @@ fn check_accepts_the_built_in_names_and_files() {
     let o = scenarios(&["check", "--config", "drone"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("configs/drone.toml (built in): ok"));
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/auv.toml");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/configs/auv.toml");
     let o = scenarios(&["check", "--config", file]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains(": ok (AUV"), "{}", stdout(&o));

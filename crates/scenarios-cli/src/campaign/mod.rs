@@ -31,7 +31,7 @@
 //!   loss-tolerant mode.
 //!
 //! Each configuration's file carries its noise mode (`[noise]`,
-//! [`crate::config::NoiseMode`]), so the `failing/*.toml` of a failed run
+//! [`scenarios::config::NoiseMode`]), so the `failing/*.toml` of a failed run
 //! and its `scenarios run --config … --seed … --steps …` line reproduce the
 //! run without the campaign's spec.
 
@@ -51,8 +51,8 @@ pub use record::{RunRecord, VariantRecord, read_records};
 pub use report::{Report, write_report};
 pub use spec::{Axis, AxisSpec, NoiseMode, Plan, SeedSpec, Shard, SweepSpec};
 
-use crate::error::{Result, ScenarioError};
-use crate::run::{RunOptions, run};
+use scenarios::error::{Result, ScenarioError};
+use scenarios::run::{RunOptions, run};
 
 /// How to run a campaign.
 #[derive(Debug, Clone, PartialEq)]

@@ -19,8 +19,8 @@
 //!
 //! ```no_run
 //! use std::path::Path;
-//! use scenarios::plot::{style, AreaFigure, MarkerShape, SetFigure};
-//! # fn main() -> Result<(), scenarios::plot::PlotError> {
+//! use scenarios_plot::plot::{style, AreaFigure, MarkerShape, SetFigure};
+//! # fn main() -> Result<(), scenarios_plot::plot::PlotError> {
 //! let mut sets = SetFigure::new("Results of the observer at iteration k = 40");
 //! sets.polygon(vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], style::CZ, Some("CZ"))
 //!     .polygon(vec![[0.2, 0.1], [1.8, 0.1], [1.0, 0.9]], style::CCG, Some("CCG"))

@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::error::{Result, ScenarioError};
-use crate::plot::{AreaFigure, LegendPosition, Rgb, YScale, style};
+use scenarios::error::{Result, ScenarioError};
+use scenarios_plot::plot::{AreaFigure, LegendPosition, Rgb, YScale, style};
 
 use super::hms;
 use super::record::RunRecord;

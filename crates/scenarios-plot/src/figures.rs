@@ -16,11 +16,13 @@ use ccg_core::measure::{
 use coopnav::Variant;
 use serde::{Deserialize, Serialize};
 
-use crate::config::Kind;
-use crate::error::{Result, ScenarioError};
+use scenarios::config::Kind;
+use scenarios::error::{Result, ScenarioError};
+use scenarios::loss_study::follower_mean_area;
+use scenarios::run::RunResult;
+use scenarios::summary::variant_title;
+
 use crate::plot::{AreaFigure, LegendPosition, MarkerShape, Rgb, SetFigure, style, write_csv};
-use crate::run::RunResult;
-use crate::summary::variant_title;
 
 /// The measurement drawn in Figs. 1–3 (`configs/measurement.toml`).
 pub const MEASUREMENT_TOML: &str = include_str!("../configs/measurement.toml");
@@ -146,7 +148,7 @@ pub fn measurement_areas(case: &str, range: f64, r: f64, b_deg: f64) -> Measurem
 fn plot_err(figure: &str) -> impl Fn(crate::plot::PlotError) -> ScenarioError + '_ {
     move |source| ScenarioError::Plot {
         figure: figure.to_string(),
-        source,
+        source: Box::new(source),
     }
 }
 
@@ -597,27 +599,6 @@ pub fn loss_colour(paper: bool, p: f64) -> Rgb {
     } else {
         style::CCG
     }
-}
-
-/// The mean outer own-set area of the followers (vehicles 2…N) of `run`'s
-/// driving fleet, `(t, area)` per slot with areas.
-pub fn follower_mean_area(run: &RunResult) -> Vec<(f64, f64)> {
-    let Some(v) = run.variants.first() else {
-        return Vec::new();
-    };
-    v.areas
-        .iter()
-        .enumerate()
-        .filter_map(|(k, a)| {
-            let a = a.as_ref()?;
-            let followers = a.get(1..)?;
-            if followers.is_empty() {
-                return None;
-            }
-            let mean = followers.iter().map(|s| s.outer).sum::<f64>() / followers.len() as f64;
-            Some((k as f64 * run.dt, mean))
-        })
-        .collect()
 }
 
 /// The area-under-loss figure: the followers' mean outer own-set area over

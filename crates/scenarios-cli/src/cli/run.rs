@@ -6,8 +6,9 @@ use clap::{Args, ValueEnum};
 
 use scenarios::config::{AUV_TOML, DRONE_TOML, LinkMode, Source, VariantName};
 use scenarios::error::ScenarioError;
-use scenarios::run::{Reporter, RunOptions, Terminal, run_valid};
+use scenarios::run::{Reporter, RunOptions, run_valid};
 use scenarios::summary::{RunContext, run_section};
+use scenarios_cli::terminal::Terminal;
 
 use super::{BoxError, parse_count, parse_variant};
 
@@ -127,8 +128,8 @@ pub(super) fn run(args: RunArgs) -> Result<(), BoxError> {
     let result = result?;
     if let Some(dir) = args.out {
         std::fs::create_dir_all(&dir).map_err(|e| ScenarioError::io(&dir, e))?;
-        let mut files = scenarios::figures::experiment_figures(&dir, &result)?;
-        files.push(scenarios::figures::run_csv(
+        let mut files = scenarios_plot::figures::experiment_figures(&dir, &result)?;
+        files.push(scenarios_plot::figures::run_csv(
             &dir,
             &format!("{tag}_run"),
             &result,
@@ -168,7 +169,7 @@ pub(super) fn print_config(args: PrintConfigArgs) -> Result<(), BoxError> {
     match args.which {
         Builtin::Auv => print!("{AUV_TOML}"),
         Builtin::Drone => print!("{DRONE_TOML}"),
-        Builtin::Measurement => print!("{}", scenarios::figures::MEASUREMENT_TOML),
+        Builtin::Measurement => print!("{}", scenarios_plot::figures::MEASUREMENT_TOML),
     }
     Ok(())
 }

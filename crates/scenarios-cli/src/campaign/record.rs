@@ -5,8 +5,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, ScenarioError};
-use crate::run::{RunResult, VariantRun};
+use scenarios::error::{Result, ScenarioError};
+use scenarios::run::{RunResult, VariantRun};
 
 use super::spec::{Configuration, Job};
 

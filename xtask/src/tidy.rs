@@ -17,6 +17,8 @@
 //!   ([`FLEET_WORDS`]).
 //! * **Crate layers.** Each crate depends only on the repository crates its
 //!   layer allows (`structure::CRATE_LAYERS`).
+//! * **No module circles.** Within a crate, no two sibling modules import
+//!   each other, directly or around a circle (`modules`).
 //! * **Function length.** No library function is over 120 lines, except
 //!   those of `structure::LONG_FUNCTIONS`, each with its reason.
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
@@ -392,6 +394,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_file_lengths(root));
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
+    all.extend(crate::modules::check_module_circles(root));
     all.extend(crate::structure::check_function_lengths(
         root,
         &files(root, &["crates"], &[".rs"]),

@@ -38,6 +38,7 @@
 mod area_figure;
 mod csv;
 mod legend;
+mod marker;
 mod set_figure;
 pub mod style;
 
@@ -50,7 +51,8 @@ use plotters::style::FontStyle;
 pub use area_figure::{AreaFigure, YScale};
 pub use csv::write_csv;
 pub use legend::LegendPosition;
-pub use set_figure::{MarkerShape, SetFigure};
+pub use marker::MarkerShape;
+pub use set_figure::SetFigure;
 
 /// An opaque 8-bit sRGB colour, e.g. `Rgb(214, 39, 40)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

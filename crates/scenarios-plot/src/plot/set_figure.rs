@@ -8,24 +8,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::legend::{self, Entry, LegendPosition, Obstacles, Placement, Symbol};
+use super::marker::{MarkerShape, draw_marker};
 use super::{Chart, PlotError, Render, Rgb, backend_err, check_finite, format_tick, style};
-
-/// Shape of a point marker.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MarkerShape {
-    /// Filled disc (e.g. current vehicle positions).
-    Circle,
-    /// Filled square.
-    Square,
-    /// Filled upward triangle.
-    Triangle,
-    /// Filled diamond.
-    Diamond,
-    /// Filled five-pointed star (e.g. the fire source).
-    Star,
-    /// Diagonal cross (e.g. true positions).
-    Cross,
-}
 
 /// One drawing layer; layers are drawn in insertion order.
 #[derive(Clone, Debug)]
@@ -434,13 +418,7 @@ impl Render for SetFigure {
                     ..
                 } => {
                     for p in points {
-                        legend::draw_marker(
-                            root,
-                            *shape,
-                            *color,
-                            to_px(p),
-                            style::MARKER_SIZE as i32,
-                        )?;
+                        draw_marker(root, *shape, *color, to_px(p), style::MARKER_SIZE as i32)?;
                     }
                 }
                 Layer::Text { at, text, color } => {

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Our certified support function beside ZonoOpt's (issue 10, item 4).
+"""Our certified support function beside ZonoOpt's (docs/support-comparison.md).
 
 Runs the Rust example `support_compare` (which exports the sets in our JSON
 layout, the directions and our timings), then times ZonoOpt's

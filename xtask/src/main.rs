@@ -22,6 +22,7 @@
 
 mod structure;
 mod tidy;
+mod tracker_refs;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};

@@ -1,5 +1,5 @@
 //! `cargo xtask tidy`: the checks that keep the codebase as the style anchors
-//! ask (issue 13, item 4). Each check returns findings, one line each, with
+//! ask. Each check returns findings, one line each, with
 //! the file and line; no finding means the check passed.
 //!
 //! * **Citations.** Every citation key in the sources and the documents
@@ -17,6 +17,8 @@
 //!   ([`FLEET_WORDS`]).
 //! * **Crate layers.** Each crate depends only on the repository crates its
 //!   layer allows (`structure::CRATE_LAYERS`).
+//! * **No tracker numbers.** No document or comment cites an issue by its
+//!   number (`tracker_refs`): it says what was measured or found, and when.
 //! * **Function length.** No library function is over 120 lines, except
 //!   those of `structure::LONG_FUNCTIONS`, each with its reason.
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
@@ -317,7 +319,7 @@ pub(crate) fn check_file_lengths(root: &Path) -> Vec<String> {
 
 /// Words of the fleet that `ccg-reduce`'s sources may not use: the crate is
 /// set algebra and a message codec, and what its coordinates mean is its
-/// callers' business (issue 13).
+/// callers' business.
 pub(crate) const FLEET_WORDS: &[&str] =
     &["vehicle", "fleet", "slot", "tdma", "coopnav", "scenarios"];
 
@@ -392,6 +394,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_file_lengths(root));
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
+    all.extend(crate::tracker_refs::check_tracker_refs(root));
     all.extend(crate::structure::check_function_lengths(
         root,
         &files(root, &["crates"], &[".rs"]),

@@ -1,4 +1,4 @@
-//! Regression tests for issue 12, defect 2: second-order-cone and orthant
+//! Regression tests (soundness review of 2026-12-15): second-order-cone and orthant
 //! blocks used to give `+∞` support (`Certificate::Fallback`) because the
 //! solver's multipliers left the cone residual `G_jᵀd − A_jᵀλ` a rounding
 //! error outside the dual cone. The multiplier repair must give finite,

@@ -1,4 +1,4 @@
-//! Regression tests for issue 12, defect 3: emptiness said `Undecided` on
+//! Regression tests (soundness review of 2026-12-15): emptiness said `Undecided` on
 //! clearly non-empty near-touching sets (scale `t*` between 0.05 and 0.95)
 //! whenever the solve reported failure. Such sets must come out `NonEmpty`
 //! (re-solve, or a checked primal point), and never `Empty`.

@@ -1,4 +1,4 @@
-//! The stored oracle suite with a ratchet (issue 12, item 5).
+//! The stored oracle suite with a ratchet.
 //!
 //! `tests/oracle/cases/*.json` hold sets in the JSON layout of
 //! [`ccg_core::json`] with answers computed independently of this crate, in

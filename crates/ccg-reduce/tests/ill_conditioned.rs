@@ -1,4 +1,4 @@
-//! Issue 12, defect 1: `reduce_outer` must stay an outer bound on
+//! `reduce_outer` must stay an outer bound on
 //! ill-conditioned sets (nearly dependent equality rows).
 //!
 //! `contains_point` (a floating-point solve) cannot see a drift of 1e-4 on

@@ -1,4 +1,4 @@
-//! Steady-state slot cost of a long mission (issue 10, item 1): the paper's
+//! Steady-state slot cost of a long mission (the real-time benchmark): the paper's
 //! AUV configuration (N = 4, n_max = 100, n_transmit = 4, CCG) warmed to
 //! k = 40 and k = 120 (the fleet set reduced at least once), and the same at
 //! `FleetConfig::real_time` warmed to k = 120 and k = 400, then one
@@ -47,7 +47,7 @@ fn bench_long_mission(c: &mut Criterion) {
     group.sample_size(10);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(3));
-    // The paper's settings, and `FleetConfig::real_time` (issue 10, item 2)
+    // The paper's settings, and `FleetConfig::real_time`
     // out to k = 400.
     for (real_time, warm) in [(false, 40), (false, 120), (true, 120), (true, 400)] {
         let mut setup = SimSetup::auv_paper(Variant::Ccg, 1);

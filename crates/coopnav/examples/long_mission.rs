@@ -1,4 +1,4 @@
-//! Steady-state cost of a long mission (issue 10, item 1): every node's slot
+//! Steady-state cost of a long mission: every node's slot
 //! of a CCG fleet timed over `steps` slots, reported per window of 40 slots
 //! as a markdown table. A node's slot is timed in two parts: what the slot
 //! waits for (`Node::respond`: the broadcast and the inputs) and the

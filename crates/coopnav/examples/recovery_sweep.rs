@@ -1,4 +1,4 @@
-//! Recovery after a broken assumption (issue 12, item 3), over seeds: the
+//! Recovery after a broken assumption, over seeds: the
 //! paper's drones on single integrators, a true disturbance of `0.3` against
 //! the assumed `0.1` in slots 1–8, then within the bound. For each seed, the
 //! last slot after the bad stretch in which some node's set misses the truth

@@ -1,5 +1,5 @@
 //! Our certified support function on the sets of the ZonoOpt comparison
-//! (issue 10, item 4): exports the sets in our JSON layout, times
+//! (docs/support-comparison.md): exports the sets in our JSON layout, times
 //! `Ccg::support` (fresh) and a reused `SupportSolver` over fixed directions
 //! and writes values and timings for `scripts/zonoopt/compare.py`.
 //!

@@ -1,4 +1,4 @@
-//! The harness's noise modes (issue 12, item 4): noise at its extremes and a
+//! The harness's noise modes: noise at its extremes and a
 //! sign pattern that pushes one vehicle the same way every slot. Each stays
 //! inside the stated bounds, so the observers must contain the truth.
 #![allow(clippy::unwrap_used, unreachable_pub)]

@@ -1,6 +1,6 @@
 //! Pivot growth in the reduction's constraint eliminations.
 //!
-//! Found while measuring the real-time settings of issue 10: the paper's AUV
+//! Found while measuring the real-time settings (2026-12-16): the paper's AUV
 //! fleet (`SimSetup::auv_paper`, seed 1) at working order 15, template share
 //! 0.5 and a broadcast polygon of 8 → 16 directions. In slot 41 node 1 reduced
 //! its fleet set from order 32 to 14, and its own set's certified area went

@@ -1,7 +1,7 @@
 //! The fleet-set reduction must not make the CCG observer's own sets larger
-//! than the CZ observer's (issue 12, defect 4, last bullet).
+//! than the CZ observer's (soundness review of 2026-12-15).
 //!
-//! Configuration: the issue's stored case `drone-narrow.toml`, on single integrators —
+//! Configuration: the stored case `drone-narrow.toml`, on single integrators —
 //! the drone experiment with `n_max = 6`, bearing noise ±5° and disturbance
 //! 0.25 in both the observer's bounds and the truth, the CZ observer as a
 //! shadow fleet (same truth, same measurements, the CCG fleet's inputs).

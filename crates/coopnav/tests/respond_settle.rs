@@ -1,4 +1,4 @@
-//! `Node::respond` + `Node::settle` against `Node::step` (issue 10): a node
+//! `Node::respond` + `Node::settle` against `Node::step`: a node
 //! may answer its slot first and reduce in the rest of it, or leave the
 //! reduction to the next `respond`, and every output, event and set is the
 //! same bit for bit.

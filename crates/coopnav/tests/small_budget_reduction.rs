@@ -1,5 +1,5 @@
-//! Reductions to a small order must not blow up any vehicle's set (issue 12,
-//! defect 4, last bullet: with `n_max = 6` on three vehicles, `Combined` kept
+//! Reductions to a small order must not blow up any vehicle's set (soundness
+//! review of 2026-12-15: with `n_max = 6` on three vehicles, `Combined` kept
 //! only 9 of the 12 box faces and the last vehicle's own set grew by up to
 //! ×1700 in one reduction).
 //!

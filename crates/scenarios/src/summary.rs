@@ -472,7 +472,7 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
 pub const NODE_TIME_WINDOW: usize = 40;
 
 /// The driving fleet's node times per window of [`NODE_TIME_WINDOW`] slots
-/// (issue 10): what each slot waited for (`Node::respond`) and the
+/// (answer first, reduce after): what each slot waited for (`Node::respond`) and the
 /// reductions run after it (`Node::settle`), in ms. Empty when the run
 /// recorded no times.
 pub fn node_time_table(run: &RunResult) -> String {

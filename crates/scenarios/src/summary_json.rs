@@ -1,4 +1,4 @@
-//! `summary.json`: every figure of `summary.md` as data (issue 13, item 4),
+//! `summary.json`: every figure of `summary.md` as data,
 //! for `cargo xtask reproduce-figures` to check and for scripts to read.
 //!
 //! One object: `seconds` and `quick`, then per experiment (`experiments`) its

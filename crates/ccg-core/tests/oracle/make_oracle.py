@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Builds the stored oracle suite of ccg-core (issue 12, item 5).
+"""Builds the stored oracle suite of ccg-core.
 
 Every case is a set in the JSON layout of `ccg_core::json` plus answers
 computed here, independently of ccg-core, in exact rational arithmetic
@@ -13,7 +13,7 @@ computed here, independently of ccg-core, in exact rational arithmetic
     at a vertex, and every vertex is such a basic solution);
   - one l2 block with no constraints (discs, ellipses): h(d) = d.c + ||G^T d||_2,
     bracketed with integer square roots;
-  - the unit disc written as a second-order cone (issue 12, defect 2): h(d) = ||d||.
+  - the unit disc written as a second-order cone (once a +inf support): h(d) = ||d||.
   Stored as [lo, hi], the largest float <= h(d) and the smallest float >= h(d).
 * emptiness (linf sets): non-empty iff some basic solution is feasible.
 * point containment (linf sets): p in X iff {G xi = p - c, A xi = b} has a
@@ -209,7 +209,7 @@ def main():
         c = [rng.randint(-10, 10) / 2, rng.randint(-10, 10) / 2]
         l2_case(f"ellipse-{t}", G, c, rdirs(rng, 2, 6),
                 "ellipse: h(d) = d.c + ||G^T d||_2, integer square-root brackets")
-    # Issue 12, defect 2: the unit disc written as a second-order cone.
+    # The unit disc written as a second-order cone (once a +inf support).
     dirs = rdirs(rng, 2, 6)
     sup = []
     for d in dirs:

@@ -1,4 +1,4 @@
-//! The case `reduce-outer-point.json` of issue 12 (defect 1), copied verbatim:
+//! The case `reduce-outer-point.json` of the soundness review of 2026-12-15, copied verbatim:
 //! a 3-D CCG whose 7 equality rows (rows 0 and 6 nearly equal) pin it to a
 //! single point. `EXACT_POINT` was computed in exact rational arithmetic from
 //! the stored numbers (by the reporter).

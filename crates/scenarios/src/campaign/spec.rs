@@ -313,7 +313,7 @@ impl SweepSpec {
         ];
         match name {
             // 8 runs, a few seconds in debug: the paper's drones and the
-            // narrow variant of issue 12, item 4.
+            // narrow variant of the noise-mode study.
             "ci" => Ok(SweepSpec {
                 name: "ci".into(),
                 bases: vec!["drone".into()],

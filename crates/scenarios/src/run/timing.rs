@@ -30,7 +30,7 @@ pub fn process_cpu_seconds() -> Option<f64> {
         .map(|t| t.as_duration().as_secs_f64())
 }
 
-/// The driving fleet's node times per slot (issue 10): for every node, the
+/// The driving fleet's node times per slot: for every node, the
 /// wall time of its `Node::respond` (what the slot waits for: the broadcast
 /// and the inputs) and of its `Node::settle` (the reduction run after it),
 /// from the harness's `SlotReport`. With more than one worker thread the

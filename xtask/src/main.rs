@@ -23,6 +23,8 @@
 mod modules;
 mod structure;
 mod tidy;
+mod tracker_refs;
+mod walk;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};

@@ -405,24 +405,6 @@ fn crate_circles(label: &str, sources: &[(PathBuf, String)]) -> Vec<String> {
         .collect()
 }
 
-/// The `.rs` files under `dir`, sorted.
-fn rust_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 /// Every crate under `crates/` and `xtask` has no circle among its modules
 /// but those of [`KNOWN_CIRCLES`].
 pub(crate) fn check_module_circles(root: &Path) -> Vec<String> {
@@ -437,10 +419,11 @@ pub(crate) fn check_module_circles(root: &Path) -> Vec<String> {
     srcs.push(root.join("xtask/src"));
     srcs.sort();
     for src in srcs.into_iter().filter(|s| s.is_dir()) {
-        let sources: Vec<(PathBuf, String)> = rust_files(&src)
+        let sources: Vec<(PathBuf, String)> = crate::walk::files(&src, &["."], &[".rs"])
             .into_iter()
             .filter_map(|p| {
                 let rel = p.strip_prefix(&src).ok()?.to_path_buf();
+                let rel = rel.strip_prefix(".").map_or(rel.clone(), Path::to_path_buf);
                 Some((rel, std::fs::read_to_string(&p).ok()?))
             })
             .collect();

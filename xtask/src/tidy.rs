@@ -1,5 +1,5 @@
 //! `cargo xtask tidy`: the checks that keep the codebase as the style anchors
-//! ask (issue 13, item 4). Each check returns findings, one line each, with
+//! ask. Each check returns findings, one line each, with
 //! the file and line; no finding means the check passed.
 //!
 //! * **Citations.** Every citation key in the sources and the documents
@@ -19,6 +19,8 @@
 //!   layer allows (`structure::CRATE_LAYERS`).
 //! * **No module circles.** Within a crate, no two sibling modules import
 //!   each other, directly or around a circle (`modules`).
+//! * **No tracker numbers.** No document or comment cites an issue by its
+//!   number (`tracker_refs`): it says what was measured or found, and when.
 //! * **Function length.** No library function is over 120 lines, except
 //!   those of `structure::LONG_FUNCTIONS`, each with its reason.
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
@@ -33,6 +35,8 @@
 //! fails on the same findings as CI.
 
 use std::path::{Path, PathBuf};
+
+use crate::walk::files;
 
 /// Longest library source file, in lines, unless listed in [`LONG_FILES`].
 pub(crate) const MAX_LINES: usize = 800;
@@ -60,34 +64,6 @@ const APPROXIMATING: &[&str] = &[
 
 /// Keys cited without an author–year form.
 const PLAIN_KEYS: &[&str] = &["RS", "DSOR", "Clarabel"];
-
-/// Every source and document file the checks read, relative to `root`.
-pub(crate) fn files(root: &Path, dirs: &[&str], exts: &[&str]) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack: Vec<PathBuf> = dirs.iter().map(|d| root.join(d)).collect();
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            if dir.is_file() {
-                out.push(dir);
-            }
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name();
-            let name = name.to_string_lossy();
-            if path.is_dir() {
-                if name != "target" && !name.starts_with('.') {
-                    stack.push(path);
-                }
-            } else if exts.iter().any(|e| name.ends_with(e)) {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
@@ -319,7 +295,7 @@ pub(crate) fn check_file_lengths(root: &Path) -> Vec<String> {
 
 /// Words of the fleet that `ccg-reduce`'s sources may not use: the crate is
 /// set algebra and a message codec, and what its coordinates mean is its
-/// callers' business (issue 13).
+/// callers' business.
 pub(crate) const FLEET_WORDS: &[&str] =
     &["vehicle", "fleet", "slot", "tdma", "coopnav", "scenarios"];
 
@@ -395,6 +371,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
     all.extend(crate::modules::check_module_circles(root));
+    all.extend(crate::tracker_refs::check_tracker_refs(root));
     all.extend(crate::structure::check_function_lengths(
         root,
         &files(root, &["crates"], &[".rs"]),

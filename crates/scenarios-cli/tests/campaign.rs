@@ -12,8 +12,8 @@ use scenarios::config::{Source, VehicleSection};
 use scenarios::run::{RunOptions, RunResult, run, run_valid};
 use scenarios_cli::campaign::spec::NoiseMode;
 use scenarios_cli::campaign::{
-    Axis, AxisSpec, CampaignOptions, ProgressMode, SeedSpec, Shard, SweepSpec, merge, read_records,
-    run_campaign, runs_file_name,
+    Axis, AxisSpec, CampaignOptions, ProgressMode, RunRecord, SeedSpec, Shard, SweepSpec, merge,
+    read_records, report_dir, run_campaign, runs_file_name, shard_files,
 };
 
 /// The CI campaign: every run of the `ci` preset passes, shards merge into
@@ -421,4 +421,131 @@ fn a_stopped_campaign_resumes_where_it_stopped() {
     };
     assert!(run_campaign(&other, &other.plan().unwrap(), &options(true)).is_err());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Five short drone runs: enough for uneven shards, cheap in debug.
+const TINY: &str = r#"
+name = "tiny"
+bases = ["drone"]
+steps = 3
+area_stride = 3
+
+[[axes]]
+axis = "n_max"
+values = [6.0]
+
+[[noise_modes]]
+mode = "uniform"
+
+[seeds]
+first = 7
+count = 5
+"#;
+
+/// The records of a runs file in job order (workers write them as they
+/// finish) and without their wall times (the only field a second run of the
+/// same job may change).
+fn records_without_time(path: &std::path::Path) -> Vec<RunRecord> {
+    let mut records: Vec<RunRecord> = read_records(path)
+        .unwrap()
+        .into_iter()
+        .map(|r| RunRecord { seconds: 0.0, ..r })
+        .collect();
+    records.sort_by_key(|r| r.job);
+    records
+}
+
+/// Shards 0..n, all writing into one folder as the tasks of a job array do,
+/// merge into exactly the unsharded campaign: the same records, the same
+/// tallies, the same summary and area table.
+#[test]
+fn shards_in_one_folder_merge_into_the_unsharded_campaign() {
+    let spec = SweepSpec::from_toml_str(TINY, std::path::Path::new("tiny.toml")).unwrap();
+    let plan = spec.plan().unwrap();
+    assert_eq!(plan.jobs.len(), 5);
+    let dir = common::temp_dir("campaign-shards");
+    let options = |out: PathBuf, shard| CampaignOptions {
+        out,
+        shard,
+        jobs: 2,
+        progress: ProgressMode::Quiet,
+        resume: false,
+    };
+    let whole_dir = dir.join("whole");
+    let whole = run_campaign(&spec, &plan, &options(whole_dir.clone(), Shard::ALL)).unwrap();
+    assert!(whole.passed(), "{:?}", whole.reproduce);
+    assert_eq!(whole.runs, 5);
+
+    let shared = dir.join("shared");
+    let mut sizes = Vec::new();
+    for index in 0..3 {
+        let shard = Shard::new(index, 3).unwrap();
+        let report = run_campaign(&spec, &plan, &options(shared.clone(), shard)).unwrap();
+        sizes.push(report.runs);
+        assert!(shared.join(runs_file_name(shard)).is_file());
+        assert_eq!(
+            report.summary,
+            report_dir(&shared, shard).join("summary.md")
+        );
+    }
+    assert_eq!(sizes, [2, 2, 1], "jobs j with j mod 3 = i");
+    let files = shard_files(&shared).unwrap();
+    assert_eq!(files.len(), 3);
+    let merged = merge(&files, &shared, Some(&spec)).unwrap();
+
+    assert_eq!(
+        records_without_time(&shared.join("runs.jsonl")),
+        records_without_time(&whole_dir.join("runs.jsonl"))
+    );
+    let tallies = |r: &scenarios_cli::campaign::Report| {
+        (
+            r.runs,
+            r.jobs_total,
+            r.node_slots,
+            r.checks,
+            r.failures,
+            r.aborted,
+        )
+    };
+    assert_eq!(tallies(&merged), tallies(&whole));
+    // The merged summary is the whole's but for the wall time, which only a
+    // run that made every job knows.
+    let text = |p: PathBuf| std::fs::read_to_string(p).unwrap();
+    let without_wall = |t: String| -> Vec<String> {
+        t.lines()
+            .filter(|l| !l.starts_with("- wall time:"))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(
+        without_wall(text(shared.join("summary.md"))),
+        without_wall(text(whole_dir.join("summary.md")))
+    );
+    assert_eq!(
+        text(shared.join("areas.csv")),
+        text(whole_dir.join("areas.csv"))
+    );
+
+    // A task that has not written its runs file is named, not skipped.
+    std::fs::remove_file(shared.join(runs_file_name(Shard::new(1, 3).unwrap()))).unwrap();
+    let e = shard_files(&shared).unwrap_err().to_string();
+    assert!(e.contains("shards 1 of 3 are missing"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_shard_index_comes_from_a_job_arrays_variable() {
+    assert_eq!(
+        Shard::from_index_text("SLURM_ARRAY_TASK_ID", "3", 4).unwrap(),
+        Shard { index: 3, count: 4 }
+    );
+    assert_eq!(
+        Shard::from_index_text("JOB_COMPLETION_INDEX", " 0\n", 2).unwrap(),
+        Shard { index: 0, count: 2 }
+    );
+    for (text, count) in [("4", 4), ("-1", 4), ("", 4), ("one", 4), ("0", 0)] {
+        let e = Shard::from_index_text("SLURM_ARRAY_TASK_ID", text, count).unwrap_err();
+        assert!(e.to_string().contains("SLURM_ARRAY_TASK_ID"), "{e}");
+    }
+    assert!(Shard::from_env("SCENARIOS_TEST_SURELY_UNSET_VARIABLE", 2).is_err());
 }

@@ -87,3 +87,64 @@ fn print_spec_and_print_config_print_toml() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stdout(&o), scenarios::config::AUV_TOML);
 }
+
+/// One command line for every task of a job array: each task takes its
+/// shard index from the array's variable, all write into one folder, and
+/// `merge --from` joins them (and refuses while a task is missing).
+#[test]
+fn a_job_array_runs_one_command_line_and_merges() {
+    let dir = std::env::temp_dir().join(format!("scenarios-cli-array-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("tiny.toml");
+    std::fs::write(
+        &spec,
+        "name = \"tiny\"\nbases = [\"drone\"]\nsteps = 2\narea_stride = 2\n\n\
+         [[axes]]\naxis = \"n_max\"\nvalues = [6.0]\n\n\
+         [[noise_modes]]\nmode = \"uniform\"\n\n[seeds]\nfirst = 3\ncount = 3\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (spec, out_s) = (spec.to_str().unwrap(), out.to_str().unwrap());
+    let task = |index: &str| {
+        Command::new(env!("CARGO_BIN_EXE_scenarios"))
+            .args([
+                "campaign", "--spec", spec, "--out", out_s, "--quiet", "--jobs", "1",
+            ])
+            .args([
+                "--shard-index-env",
+                "SLURM_ARRAY_TASK_ID",
+                "--shard-count",
+                "2",
+            ])
+            .env("SLURM_ARRAY_TASK_ID", index)
+            .output()
+            .unwrap()
+    };
+    let merge = || scenarios(&["campaign", "merge", "--from", out_s, "--out", out_s]);
+    let o = task("0");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("runs-0-of-2.jsonl").is_file());
+    assert!(out.join("shard-0-of-2/summary.md").is_file());
+    let o = merge();
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("shards 1 of 2 are missing"),
+        "{}",
+        stderr(&o)
+    );
+    let o = task("1");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = merge();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(summary.contains("- runs: **3** of 3"), "{summary}");
+    // An index outside the array is an error before anything runs.
+    let o = task("2");
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("SLURM_ARRAY_TASK_ID=2"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

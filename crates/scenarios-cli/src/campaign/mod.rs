@@ -12,8 +12,10 @@
 //! A campaign runs its jobs (one job = one `run::run` of one configuration
 //! and seed, single-threaded) on `jobs` scoped worker threads, writes one
 //! JSON line per finished run (flushed, so a killed shard keeps what it
-//! did), and then its report. Shards (`--shard i/n`) take every n-th job;
-//! [`merge`] joins their outputs and writes the report of the whole.
+//! did), and then its report. Shards (`--shard i/n`, or the index from an
+//! environment variable, [`Shard`]) take every n-th job and may share one
+//! output folder; [`merge`] joins their outputs ([`shard_files`] finds them
+//! all) and writes the report of the whole.
 //!
 //! Campaign runs compute areas only every `area_stride` slots and draw no
 //! set polygons: containment is what matters, plus the mean own-set area.
@@ -89,6 +91,73 @@ pub fn runs_file_name(shard: Shard) -> String {
     } else {
         format!("runs-{}-of-{}.jsonl", shard.index, shard.count)
     }
+}
+
+/// Where a shard writes its report: `out` for the whole campaign,
+/// `out/shard-i-of-n/` for shard `i` of `n` (so the shards of a job array can
+/// share one `--out`, each with its own runs file and report).
+pub fn report_dir(out: &Path, shard: Shard) -> PathBuf {
+    if shard.count == 1 {
+        out.to_path_buf()
+    } else {
+        out.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    }
+}
+
+/// The shard of a runs file name (`runs-i-of-n.jsonl`), if it is one.
+fn shard_of_file_name(name: &str) -> Option<Shard> {
+    let rest = name.strip_prefix("runs-")?.strip_suffix(".jsonl")?;
+    let (i, n) = rest.split_once("-of-")?;
+    Shard::new(i.parse().ok()?, n.parse().ok()?).ok()
+}
+
+/// The runs files of every shard in `dir` (`runs-i-of-n.jsonl`, as the
+/// shards of one `--out` write them), in shard order.
+///
+/// # Errors
+/// [`ScenarioError::Usage`] if `dir` holds no shard file, files of
+/// different shard counts, or not every shard `0..n` (the missing ones are
+/// named: a job array's task that failed or has not finished);
+/// [`ScenarioError::Io`] if `dir` cannot be read.
+pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut found: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut count: Option<usize> = None;
+    for entry in std::fs::read_dir(dir).map_err(|e| ScenarioError::io(dir, e))? {
+        let entry = entry.map_err(|e| ScenarioError::io(dir, e))?;
+        let name = entry.file_name();
+        let Some(shard) = shard_of_file_name(&name.to_string_lossy()) else {
+            continue;
+        };
+        match count {
+            Some(n) if n != shard.count => {
+                return Err(ScenarioError::Usage(format!(
+                    "campaign merge --from {}: runs files of {n} and of {} shards",
+                    dir.display(),
+                    shard.count
+                )));
+            }
+            _ => count = Some(shard.count),
+        }
+        found.insert(shard.index, entry.path());
+    }
+    let Some(count) = count else {
+        return Err(ScenarioError::Usage(format!(
+            "campaign merge --from {}: no runs-i-of-n.jsonl files",
+            dir.display()
+        )));
+    };
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !found.contains_key(i))
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ScenarioError::Usage(format!(
+            "campaign merge --from {}: shards {} of {count} are missing",
+            dir.display(),
+            missing.join(", ")
+        )));
+    }
+    Ok(found.into_values().collect())
 }
 
 /// Campaign progress on stderr: an `indicatif` bar on a terminal
@@ -201,7 +270,8 @@ fn read_resumable(path: &Path) -> Result<Vec<RunRecord>> {
 }
 
 /// Runs the jobs of `plan` in `options.shard`, writing
-/// `options.out/<runs file>` and the report.
+/// `options.out/<runs file>` ([`runs_file_name`]) and the report (into
+/// [`report_dir`]).
 ///
 /// Runs that fail are recorded (`aborted`, with the error; a panic inside a
 /// run is caught and recorded the same way), not returned as errors.
@@ -321,7 +391,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
         .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
         .collect::<Vec<_>>();
     write_report(
-        out,
+        &report_dir(out, options.shard),
         &spec.name,
         &records,
         &skipped,

@@ -573,7 +573,13 @@ impl SweepSpec {
     }
 }
 
-/// A `--shard i/n` selection: job `j` belongs to shard `j mod n`.
+/// A shard of a campaign: job `j` belongs to shard `j mod n`.
+///
+/// A shard is addressed by its index alone, so one command line serves every
+/// task of a job array: `--shard i/n`, `--shard-index i --shard-count n`, or
+/// `--shard-index-env VAR --shard-count n` with the index read from `VAR`
+/// (`SLURM_ARRAY_TASK_ID` in a Slurm job array, `JOB_COMPLETION_INDEX` in a
+/// Kubernetes Indexed Job).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
     /// This shard, `0 ≤ index < count`.
@@ -605,8 +611,52 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
+    /// Shard `index` of `count`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Usage`] unless `index < count`.
+    pub fn new(index: usize, count: usize) -> Result<Shard> {
+        if index >= count {
+            return Err(ScenarioError::Usage(format!(
+                "shard index {index} of {count} shards: expected 0 ≤ index < count"
+            )));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The shard whose index is `text`, the value of the environment
+    /// variable `var` (a job array's 0-based task index), of `count`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Usage`] naming `var` if `text` is not a number below
+    /// `count`.
+    pub fn from_index_text(var: &str, text: &str, count: usize) -> Result<Shard> {
+        let index: usize = text.trim().parse().map_err(|_| {
+            ScenarioError::Usage(format!(
+                "--shard-index-env {var}: `{text}` is not a shard index (0, 1, …)"
+            ))
+        })?;
+        Shard::new(index, count).map_err(|e| ScenarioError::Usage(format!("{var}={text}: {e}")))
+    }
+
+    /// The shard whose index is in the environment variable `var`, of
+    /// `count` ([`Shard::from_index_text`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Usage`] if `var` is not set or not an index below
+    /// `count`.
+    pub fn from_env(var: &str, count: usize) -> Result<Shard> {
+        let text = std::env::var(var).map_err(|_| {
+            ScenarioError::Usage(format!(
+                "--shard-index-env {var}: the variable is not set (run inside the job array, \
+                 or give --shard-index)"
+            ))
+        })?;
+        Shard::from_index_text(var, &text, count)
+    }
+
     /// Whether job `index` is in this shard.
     pub fn contains(self, index: usize) -> bool {
-        index % self.count == self.index
+        index % self.count.max(1) == self.index
     }
 }

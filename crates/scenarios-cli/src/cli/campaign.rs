@@ -6,7 +6,7 @@ use clap::builder::PossibleValuesParser;
 use clap::{Args, Subcommand};
 
 use scenarios_cli::campaign::{
-    CampaignOptions, ProgressMode, Report, Shard, SweepSpec, merge, run_campaign,
+    CampaignOptions, ProgressMode, Report, Shard, SweepSpec, merge, run_campaign, shard_files,
 };
 
 use super::{BoxError, parse_count};
@@ -63,10 +63,8 @@ struct SweepArgs {
     /// Output folder (default: ./campaign-<name of the sweep>)
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Run only every n-th job from the i-th (0-based; e.g. a job array's
-    /// task id)
-    #[arg(long, value_name = "i/n", value_parser = parse_shard)]
-    shard: Option<Shard>,
+    #[command(flatten)]
+    shard: ShardArgs,
     /// Worker threads, one run each (default: `SCENARIOS_THREADS`, else one
     /// per core)
     #[arg(long, value_name = "N", value_parser = parse_count)]
@@ -86,11 +84,66 @@ struct SweepArgs {
     resume: bool,
 }
 
+/// Which shard to run: all jobs by default.
+#[derive(Debug, Args)]
+struct ShardArgs {
+    /// Run only every n-th job from the i-th (0-based)
+    #[arg(long, value_name = "i/n", value_parser = parse_shard,
+          conflicts_with_all = ["shard_index", "shard_index_env", "shard_count"])]
+    shard: Option<Shard>,
+    /// This shard's index, 0-based (with --shard-count)
+    #[arg(
+        long,
+        value_name = "I",
+        requires = "shard_count",
+        conflicts_with = "shard_index_env"
+    )]
+    shard_index: Option<usize>,
+    /// Read this shard's index from the variable VAR (with --shard-count):
+    /// SLURM_ARRAY_TASK_ID in a Slurm job array (--array=0-<N-1>),
+    /// JOB_COMPLETION_INDEX in a Kubernetes Indexed Job
+    #[arg(long, value_name = "VAR", requires = "shard_count")]
+    shard_index_env: Option<String>,
+    /// Number of shards (with --shard-index or --shard-index-env)
+    #[arg(long, value_name = "N", value_parser = parse_count)]
+    shard_count: Option<usize>,
+}
+
+impl ShardArgs {
+    /// The selected shard ([`Shard::ALL`] without one).
+    fn shard(&self) -> Result<Shard, BoxError> {
+        Ok(
+            match (
+                self.shard,
+                self.shard_index,
+                &self.shard_index_env,
+                self.shard_count,
+            ) {
+                (Some(shard), ..) => shard,
+                (None, Some(i), None, Some(n)) => Shard::new(i, n)?,
+                (None, None, Some(var), Some(n)) => Shard::from_env(var, n)?,
+                (None, None, None, None) => Shard::ALL,
+                _ => {
+                    return Err("--shard-count needs --shard-index or --shard-index-env".into());
+                }
+            },
+        )
+    }
+}
+
 #[derive(Debug, Args)]
 struct MergeArgs {
     /// The shards' JSON-lines files
-    #[arg(value_name = "FILES", required = true)]
+    #[arg(
+        value_name = "FILES",
+        required_unless_present = "from",
+        conflicts_with = "from"
+    )]
     files: Vec<PathBuf>,
+    /// Merge every shard's runs file in DIR (runs-i-of-n.jsonl, as shards
+    /// sharing one --out write them); an error unless all n are there
+    #[arg(long, value_name = "DIR")]
+    from: Option<PathBuf>,
     /// Output folder
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -141,7 +194,11 @@ impl std::error::Error for CampaignFailed {}
 pub(super) fn campaign(args: CampaignArgs) -> Result<(), BoxError> {
     match args.action {
         Some(Action::Merge(m)) => {
-            let report = merge(&m.files, &m.out, m.spec.sweep()?.as_ref())?;
+            let files = match &m.from {
+                Some(dir) => shard_files(dir)?,
+                None => m.files,
+            };
+            let report = merge(&files, &m.out, m.spec.sweep()?.as_ref())?;
             finish(report)
         }
         Some(Action::PrintSpec { preset }) => {
@@ -158,7 +215,7 @@ fn sweep(args: SweepArgs) -> Result<(), BoxError> {
         Some(spec) => spec,
         None => SweepSpec::preset("default")?,
     };
-    let shard = args.shard.unwrap_or(Shard::ALL);
+    let shard = args.shard.shard()?;
     let plan = spec.plan()?;
     let mine = plan.jobs.iter().filter(|j| shard.contains(j.index)).count();
     eprintln!(

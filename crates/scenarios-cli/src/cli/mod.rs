@@ -46,8 +46,10 @@ enum Command {
     ///
     /// Sweeps configurations and seeds (n_max, noise, disturbance, fleet
     /// size, noise modes), one single-threaded run per job on N workers.
-    /// Writes DIR/runs.jsonl (runs-i-of-n.jsonl for a shard), summary.md,
-    /// areas.{svg,png,csv} and failing/*.toml. Exits non-zero on any
+    /// Writes DIR/runs.jsonl, summary.md, areas.{svg,png,csv} and
+    /// failing/*.toml; a shard writes DIR/runs-i-of-n.jsonl and its report
+    /// into DIR/shard-i-of-n/, so the shards of a job array can share DIR
+    /// (`campaign merge --from DIR` joins them). Exits non-zero on any
     /// containment failure or aborted run, printing the `scenarios run`
     /// line that reproduces it.
     Campaign(campaign::CampaignArgs),
@@ -141,6 +143,20 @@ mod tests {
             &["campaign", "--jobs", "0"],
             &["campaign", "--quiet", "--lines"],
             &["campaign", "merge", "--out", "x"],
+            &["campaign", "merge", "a.jsonl", "--from", "d", "--out", "x"],
+            &["campaign", "--shard-index", "1"],
+            &["campaign", "--shard-index-env", "SLURM_ARRAY_TASK_ID"],
+            &["campaign", "--shard", "1/4", "--shard-count", "4"],
+            &[
+                "campaign",
+                "--shard-index",
+                "1",
+                "--shard-index-env",
+                "V",
+                "--shard-count",
+                "2",
+            ],
+            &["campaign", "--shard-index", "1", "--shard-count", "0"],
             &["print-config", "submarine"],
         ] {
             assert!(parse(args).is_err(), "{args:?} was accepted");
@@ -161,6 +177,15 @@ mod tests {
                 "campaign", "merge", "a.jsonl", "b.jsonl", "--out", "o", "--preset", "ci",
             ],
             &["campaign", "print-spec", "large"],
+            &["campaign", "--shard-index", "3", "--shard-count", "4"],
+            &[
+                "campaign",
+                "--shard-index-env",
+                "JOB_COMPLETION_INDEX",
+                "--shard-count",
+                "4",
+            ],
+            &["campaign", "merge", "--from", "d", "--out", "o"],
             &["campaign", "--preset", "soak-fleet", "--resume"],
         ] {
             assert!(parse(args).is_ok(), "{args:?}: {:?}", parse(args).err());

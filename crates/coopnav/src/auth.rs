@@ -53,10 +53,13 @@
 //! This module reads no file, variable or random source (the crate is
 //! sans-IO): the transport reads the key and draws the mission identifier.
 
+use ccg_core::measure::RangeBearingNoise;
 use subtle::ConstantTimeEq;
 use thiserror::Error;
 
-use crate::config::FleetConfig;
+use crate::config::{
+    Bounds, FleetConfig, PolygonBudget, Recovery, Reduction, ReferenceVelocity, SyncMode, Variant,
+};
 
 /// Bytes of a tag (64 bits; see the [module documentation](self)).
 pub const TAG_BYTES: usize = 8;
@@ -326,19 +329,137 @@ impl FrameAuth {
 
 /// The 64-bit configuration fingerprint: BLAKE3 of the tag version, the
 /// fleet id and every field of the configuration
-/// ([`FleetConfig::canonical_words`]), truncated to 64 bits. Two
+/// ([`canonical_words`]), truncated to 64 bits. Two
 /// configurations that differ anywhere have unrelated fingerprints (a
 /// collision among `n` configurations has probability about `n²·2⁻⁶⁵`).
 pub fn config_fingerprint(config: &FleetConfig) -> u64 {
     let mut h = blake3::Hasher::new_derive_key("ccg-coopnav 2026-12 configuration fingerprint");
     h.update(&AUTH_VERSION.to_le_bytes());
     h.update(&config.fleet_id.to_le_bytes());
-    for w in config.canonical_words() {
+    for w in canonical_words(config) {
         h.update(&w.to_le_bytes());
     }
     let mut f = [0; 8];
     f.copy_from_slice(&h.finalize().as_bytes()[..8]);
     u64::from_le_bytes(f)
+}
+
+/// Every field as 64-bit words, in a fixed order: what the frame
+/// fingerprint digests (with `fleet_id` apart, and without the
+/// reduction's worker threads, which change no result).
+///
+/// The configuration and its parts are destructured without `..`, so
+/// a new field does not compile until it is placed here (or said to stay
+/// out).
+fn canonical_words(config: &FleetConfig) -> Vec<u64> {
+    let FleetConfig {
+        n_vehicles,
+        dt,
+        n_max,
+        n_transmit,
+        gain,
+        centroid_gain,
+        offsets,
+        max_speed,
+        max_speed_change,
+        reference,
+        bounds,
+        variant,
+        precision,
+        initial_guess,
+        initial_radius,
+        sync,
+        fleet_id: _,
+        recovery,
+        reduction,
+        polygon,
+    } = config;
+    let bits = |v: &f64| v.to_bits();
+    let mut w: Vec<u64> = vec![
+        *n_vehicles as u64,
+        dt.to_bits(),
+        *n_max as u64,
+        *n_transmit as u64,
+    ];
+    w.extend([gain, centroid_gain, max_speed, max_speed_change].map(bits));
+    w.extend(offsets.iter().flatten().map(bits));
+    match *reference {
+        ReferenceVelocity::Zero => w.push(0),
+        ReferenceVelocity::Constant { velocity } => {
+            w.push(1);
+            w.extend(velocity.iter().map(bits));
+        }
+        ReferenceVelocity::Turning {
+            speed,
+            course,
+            turn_rate,
+        } => {
+            w.push(2);
+            w.extend([speed, course, turn_rate].iter().map(bits));
+        }
+    }
+    let Bounds {
+        disturbance,
+        range_bearing: RangeBearingNoise { range, bearing },
+        gps_radius,
+        relative_radius,
+    } = bounds;
+    w.extend(
+        [
+            disturbance,
+            &range.0,
+            &range.1,
+            &bearing.0,
+            &bearing.1,
+            gps_radius,
+            relative_radius,
+        ]
+        .map(bits),
+    );
+    w.push(match variant {
+        Variant::Ccg => 0,
+        Variant::ConstrainedZonotope => 1,
+        Variant::NonCooperative => 2,
+    });
+    w.push(precision.bytes() as u64);
+    w.extend(initial_guess.iter().flatten().map(bits));
+    w.extend(initial_radius.iter().map(bits));
+    match recovery {
+        None => w.push(0),
+        Some(Recovery {
+            after_faults,
+            area,
+            whole_fleet,
+        }) => {
+            w.push(1);
+            w.push(*after_faults as u64);
+            w.push(u64::from(*whole_fleet));
+            w.extend([&area.0[0], &area.0[1], &area.1].map(bits));
+        }
+    }
+    let Reduction {
+        working_order,
+        template_fraction,
+        threads: _,
+    } = reduction;
+    w.push(working_order.map_or(0, |o| o as u64));
+    w.push(template_fraction.to_bits());
+    let PolygonBudget {
+        initial_directions,
+        max_directions,
+        refine_tolerance,
+    } = polygon;
+    w.push(*initial_directions as u64);
+    w.push(*max_directions as u64);
+    w.push(refine_tolerance.to_bits());
+    match *sync {
+        SyncMode::Lossless => w.push(0),
+        SyncMode::LossTolerant { input_history } => {
+            w.push(1);
+            w.push(input_history as u64);
+        }
+    }
+    w
 }
 
 fn to_hex(bytes: &[u8]) -> String {

@@ -15,7 +15,7 @@ use std::sync::atomic::AtomicU64;
 use coopnav::sim::SimSetup;
 use coopnav::{FleetConfig, Variant};
 use scenarios::ScenarioConfig;
-use scenarios::config::{LinkMode, Source, VariantName};
+use scenarios::config::{LinkMode, Source};
 use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
@@ -142,12 +142,7 @@ impl RunOptions {
             cfg.seed = seed;
         }
         if !self.variants.is_empty() {
-            cfg.variants = self
-                .variants
-                .iter()
-                .map(|v| VariantName::parse(v.label()))
-                .collect::<std::result::Result<_, _>>()
-                .map_err(bad)?;
+            cfg.variants = self.variants.clone();
         }
         if let Some(p) = self.loss {
             if !(0.0..=1.0).contains(&p) {

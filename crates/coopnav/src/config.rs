@@ -34,12 +34,49 @@ impl Variant {
     pub fn cooperative(&self) -> bool {
         !matches!(self, Variant::NonCooperative)
     }
-    /// A short label (`ccg`, `cz`, `noncoop`) for files and tables.
+    /// A short label (`ccg`, `cz`, `noncoop`) for files and tables: the
+    /// name [`Display`](std::fmt::Display) writes, serde uses and
+    /// [`FromStr`](std::str::FromStr) reads.
     pub fn label(&self) -> &'static str {
         match self {
             Variant::Ccg => "ccg",
             Variant::ConstrainedZonotope => "cz",
             Variant::NonCooperative => "noncoop",
+        }
+    }
+
+    /// Every variant, in the paper's order.
+    pub const ALL: [Variant; 3] = [
+        Variant::Ccg,
+        Variant::ConstrainedZonotope,
+        Variant::NonCooperative,
+    ];
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// A name that is no observer variant (see [`Variant`]'s `FromStr`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown observer variant `{0}` (expected ccg, cz or noncoop)")]
+pub struct UnknownVariant(pub String);
+
+impl std::str::FromStr for Variant {
+    type Err = UnknownVariant;
+
+    /// `ccg`, `cz` or `noncoop` (the [`Variant::label`]s), or the long
+    /// names `constrained_zonotope` and `non_cooperative` (with `-` or
+    /// nothing for `_`), in any case, around spaces.
+    fn from_str(text: &str) -> std::result::Result<Variant, UnknownVariant> {
+        let name = text.trim().to_ascii_lowercase().replace(['-', '_'], "");
+        match name.as_str() {
+            "ccg" => Ok(Variant::Ccg),
+            "cz" | "constrainedzonotope" => Ok(Variant::ConstrainedZonotope),
+            "noncoop" | "noncooperative" => Ok(Variant::NonCooperative),
+            _ => Err(UnknownVariant(text.trim().to_string())),
         }
     }
 }

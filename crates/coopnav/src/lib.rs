@@ -47,7 +47,7 @@ mod tolerant;
 
 pub use config::{
     Bounds, DEFAULT_RATE_LIMIT, FleetConfig, PolygonBudget, Recovery, Reduction, ReferenceVelocity,
-    SyncMode, Variant,
+    SyncMode, UnknownVariant, Variant,
 };
 pub use directions::fleet_directions;
 pub use error::{NodeError, Result};

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use coopnav::Variant;
 
-use crate::config::{Kind, LinkMode, LinkSection, ScenarioConfig, VariantName};
+use crate::config::{Kind, LinkMode, LinkSection, ScenarioConfig};
 use crate::error::Result;
 use crate::run::{Reporter, RunOptions, RunResult, run};
 use crate::summary::{containment_percent, fmt_area, fraction};
@@ -54,7 +54,7 @@ pub fn loss_study(
     log: &mut dyn Reporter,
 ) -> Result<Vec<LossRun>> {
     let mut base = cfg.clone();
-    base.variants = vec![VariantName::Ccg];
+    base.variants = vec![Variant::Ccg];
     base.area.rel_gap = base.area.rel_gap.max(LOSS_STUDY_REL_GAP);
     base.area.max_directions = base.area.max_directions.min(LOSS_STUDY_DIRECTIONS);
     let tag = cfg.kind.tag();

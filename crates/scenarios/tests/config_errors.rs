@@ -1,7 +1,8 @@
 //! Bad configuration files give clear errors that name the field.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use scenarios::config::{AUV_TOML, DRONE_TOML, Kind, ScenarioConfig, VariantName};
+use coopnav::Variant;
+use scenarios::config::{AUV_TOML, DRONE_TOML, Kind, ScenarioConfig};
 
 fn err(text: &str) -> String {
     match ScenarioConfig::from_toml_str(text, "test.toml") {
@@ -130,8 +131,8 @@ fn unknown_variant_and_model_are_named() {
     assert!(e.contains("zonotope") && e.contains("variants"), "{e}");
     let e = err(&auv_with("model", "model = \"submarine\""));
     assert!(e.contains("submarine"), "{e}");
-    assert!(VariantName::parse("cz").is_ok());
-    let e = VariantName::parse("kalman").unwrap_err().to_string();
+    assert!("cz".parse::<Variant>().is_ok());
+    let e = "kalman".parse::<Variant>().unwrap_err().to_string();
     assert!(e.contains("kalman") && e.contains("noncoop"), "{e}");
 }
 
@@ -305,4 +306,40 @@ fn the_noise_section_parses_round_trips_and_names_bad_fields() {
     }
     let e = err(&format!("{DRONE_TOML}\n[noise]\nmode = \"gaussian\"\n"));
     assert!(e.contains("gaussian"), "{e}");
+}
+
+/// `--loss P`, one rule for every driver: independent loss replaces the
+/// file's loss and bursts, `P > 0` runs the loss-tolerant mode, `P = 0`
+/// keeps the file's mode, and a non-probability changes nothing.
+#[test]
+fn the_loss_override_is_one_rule() {
+    use scenarios::config::{BurstSection, LinkMode, LinkSection};
+    let bursty = LinkSection {
+        bursts: Some(BurstSection {
+            good_to_bad: 0.1,
+            bad_to_good: 0.5,
+            loss_good: 0.0,
+            loss_bad: 0.9,
+        }),
+        mode: Some(LinkMode::Paper),
+        ..LinkSection::default()
+    };
+    let mut l = bursty.clone();
+    l.set_loss(0.3).unwrap();
+    assert_eq!(
+        (l.loss, l.bursts, l.mode),
+        (0.3, None, Some(LinkMode::Tolerant))
+    );
+    let mut l = bursty.clone();
+    l.set_loss(0.0).unwrap();
+    assert_eq!(
+        (l.loss, l.bursts, l.mode),
+        (0.0, None, Some(LinkMode::Paper))
+    );
+    for p in [1.5, -0.1, f64::NAN] {
+        let mut l = bursty.clone();
+        let e = l.set_loss(p).unwrap_err();
+        assert_eq!(e.field(), Some("link.loss"), "{e}");
+        assert_eq!(l, bursty);
+    }
 }

@@ -109,7 +109,7 @@ fn runs_are_reproducible_and_independent_of_the_thread_count() {
 fn lossy_run_is_sound_and_reports_its_synchronization() {
     // `scenarios run --config drone --quick --loss 0.3`, shortened.
     let mut cfg = common::short(Kind::Drone, 6);
-    cfg.variants = vec![scenarios::config::VariantName::Ccg];
+    cfg.variants = vec![coopnav::Variant::Ccg];
     cfg.link = scenarios::config::LinkSection::independent(0.3);
     let r = common::run_with(&cfg, 2);
     assert!(r.loss_tolerant);
@@ -145,7 +145,7 @@ fn lossy_run_is_sound_and_reports_its_synchronization() {
 
     // The AUVs too (USBL, GPS, the Medusa model).
     let mut cfg = common::short(Kind::Auv, 5);
-    cfg.variants = vec![scenarios::config::VariantName::Ccg];
+    cfg.variants = vec![coopnav::Variant::Ccg];
     cfg.link = scenarios::config::LinkSection::independent(0.3);
     let r = common::run_with(&cfg, 2);
     let v = &r.variants[0];

@@ -19,8 +19,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use coopnav::Variant;
 pub use scenarios::config::NoiseMode;
-use scenarios::config::{Kind, ScenarioConfig, VariantName, VehicleSection};
+use scenarios::config::{Kind, ScenarioConfig, VehicleSection};
 use scenarios::error::{Result, ScenarioError};
 
 /// One swept parameter.
@@ -88,16 +89,12 @@ impl Axis {
                 }
             }
             Axis::NVehicles => truncate_fleet(cfg, value as usize)?,
-            Axis::Loss => {
-                // Independent loss; the loss-tolerant mode whenever p > 0
-                // (as `scenarios run --loss`).
-                if !(0.0..=1.0).contains(&value) {
-                    return Err(format!("loss = {value}: must be a probability"));
-                }
-                cfg.link.loss = value;
-                cfg.link.bursts = None;
-                cfg.link.mode = None;
-            }
+            // Independent loss; the loss-tolerant mode whenever p > 0, as
+            // `scenarios run --loss`.
+            Axis::Loss => cfg
+                .link
+                .set_loss(value)
+                .map_err(|_| format!("loss = {value}: must be a probability"))?,
         }
         Ok(())
     }
@@ -180,7 +177,7 @@ pub struct SweepSpec {
     pub steps: Option<u64>,
     /// Observers (default: the base file's `variants`).
     #[serde(default)]
-    pub variants: Option<Vec<VariantName>>,
+    pub variants: Option<Vec<Variant>>,
     /// Compute own-set areas every `area_stride` slots (default: a quarter
     /// of the run); containment is checked every slot regardless.
     #[serde(default)]
@@ -375,7 +372,7 @@ impl SweepSpec {
                     count: 28,
                 },
                 steps: Some(10),
-                variants: Some(vec![VariantName::Ccg, VariantName::Cz]),
+                variants: Some(vec![Variant::Ccg, Variant::ConstrainedZonotope]),
                 area_stride: Some(5),
             }),
             // The same sweep for fleets of three (drones, AUVs) and four
@@ -397,7 +394,7 @@ impl SweepSpec {
                     count: 4,
                 },
                 steps: Some(10),
-                variants: Some(vec![VariantName::Ccg, VariantName::Cz]),
+                variants: Some(vec![Variant::Ccg, Variant::ConstrainedZonotope]),
                 area_stride: Some(5),
             }),
             // ≥ 10⁵ runs of full length, for a cluster job array (`--shard i/n`).

@@ -9,7 +9,7 @@ use std::num::NonZeroUsize;
 
 use clap::{CommandFactory, Parser, Subcommand};
 
-use scenarios::config::VariantName;
+use coopnav::Variant;
 
 /// What a command returns: library errors, campaign failures, I/O.
 pub(crate) type BoxError = Box<dyn std::error::Error>;
@@ -76,8 +76,9 @@ impl Cli {
 }
 
 /// `--variant`: `ccg`, `cz` or `noncoop` (and their long names).
-fn parse_variant(text: &str) -> Result<VariantName, String> {
-    VariantName::parse(text).map_err(|e| e.to_string())
+fn parse_variant(text: &str) -> Result<Variant, String> {
+    text.parse()
+        .map_err(|e: coopnav::UnknownVariant| e.to_string())
 }
 
 /// `--threads`, `--jobs`: a positive number.
@@ -117,7 +118,11 @@ mod tests {
         };
         assert_eq!(
             args.variants,
-            [VariantName::Ccg, VariantName::Cz, VariantName::Noncoop]
+            [
+                Variant::Ccg,
+                Variant::ConstrainedZonotope,
+                Variant::NonCooperative
+            ]
         );
     }
 

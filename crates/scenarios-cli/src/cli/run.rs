@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use scenarios::config::{AUV_TOML, DRONE_TOML, LinkMode, Source, VariantName};
+use coopnav::Variant;
+use scenarios::config::{AUV_TOML, DRONE_TOML, Source};
 use scenarios::error::ScenarioError;
 use scenarios::run::{Reporter, RunOptions, run_valid};
 use scenarios::summary::{RunContext, run_section};
@@ -31,7 +32,7 @@ pub(super) struct RunArgs {
         value_delimiter = ',',
         value_parser = parse_variant
     )]
-    pub(super) variants: Vec<VariantName>,
+    pub(super) variants: Vec<Variant>,
     /// Run length in slots (default: the file's `steps`)
     #[arg(long, value_name = "K", conflicts_with = "quick",
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -107,11 +108,7 @@ pub(super) fn run(args: RunArgs) -> Result<(), BoxError> {
         cfg.fleet.real_time = true;
     }
     if let Some(p) = args.loss {
-        cfg.link.loss = p;
-        cfg.link.bursts = None;
-        if p > 0.0 {
-            cfg.link.mode = Some(LinkMode::Tolerant);
-        }
+        cfg.link.set_loss(p)?;
     }
     if let Some(steps) = args.steps {
         cfg.steps = steps;
@@ -154,12 +151,16 @@ pub(super) fn check(args: CheckArgs) -> Result<(), BoxError> {
     let source = Source::parse(&args.config);
     let cfg = source.load()?;
     println!(
-        "{}: ok ({}, {} vehicles, {} slots, observers {:?})",
+        "{}: ok ({}, {} vehicles, {} slots, observers {})",
         source.describe(),
         cfg.name,
         cfg.fleet.n_vehicles,
         cfg.steps,
         cfg.variants
+            .iter()
+            .map(Variant::label)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }

@@ -88,6 +88,25 @@ impl LinkSection {
         }
     }
 
+    /// Replaces the file's loss by independent loss with probability `p`
+    /// per frame and receiver (`--loss P` of `scenarios run` and
+    /// `coopnav-zenoh launch`, the loss axis of a campaign): `bursts` are
+    /// dropped, `p > 0` runs the loss-tolerant mode and `p = 0` keeps the
+    /// file's mode (the paper's, on an otherwise perfect link).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Config`] for `link.loss` unless `p ∈ [0, 1]`
+    /// (nothing is changed then).
+    pub fn set_loss(&mut self, p: f64) -> Result<()> {
+        probability("link.loss", p)?;
+        self.loss = p;
+        self.bursts = None;
+        if p > 0.0 {
+            self.mode = Some(LinkMode::Tolerant);
+        }
+        Ok(())
+    }
+
     /// The harness's link model.
     pub fn link(&self) -> Link {
         Link {

@@ -56,7 +56,7 @@ pub use link::{BurstSection, LinkMode, LinkSection};
 pub use noise::NoiseMode;
 pub use sections::{
     AreaSection, BoundsSection, FigureSection, FleetSection, InitialSection, Kind, Launch,
-    PrecisionName, ReferenceSection, SensorSection, VariantName, VehicleSection,
+    PrecisionName, ReferenceSection, SensorSection, VehicleSection,
 };
 pub use source::{AUV_TOML, DRONE_TOML, Source};
 
@@ -76,7 +76,7 @@ pub struct ScenarioConfig {
     pub quick_steps: u64,
     /// Observers to run; the **first drives the vehicles**, the others are
     /// shadow fleets on the same trajectory.
-    pub variants: Vec<VariantName>,
+    pub variants: Vec<Variant>,
     /// Fleet and observer parameters.
     pub fleet: FleetSection,
     /// The leader's trajectory (feed-forward velocity).
@@ -198,7 +198,7 @@ impl ScenarioConfig {
 
     /// The observers of this file, the driving one first.
     pub fn variant_list(&self) -> Vec<Variant> {
-        self.variants.iter().map(|v| v.variant()).collect()
+        self.variants.clone()
     }
 
     /// The disturbance bound the observer assumes, `w_max` `[m]`.

@@ -3,10 +3,8 @@
 //! sensors, the vehicle model, and how areas and figures are computed.
 
 use ccg_reduce::message::Precision;
-use coopnav::{ReferenceVelocity, Variant};
+use coopnav::ReferenceVelocity;
 use serde::{Deserialize, Serialize};
-
-use crate::error::{Result, ScenarioError};
 
 /// Which experiment a file describes (labels, figure numbers, the fire marker).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -24,47 +22,6 @@ impl Kind {
         match self {
             Kind::Auv => "auv",
             Kind::Drone => "drone",
-        }
-    }
-}
-
-/// An observer variant as written in files and on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum VariantName {
-    /// The proposed CCG observer.
-    Ccg,
-    /// The constrained-zonotope observer.
-    Cz,
-    /// No communication (own absolute sensors only).
-    Noncoop,
-}
-
-impl VariantName {
-    /// The coopnav variant.
-    pub fn variant(self) -> Variant {
-        match self {
-            VariantName::Ccg => Variant::Ccg,
-            VariantName::Cz => Variant::ConstrainedZonotope,
-            VariantName::Noncoop => Variant::NonCooperative,
-        }
-    }
-
-    /// Parses `ccg`, `cz` or `noncoop` (also `constrained_zonotope`,
-    /// `non_cooperative`), case-insensitively.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Usage`] naming the accepted values.
-    pub fn parse(s: &str) -> Result<VariantName> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "ccg" => Ok(VariantName::Ccg),
-            "cz" | "constrained_zonotope" | "constrained-zonotope" => Ok(VariantName::Cz),
-            "noncoop" | "non_cooperative" | "non-cooperative" | "noncooperative" => {
-                Ok(VariantName::Noncoop)
-            }
-            other => Err(ScenarioError::Usage(format!(
-                "unknown observer variant `{other}` (expected ccg, cz or noncoop)"
-            ))),
         }
     }
 }

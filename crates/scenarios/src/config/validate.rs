@@ -184,7 +184,7 @@ impl ScenarioConfig {
         self.link.validate()?;
         self.noise_mode.validate(n)?;
         // Everything coopnav checks (gains, stability, bounds, …).
-        self.run_fleet_config(self.variants[0].variant())?
+        self.run_fleet_config(self.variants[0])?
             .validate()
             .map_err(map_node_error)?;
         Ok(())

@@ -77,7 +77,7 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "a test: one round trip per message kind",
     ),
     // Still to split by step (the simulated world, written twice today, is
-    // to become one; the report and summary writers, one function per section).
+    // to become one).
     (
         "crates/coopnav/src/sim/fleet.rs::step",
         "not yet split: the slot loop of the simulated world",
@@ -89,30 +89,6 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
     (
         "crates/coopnav-zenoh/src/launch.rs::launch",
         "not yet split: start, wait and collect of a local fleet",
-    ),
-    (
-        "crates/scenarios-cli/src/campaign/mod.rs::run_campaign",
-        "not yet split: shard, run and collect",
-    ),
-    (
-        "crates/scenarios-cli/src/campaign/report.rs::write_report",
-        "not yet split: one section of the report after another",
-    ),
-    (
-        "crates/scenarios-cli/src/campaign/spec.rs::plan",
-        "not yet split: the campaign's cross product of axes",
-    ),
-    (
-        "crates/scenarios-plot/src/plot/area_figure.rs::render",
-        "not yet split: axes, series, bands and legend of one figure",
-    ),
-    (
-        "crates/scenarios-cli/src/reproduce.rs::reproduce",
-        "not yet split: the experiments, figures and summary in order",
-    ),
-    (
-        "crates/scenarios/src/summary.rs::run_section",
-        "not yet split: one table of the summary after another",
     ),
 ];
 

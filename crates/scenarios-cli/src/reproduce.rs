@@ -25,7 +25,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use scenarios::config::{Kind, Source};
+use scenarios::config::{Kind, ScenarioConfig, Source};
 use scenarios::error::{Result, ScenarioError};
 use scenarios::loss_study::{LossRun, loss_section, loss_study};
 use scenarios::run::{Reporter, RunOptions, RunResult, run_valid};
@@ -97,121 +97,22 @@ pub fn reproduce(options: &ReproduceOptions, log: &mut dyn Reporter) -> Result<R
     let out = &options.out;
     std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
     let mut files: Vec<PathBuf> = Vec::new();
-
-    // Figs. 1–3.
-    let t0 = Instant::now();
-    let meas = MeasurementFigureConfig::builtin()?;
-    files.extend(measurement_figures(out, &meas)?);
-    files.push(write_text(
-        out,
-        "measurement.toml",
-        scenarios_plot::figures::MEASUREMENT_TOML,
-    )?);
-    log.line(&format!(
-        "[meas ] Figs. 1–3 written ({:.1} s)",
-        t0.elapsed().as_secs_f64()
-    ));
+    let meas = measurement_part(out, &mut files, log)?;
 
     let mut runs = Vec::new();
     let mut sections = Vec::new();
     let mut loss_runs = Vec::new();
-    for (kind, path, tag) in [
-        (Kind::Auv, &options.auv, "auv"),
-        (Kind::Drone, &options.drone, "drone"),
-    ] {
+    for (kind, path) in [(Kind::Auv, &options.auv), (Kind::Drone, &options.drone)] {
         let source = match path {
             Some(p) => Source::File(p.clone()),
             None => Source::Builtin(kind),
         };
-        let origin = source.describe();
-        let cfg = source.parse_config()?;
-        let valid = cfg.validated().map_err(|e| e.in_file(source.path()))?;
-        if cfg.kind != kind {
-            return Err(ScenarioError::config(
-                "kind",
-                format!(
-                    "{origin} describes a {:?} experiment, expected {kind:?}",
-                    cfg.kind
-                ),
-            ));
-        }
-        let mut opts = RunOptions::from_config(&cfg, options.quick);
-        if let Some(t) = options.threads {
-            opts.threads = t.max(1);
-        }
-        log.line(&format!(
-            "[{tag:<5}] {}: {} slots, observers {}, {} threads",
-            cfg.name,
-            opts.steps,
-            opts.variants
-                .iter()
-                .map(|v| v.label())
-                .collect::<Vec<_>>()
-                .join(", "),
-            opts.threads
-        ));
-        let result = run_valid(valid, &opts, &mut |p| log.slot(tag, p))?;
-        files.extend(experiment_figures(out, &result)?);
-        files.push(run_csv(out, &format!("{tag}_run"), &result)?);
-        files.push(write_text(
-            out,
-            &format!("{tag}.toml"),
-            &cfg.to_toml_string()?,
-        )?);
-        log.line(&format!(
-            "[{tag:<5}] done in {:.1} s{} (observers {:.1} s, areas and checks {:.1} s); containment {}",
-            result.timing.total,
-            result
-                .timing
-                .cpu
-                .map(|c| format!(", CPU {c:.1} s"))
-                .unwrap_or_default(),
-            result.timing.observers,
-            result.timing.queries,
-            result
-                .variants
-                .iter()
-                .map(|v| format!(
-                    "{} {}",
-                    v.variant.label(),
-                    containment_percent(v)
-                ))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
-        sections.push(run_section(
-            &result,
-            &RunContext {
-                config: origin,
-                quick: options.quick,
-            },
-        ));
+        let (cfg, result, section, threads) =
+            experiment(out, &mut files, options, kind, &source, log)?;
+        sections.push(section);
         runs.push(result);
-
-        // Figs. 13–14: the own-set area under message loss.
-        let study = loss_study(&cfg, options.quick, opts.threads, log)?;
-        let (stem, title) = match kind {
-            Kind::Auv => (
-                "fig13_auv_area_under_loss",
-                "AUVs: followers' own-set area under message loss",
-            ),
-            Kind::Drone => (
-                "fig14_drone_area_under_loss",
-                "Drones: followers' own-set area under message loss",
-            ),
-        };
-        // Lossiest first, the paper's mode last (on top of the loss-tolerant
-        // p = 0 curve it nearly matches).
-        let curves: Vec<LossCurve<'_>> = study
-            .iter()
-            .rev()
-            .map(|r| LossCurve {
-                run: &r.result,
-                label: &r.label,
-                colour: scenarios_plot::figures::loss_colour(!r.tolerant, r.p),
-            })
-            .collect();
-        files.extend(loss_figure(out, stem, title, &curves)?);
+        let study = loss_study(&cfg, options.quick, threads, log)?;
+        files.extend(loss_part(out, kind, &study)?);
         loss_runs.extend(study);
     }
     sections.push(loss_section(&loss_runs));
@@ -237,6 +138,132 @@ pub fn reproduce(options: &ReproduceOptions, log: &mut dyn Reporter) -> Result<R
         }),
         _ => Err(ScenarioError::config("(runs)", "an experiment did not run")),
     }
+}
+
+/// Figs. 1–3 and their configuration file.
+fn measurement_part(
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+    log: &mut dyn Reporter,
+) -> Result<MeasurementFigureConfig> {
+    let t0 = Instant::now();
+    let meas = MeasurementFigureConfig::builtin()?;
+    files.extend(measurement_figures(out, &meas)?);
+    files.push(write_text(
+        out,
+        "measurement.toml",
+        scenarios_plot::figures::MEASUREMENT_TOML,
+    )?);
+    log.line(&format!(
+        "[meas ] Figs. 1–3 written ({:.1} s)",
+        t0.elapsed().as_secs_f64()
+    ));
+    Ok(meas)
+}
+
+/// One experiment of `kind` from `source`: validated, run with every
+/// observer, its figures, run CSV and configuration written; returns the
+/// configuration, the run, its summary section and the threads it used.
+fn experiment(
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+    options: &ReproduceOptions,
+    kind: Kind,
+    source: &Source,
+    log: &mut dyn Reporter,
+) -> Result<(ScenarioConfig, RunResult, String, usize)> {
+    let tag = kind.tag();
+    let origin = source.describe();
+    let cfg = source.parse_config()?;
+    let valid = cfg.validated().map_err(|e| e.in_file(source.path()))?;
+    if cfg.kind != kind {
+        return Err(ScenarioError::config(
+            "kind",
+            format!(
+                "{origin} describes a {:?} experiment, expected {kind:?}",
+                cfg.kind
+            ),
+        ));
+    }
+    let mut opts = RunOptions::from_config(&cfg, options.quick);
+    if let Some(t) = options.threads {
+        opts.threads = t.max(1);
+    }
+    log.line(&format!(
+        "[{tag:<5}] {}: {} slots, observers {}, {} threads",
+        cfg.name,
+        opts.steps,
+        opts.variants
+            .iter()
+            .map(|v| v.label())
+            .collect::<Vec<_>>()
+            .join(", "),
+        opts.threads
+    ));
+    let result = run_valid(valid, &opts, &mut |p| log.slot(tag, p))?;
+    files.extend(experiment_figures(out, &result)?);
+    files.push(run_csv(out, &format!("{tag}_run"), &result)?);
+    files.push(write_text(
+        out,
+        &format!("{tag}.toml"),
+        &cfg.to_toml_string()?,
+    )?);
+    log.line(&done_line(tag, &result));
+    let section = run_section(
+        &result,
+        &RunContext {
+            config: origin,
+            quick: options.quick,
+        },
+    );
+    Ok((cfg, result, section, opts.threads))
+}
+
+/// `[auv  ] done in …`: the run's times and each observer's containment.
+fn done_line(tag: &str, result: &RunResult) -> String {
+    format!(
+        "[{tag:<5}] done in {:.1} s{} (observers {:.1} s, areas and checks {:.1} s); containment {}",
+        result.timing.total,
+        result
+            .timing
+            .cpu
+            .map(|c| format!(", CPU {c:.1} s"))
+            .unwrap_or_default(),
+        result.timing.observers,
+        result.timing.queries,
+        result
+            .variants
+            .iter()
+            .map(|v| format!("{} {}", v.variant.label(), containment_percent(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// Figs. 13–14: the own-set area under message loss of one experiment.
+fn loss_part(out: &Path, kind: Kind, study: &[LossRun]) -> Result<Vec<PathBuf>> {
+    let (stem, title) = match kind {
+        Kind::Auv => (
+            "fig13_auv_area_under_loss",
+            "AUVs: followers' own-set area under message loss",
+        ),
+        Kind::Drone => (
+            "fig14_drone_area_under_loss",
+            "Drones: followers' own-set area under message loss",
+        ),
+    };
+    // Lossiest first, the paper's mode last (on top of the loss-tolerant
+    // p = 0 curve it nearly matches).
+    let curves: Vec<LossCurve<'_>> = study
+        .iter()
+        .rev()
+        .map(|r| LossCurve {
+            run: &r.result,
+            label: &r.label,
+            colour: scenarios_plot::figures::loss_colour(!r.tolerant, r.p),
+        })
+        .collect();
+    loss_figure(out, stem, title, &curves)
 }
 
 fn summary_markdown(

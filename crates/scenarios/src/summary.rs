@@ -208,10 +208,26 @@ pub fn sync_lines(run: &RunResult) -> String {
     s
 }
 
-/// The markdown section of one run.
+/// The markdown section of one run: its header, the area table, the
+/// containment, synchronization, fault, tracking, message and size lines,
+/// the wall time and the node times.
 pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
-    let n = run.n_vehicles;
     let mut s = String::new();
+    write_header(&mut s, run, ctx);
+    write_area_table(&mut s, run);
+    write_containment(&mut s, run);
+    s.push_str(&sync_lines(run));
+    write_faults(&mut s, run);
+    write_tracking(&mut s, run);
+    write_messages(&mut s, run);
+    write_sizes_and_time(&mut s, run);
+    s.push_str(&node_time_table(run));
+    s
+}
+
+/// The title of a run's section and the paragraph saying what was run.
+fn write_header(s: &mut String, run: &RunResult, ctx: &RunContext) {
+    let n = run.n_vehicles;
     let _ = writeln!(s, "## {}\n", run.name);
     let drivers: Vec<String> = run
         .variants
@@ -242,8 +258,12 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
         (n + 1).min(run.steps as usize),
         run.steps
     );
+}
 
-    // Area table.
+/// Per agent and observer the mean and final own-set areas, the area
+/// ratios between observers, and their averages over the agents.
+fn write_area_table(s: &mut String, run: &RunResult) {
+    let n = run.n_vehicles;
     let ccg = run.variant(Variant::Ccg);
     let cz = run.variant(Variant::ConstrainedZonotope);
     let nc = run.variant(Variant::NonCooperative);
@@ -320,8 +340,10 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             gains.join(", ")
         );
     }
+}
 
-    // Containment, one line per variant.
+/// One containment line per observer, with its first failure if any.
+fn write_containment(s: &mut String, run: &RunResult) {
     for v in &run.variants {
         let _ = writeln!(
             s,
@@ -348,9 +370,10 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             );
         }
     }
+}
 
-    s.push_str(&sync_lines(run));
-
+/// The faults per observer and source.
+fn write_faults(s: &mut String, run: &RunResult) {
     let faults: Vec<String> = run
         .variants
         .iter()
@@ -371,7 +394,10 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
         "Faults (updates skipped because an intersection came out empty): {}.\n",
         faults.join("; ")
     );
+}
 
+/// The vehicles' worst tracking error against the observer's model.
+fn write_tracking(s: &mut String, run: &RunResult) {
     let (worst, which) = run
         .tracking
         .iter()
@@ -409,7 +435,10 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
         },
         per_vehicle.join(", ")
     );
+}
 
+/// The broadcast size and rate (of the first observer that broadcasts).
+fn write_messages(s: &mut String, run: &RunResult) {
     if let Some(v) = run.variants.iter().find(|v| v.message_bytes.is_some()) {
         let bytes = v.message_bytes.unwrap_or(0);
         let mean = v.link.mean_frame_bytes().unwrap_or(bytes as f64);
@@ -437,6 +466,10 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             );
         }
     }
+}
+
+/// The fleet-set sizes and the run's wall time.
+fn write_sizes_and_time(s: &mut String, run: &RunResult) {
     let sizes: Vec<String> = run
         .variants
         .iter()
@@ -464,8 +497,6 @@ pub fn run_section(run: &RunResult, ctx: &RunContext) -> String {
             .map(|c| format!("; CPU time {c:.1} s"))
             .unwrap_or_default()
     );
-    s.push_str(&node_time_table(run));
-    s
 }
 
 /// Slots per window of [`node_time_table`].

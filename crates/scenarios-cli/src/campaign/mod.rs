@@ -283,23 +283,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
     std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
     let total = plan.jobs.len();
     let path = out.join(runs_file_name(options.shard));
-    // Runs of an earlier, stopped attempt at the same shard.
-    let mut done: Vec<RunRecord> = Vec::new();
-    if options.resume && path.exists() {
-        for rec in read_resumable(&path)? {
-            if rec.campaign != spec.name || rec.jobs_total != total {
-                return Err(ScenarioError::Usage(format!(
-                    "campaign --resume: {} holds runs of another campaign (`{}`, {} jobs)",
-                    path.display(),
-                    rec.campaign,
-                    rec.jobs_total
-                )));
-            }
-            if options.shard.contains(rec.job) && !done.iter().any(|d| d.job == rec.job) {
-                done.push(rec);
-            }
-        }
-    }
+    let done = kept_runs(spec, total, options, &path)?;
     let jobs: Vec<&spec::Job> = plan
         .jobs
         .iter()
@@ -315,41 +299,112 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
     }
     writer.flush().map_err(|e| ScenarioError::io(&path, e))?;
     let start = Instant::now();
+    let mut records: Vec<RunRecord> = Vec::with_capacity(jobs.len() + done.len());
+    records.extend(done);
+    run_jobs(spec, plan, &jobs, options, &path, &mut writer, &mut records)?;
+    let wall = start.elapsed().as_secs_f64();
+    records.sort_by_key(|r| r.job);
+    let skipped = plan
+        .skipped
+        .iter()
+        .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
+        .collect::<Vec<_>>();
+    write_report(
+        &report_dir(out, options.shard),
+        &spec.name,
+        &records,
+        &skipped,
+        Some(wall),
+        options.shard,
+        total,
+    )
+}
+
+/// With `--resume`, the runs of this shard that an earlier, stopped attempt
+/// wrote to `path` (each job once); none otherwise.
+///
+/// # Errors
+/// [`ScenarioError::Usage`] if `path` holds runs of another campaign;
+/// read errors.
+fn kept_runs(
+    spec: &SweepSpec,
+    total: usize,
+    options: &CampaignOptions,
+    path: &Path,
+) -> Result<Vec<RunRecord>> {
+    let mut done: Vec<RunRecord> = Vec::new();
+    if !(options.resume && path.exists()) {
+        return Ok(done);
+    }
+    for rec in read_resumable(path)? {
+        if rec.campaign != spec.name || rec.jobs_total != total {
+            return Err(ScenarioError::Usage(format!(
+                "campaign --resume: {} holds runs of another campaign (`{}`, {} jobs)",
+                path.display(),
+                rec.campaign,
+                rec.jobs_total
+            )));
+        }
+        if options.shard.contains(rec.job) && !done.iter().any(|d| d.job == rec.job) {
+            done.push(rec);
+        }
+    }
+    Ok(done)
+}
+
+/// One job: its configuration with the job's seed, single-threaded, no set
+/// polygons; an error or a panic becomes an aborted record.
+fn run_job(spec: &SweepSpec, plan: &Plan, job: &spec::Job) -> RunRecord {
+    let conf = &plan.configurations[job.configuration];
+    let t0 = Instant::now();
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut cfg = conf.cfg.clone();
+        cfg.seed = job.seed;
+        let mut opts = RunOptions::from_config(&cfg, false);
+        opts.threads = 1;
+        opts.set_step = None;
+        run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
+    }))
+    .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));
+    RunRecord::new(
+        &spec.name,
+        plan.jobs.len(),
+        job,
+        conf,
+        outcome,
+        t0.elapsed().as_secs_f64(),
+    )
+}
+
+/// Runs `jobs` on `options.jobs` scoped workers, writing each record to
+/// `writer` (flushed, so a killed shard keeps what it did) as it arrives
+/// and collecting it into `records`.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if a record cannot be written (the workers then
+/// take no new job and finish their current run).
+fn run_jobs(
+    spec: &SweepSpec,
+    plan: &Plan,
+    jobs: &[&spec::Job],
+    options: &CampaignOptions,
+    path: &Path,
+    writer: &mut impl Write,
+    records: &mut Vec<RunRecord>,
+) -> Result<()> {
     let next = AtomicUsize::new(0);
     let workers = options.jobs.max(1).min(jobs.len().max(1));
     let (tx, rx) = mpsc::channel::<RunRecord>();
-    let mut records: Vec<RunRecord> = Vec::with_capacity(jobs.len() + done.len());
-    records.extend(done);
     let write_error: Mutex<Option<ScenarioError>> = Mutex::new(None);
     std::thread::scope(|scope| {
         for _ in 0..workers {
             let tx = tx.clone();
-            let jobs = &jobs;
             let next = &next;
             scope.spawn(move || {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
-                    let conf = &plan.configurations[job.configuration];
-                    let t0 = Instant::now();
-                    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        let mut cfg = conf.cfg.clone();
-                        cfg.seed = job.seed;
-                        let mut opts = RunOptions::from_config(&cfg, false);
-                        opts.threads = 1;
-                        opts.set_step = None;
-                        run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
-                    }))
-                    .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));
-                    let rec = RunRecord::new(
-                        &spec.name,
-                        total,
-                        job,
-                        conf,
-                        outcome,
-                        t0.elapsed().as_secs_f64(),
-                    );
-                    if tx.send(rec).is_err() {
+                    if tx.send(run_job(spec, plan, job)).is_err() {
                         break;
                     }
                 }
@@ -370,7 +425,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
             });
             if let Err(e) = res {
                 if let Ok(mut w) = write_error.lock() {
-                    w.get_or_insert(ScenarioError::io(&path, std::io::Error::other(e)));
+                    w.get_or_insert(ScenarioError::io(path, std::io::Error::other(e)));
                 }
                 // Stop handing out jobs; workers finish their current run.
                 next.store(usize::MAX / 2, Ordering::Relaxed);
@@ -380,25 +435,10 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
             bar.update(fresh, failed);
         }
     });
-    if let Some(e) = write_error.into_inner().ok().flatten() {
-        return Err(e);
+    match write_error.into_inner().ok().flatten() {
+        Some(e) => Err(e),
+        None => Ok(()),
     }
-    let wall = start.elapsed().as_secs_f64();
-    records.sort_by_key(|r| r.job);
-    let skipped = plan
-        .skipped
-        .iter()
-        .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
-        .collect::<Vec<_>>();
-    write_report(
-        &report_dir(out, options.shard),
-        &spec.name,
-        &records,
-        &skipped,
-        Some(wall),
-        options.shard,
-        total,
-    )
 }
 
 /// Merges shard outputs (JSON lines) into `out`: `runs.jsonl` with every

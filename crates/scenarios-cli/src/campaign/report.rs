@@ -174,36 +174,7 @@ pub fn write_report(
 ) -> Result<Report> {
     std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
     let mut files = Vec::new();
-    let mut all = Tally::default();
-    let mut by_variant: BTreeMap<String, Tally> = BTreeMap::new();
-    let mut by_axis: BTreeMap<String, BTreeMap<String, Tally>> = BTreeMap::new();
-    let mut by_config: BTreeMap<String, Tally> = BTreeMap::new();
-    for r in records {
-        all.add(r);
-        by_config.entry(r.config.clone()).or_default().add(r);
-        let mut axis_values: Vec<(String, String)> = vec![
-            ("base".into(), r.base.clone()),
-            ("noise".into(), r.noise_mode.clone()),
-        ];
-        axis_values.extend(r.axes.iter().map(|(a, v)| (a.clone(), format!("{v}"))));
-        for (a, v) in axis_values {
-            by_axis.entry(a).or_default().entry(v).or_default().add(r);
-        }
-        for v in &r.variants {
-            let t = by_variant.entry(v.variant.clone()).or_default();
-            t.runs += 1;
-            t.node_slots += v.node_slots;
-            t.checks += v.checks;
-            t.failures += v.failures;
-            t.failed_runs += usize::from(v.failures > 0);
-            t.faults += v.faults;
-            t.desync += usize::from(!v.synchronized);
-            if let Some(a) = v.mean_own_area {
-                t.areas.push(a);
-            }
-        }
-    }
-
+    let t = Tallies::of(records);
     // Failing runs: their configuration and the command that reproduces them.
     let mut reproduce = Vec::new();
     let mut failing_md = String::new();
@@ -212,77 +183,187 @@ pub fn write_report(
         let dir = out.join("failing");
         std::fs::create_dir_all(&dir).map_err(|e| ScenarioError::io(&dir, e))?;
         for r in &failing {
-            let what = if r.aborted {
-                format!("aborted: {}", r.error.as_deref().unwrap_or("?"))
-            } else {
-                r.variants
-                    .iter()
-                    .filter(|v| v.failures > 0)
-                    .map(|v| {
-                        let first = v
-                            .first_failure
-                            .map(|f| {
-                                format!(
-                                    ", first at k = {} on node {} ({})",
-                                    f.k,
-                                    f.node,
-                                    if f.own_position {
-                                        "own set"
-                                    } else {
-                                        "fleet set"
-                                    }
-                                )
-                            })
-                            .unwrap_or_default();
-                        format!(
-                            "{}: {} of {} checks failed{first}",
-                            v.variant, v.failures, v.checks
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            };
-            let cmd = match &r.repro_toml {
-                Some(toml) => {
-                    let path = dir.join(format!("{}-seed{}.toml", slug(&r.config), r.seed));
-                    std::fs::write(&path, toml).map_err(|e| ScenarioError::io(&path, e))?;
-                    files.push(path.clone());
-                    format!(
-                        "scenarios run --config {} --seed {} --steps {}",
-                        path.display(),
-                        r.seed,
-                        r.steps
-                    )
-                }
-                None => format!(
-                    "(no configuration stored) config `{}`, seed {}",
-                    r.config, r.seed
-                ),
-            };
-            let bounds = match r.within_bounds() {
-                Some(false) => format!(
-                    " — note: true disturbance {:.4} m exceeded the bound {} m",
-                    r.max_tracking_error.unwrap_or(f64::NAN),
-                    r.w_max
-                ),
-                _ => String::new(),
-            };
-            let _ = writeln!(
-                failing_md,
-                "- `{}` seed {}: {what}{bounds}\n  `{cmd}`",
-                r.config, r.seed
-            );
-            reproduce.push(format!(
-                "{} seed {}: {what}{bounds}\n    {cmd}",
-                r.config, r.seed
-            ));
+            failing_run(&dir, r, &mut files, &mut failing_md, &mut reproduce)?;
         }
     }
+    let per_config = t.by_config.len() <= PALETTE.len();
+    let figure_line = area_figure(out, name, records, per_config, failing.len(), &mut files)?;
 
-    // The figure: distribution (quantile function) of the mean own-set area
-    // per run, per configuration (or per base and observer if there are many).
+    let mut md = String::new();
+    let all = &t.all;
+    let times = wall.map(|w| (w, records.iter().map(|r| r.seconds).sum()));
+    write_totals(&mut md, name, shard, all, jobs_total, times, skipped);
+    let _ = writeln!(md, "{figure_line}\n");
+    write_tables(&mut md, &t);
+    let _ = writeln!(md, "\n## Failures and aborted runs\n");
+    if failing_md.is_empty() {
+        let _ = writeln!(md, "None.");
+    } else {
+        md.push_str(&failing_md);
+    }
+    write_skipped(&mut md, skipped);
+    let summary = out.join("summary.md");
+    std::fs::write(&summary, md).map_err(|e| ScenarioError::io(&summary, e))?;
+    files.insert(0, summary.clone());
+    Ok(Report {
+        runs: all.runs,
+        jobs_total,
+        node_slots: all.node_slots,
+        checks: all.checks,
+        failures: all.failures,
+        failed_runs: all.failed_runs,
+        aborted: all.aborted,
+        reproduce,
+        summary,
+        files,
+    })
+}
+
+/// The tallies of a report: all runs, per observer, per axis value, per
+/// configuration.
+struct Tallies {
+    all: Tally,
+    by_variant: BTreeMap<String, Tally>,
+    by_axis: BTreeMap<String, BTreeMap<String, Tally>>,
+    by_config: BTreeMap<String, Tally>,
+}
+
+impl Tallies {
+    fn of(records: &[RunRecord]) -> Tallies {
+        let mut all = Tally::default();
+        let mut by_variant: BTreeMap<String, Tally> = BTreeMap::new();
+        let mut by_axis: BTreeMap<String, BTreeMap<String, Tally>> = BTreeMap::new();
+        let mut by_config: BTreeMap<String, Tally> = BTreeMap::new();
+        for r in records {
+            all.add(r);
+            by_config.entry(r.config.clone()).or_default().add(r);
+            let mut axis_values: Vec<(String, String)> = vec![
+                ("base".into(), r.base.clone()),
+                ("noise".into(), r.noise_mode.clone()),
+            ];
+            axis_values.extend(r.axes.iter().map(|(a, v)| (a.clone(), format!("{v}"))));
+            for (a, v) in axis_values {
+                by_axis.entry(a).or_default().entry(v).or_default().add(r);
+            }
+            for v in &r.variants {
+                let t = by_variant.entry(v.variant.clone()).or_default();
+                t.runs += 1;
+                t.node_slots += v.node_slots;
+                t.checks += v.checks;
+                t.failures += v.failures;
+                t.failed_runs += usize::from(v.failures > 0);
+                t.faults += v.faults;
+                t.desync += usize::from(!v.synchronized);
+                if let Some(a) = v.mean_own_area {
+                    t.areas.push(a);
+                }
+            }
+        }
+        Tallies {
+            all,
+            by_variant,
+            by_axis,
+            by_config,
+        }
+    }
+}
+
+/// What went wrong in a failing run: the error of an aborted run, or per
+/// observer the failed checks and the first failure.
+fn failure_text(r: &RunRecord) -> String {
+    if r.aborted {
+        format!("aborted: {}", r.error.as_deref().unwrap_or("?"))
+    } else {
+        r.variants
+            .iter()
+            .filter(|v| v.failures > 0)
+            .map(|v| {
+                let first = v
+                    .first_failure
+                    .map(|f| {
+                        format!(
+                            ", first at k = {} on node {} ({})",
+                            f.k,
+                            f.node,
+                            if f.own_position {
+                                "own set"
+                            } else {
+                                "fleet set"
+                            }
+                        )
+                    })
+                    .unwrap_or_default();
+                format!(
+                    "{}: {} of {} checks failed{first}",
+                    v.variant, v.failures, v.checks
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// The line of one failing run in `summary.md` and in the returned
+/// report, with the `scenarios run` command that reproduces it (its
+/// configuration written into `dir`).
+fn failing_run(
+    dir: &Path,
+    r: &RunRecord,
+    files: &mut Vec<PathBuf>,
+    failing_md: &mut String,
+    reproduce: &mut Vec<String>,
+) -> Result<()> {
+    let what = failure_text(r);
+    let cmd = match &r.repro_toml {
+        Some(toml) => {
+            let path = dir.join(format!("{}-seed{}.toml", slug(&r.config), r.seed));
+            std::fs::write(&path, toml).map_err(|e| ScenarioError::io(&path, e))?;
+            files.push(path.clone());
+            format!(
+                "scenarios run --config {} --seed {} --steps {}",
+                path.display(),
+                r.seed,
+                r.steps
+            )
+        }
+        None => format!(
+            "(no configuration stored) config `{}`, seed {}",
+            r.config, r.seed
+        ),
+    };
+    let bounds = match r.within_bounds() {
+        Some(false) => format!(
+            " — note: true disturbance {:.4} m exceeded the bound {} m",
+            r.max_tracking_error.unwrap_or(f64::NAN),
+            r.w_max
+        ),
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        failing_md,
+        "- `{}` seed {}: {what}{bounds}\n  `{cmd}`",
+        r.config, r.seed
+    );
+    reproduce.push(format!(
+        "{} seed {}: {what}{bounds}\n    {cmd}",
+        r.config, r.seed
+    ));
+    Ok(())
+}
+
+/// `areas.csv` and the figure `areas.{svg,png}`: the distribution (quantile
+/// function) of the mean own-set area per run, per configuration (or per
+/// base and observer if there are many); returns the summary's line about
+/// the figure.
+fn area_figure(
+    out: &Path,
+    name: &str,
+    records: &[RunRecord],
+    per_config: bool,
+    failing: usize,
+    files: &mut Vec<PathBuf>,
+) -> Result<String> {
     let mut groups: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    let per_config = by_config.len() <= PALETTE.len();
     let mut failed_areas = Vec::new();
     let mut csv_rows = Vec::new();
     for r in records {
@@ -322,13 +403,13 @@ pub fn write_report(
     files.push(csv);
     let mut figure_line = String::from("(no areas computed: no figure)");
     if !groups.is_empty() {
-        let title = if failing.is_empty() {
+        let title = if failing == 0 {
             format!("Campaign `{name}`: mean own-set area per run, 0 failures")
         } else {
             format!(
                 "Campaign `{name}`: mean own-set area per run, {} failed or aborted run{}",
-                failing.len(),
-                if failing.len() == 1 { "" } else { "s" }
+                failing,
+                if failing == 1 { "" } else { "s" }
             )
         };
         let mut fig = AreaFigure::new(title);
@@ -366,9 +447,20 @@ pub fn write_report(
         files.push(svg);
         files.push(png);
     }
+    Ok(figure_line)
+}
 
-    // summary.md
-    let mut md = String::new();
+/// The head of `summary.md`: the campaign, the shard, the totals; `times`
+/// the wall time and the run time summed over workers, if known.
+fn write_totals(
+    md: &mut String,
+    name: &str,
+    shard: Shard,
+    all: &Tally,
+    jobs_total: usize,
+    times: Option<(f64, f64)>,
+    skipped: &[(String, String, u64)],
+) {
     let _ = writeln!(md, "# Campaign `{name}`\n");
     if shard.count > 1 {
         let _ = writeln!(
@@ -415,8 +507,7 @@ pub fn write_report(
             all.beyond_bounds
         );
     }
-    if let Some(w) = wall {
-        let cpu: f64 = records.iter().map(|r| r.seconds).sum();
+    if let Some((w, cpu)) = times {
         let _ = writeln!(
             md,
             "- wall time: {} ({} of run time summed over workers)",
@@ -438,14 +529,17 @@ pub fn write_report(
         "\nAreas are the mean outer area of the own-position sets over the vehicles and the slots `k ≥ 1` \
          with areas, per run; tables use the driving (first) observer.\n"
     );
-    let _ = writeln!(md, "{figure_line}\n");
+}
+
+/// The tables per observer, per axis value and per configuration.
+fn write_tables(md: &mut String, t: &Tallies) {
     let _ = writeln!(md, "## Per observer\n");
     let _ = write!(md, "| observer {TABLE_HEAD}|---{TABLE_RULE}");
-    for (v, t) in &by_variant {
+    for (v, t) in &t.by_variant {
         md.push_str(&t.row(v));
     }
     let _ = writeln!(md, "\n## Per axis\n");
-    for (axis, values) in &by_axis {
+    for (axis, values) in &t.by_axis {
         let _ = write!(md, "### `{axis}`\n\n| value {TABLE_HEAD}|---{TABLE_RULE}");
         // Numbers in numeric order (5 before 30), labels after them.
         let mut values: Vec<(&String, &Tally)> = values.iter().collect();
@@ -462,15 +556,13 @@ pub fn write_report(
     }
     let _ = writeln!(md, "## Per configuration\n");
     let _ = write!(md, "| configuration {TABLE_HEAD}|---{TABLE_RULE}");
-    for (c, t) in &by_config {
+    for (c, t) in &t.by_config {
         md.push_str(&t.row(&format!("`{c}`")));
     }
-    let _ = writeln!(md, "\n## Failures and aborted runs\n");
-    if failing_md.is_empty() {
-        let _ = writeln!(md, "None.");
-    } else {
-        md.push_str(&failing_md);
-    }
+}
+
+/// The configurations not run, grouped by reason.
+fn write_skipped(md: &mut String, skipped: &[(String, String, u64)]) {
     if !skipped.is_empty() {
         let _ = writeln!(md, "\n## Skipped\n");
         let mut reasons: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
@@ -486,19 +578,4 @@ pub fn write_report(
             );
         }
     }
-    let summary = out.join("summary.md");
-    std::fs::write(&summary, md).map_err(|e| ScenarioError::io(&summary, e))?;
-    files.insert(0, summary.clone());
-    Ok(Report {
-        runs: all.runs,
-        jobs_total,
-        node_slots: all.node_slots,
-        checks: all.checks,
-        failures: all.failures,
-        failed_runs: all.failed_runs,
-        aborted: all.aborted,
-        reproduce,
-        summary,
-        files,
-    })
 }

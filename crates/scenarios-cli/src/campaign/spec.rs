@@ -435,12 +435,41 @@ impl SweepSpec {
     /// values, no seeds) or more than [`MAX_JOBS`] runs; errors loading a
     /// base file.
     pub fn plan(&self) -> Result<Plan> {
-        let usage = |m: String| {
-            Err(ScenarioError::Usage(format!(
-                "campaign `{}`: {m}",
-                self.name
-            )))
+        self.check()?;
+        let mut plan = Plan {
+            configurations: Vec::new(),
+            jobs: Vec::new(),
+            skipped: Vec::new(),
         };
+        for base in &self.bases {
+            let (base_cfg, tag) = self.base_config(base)?;
+            // Odometer over the axes.
+            let mut idx = vec![0usize; self.axes.len()];
+            loop {
+                let values: Vec<(Axis, f64)> = self
+                    .axes
+                    .iter()
+                    .zip(&idx)
+                    .map(|(a, &i)| (a.axis, a.values[i]))
+                    .collect();
+                self.add_configurations(&mut plan, base, &base_cfg, &tag, &values)?;
+                if !self.next_combination(&mut idx) {
+                    break;
+                }
+            }
+        }
+        Ok(plan)
+    }
+
+    /// An error for this campaign.
+    fn usage(&self, m: String) -> ScenarioError {
+        ScenarioError::Usage(format!("campaign `{}`: {m}", self.name))
+    }
+
+    /// The spec's own checks: something to sweep, at most [`MAX_JOBS`] runs,
+    /// a seed range that fits.
+    fn check(&self) -> Result<()> {
+        let usage = |m: String| Err(self.usage(m));
         if self.bases.is_empty() {
             return usage("`bases` is empty".into());
         }
@@ -472,101 +501,100 @@ impl SweepSpec {
         if self.seeds.first.checked_add(self.seeds.count - 1).is_none() {
             return usage("the seed range overflows u64".into());
         }
-        let mut plan = Plan {
-            configurations: Vec::new(),
-            jobs: Vec::new(),
-            skipped: Vec::new(),
-        };
-        for base in &self.bases {
-            let mut base_cfg = load_base(base)?;
-            if let Some(s) = self.steps {
-                base_cfg.steps = s;
-                base_cfg.quick_steps = base_cfg.quick_steps.min(s);
-            }
-            if let Some(v) = &self.variants {
-                base_cfg.variants = v.clone();
-            }
-            base_cfg.area.stride = self
-                .area_stride
-                .unwrap_or_else(|| (base_cfg.steps / 4).max(1));
-            base_cfg.figure.set_step = base_cfg.figure.set_step.min(base_cfg.steps);
-            let tag = match base.as_str() {
-                "auv" | "drone" => base.clone(),
-                path => Path::new(path)
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| path.to_string()),
-            };
-            // Odometer over the axes.
-            let mut idx = vec![0usize; self.axes.len()];
-            loop {
-                let values: Vec<(Axis, f64)> = self
-                    .axes
-                    .iter()
-                    .zip(&idx)
-                    .map(|(a, &i)| (a.axis, a.values[i]))
-                    .collect();
-                for &mode in &self.noise_modes {
-                    let mut id = tag.clone();
-                    for (a, v) in &values {
-                        let _ = write!(id, " {}={}", a.name(), format_value(*a, *v));
-                    }
-                    let _ = write!(id, " noise={}", mode.label());
-                    let mut cfg = base_cfg.clone();
-                    // The file of the configuration carries its noise mode:
-                    // a failing run's written file reproduces it alone.
-                    cfg.noise_mode = mode;
-                    let reason = values
-                        .iter()
-                        .find_map(|(a, v)| a.apply(&mut cfg, *v).err())
-                        .or_else(|| mode.supported(cfg.fleet.n_vehicles).err())
-                        .or_else(|| cfg.validate().err().map(|e| format!("invalid: {e}")));
-                    if let Some(reason) = reason {
-                        plan.skipped.push(Skipped {
-                            id,
-                            reason,
-                            runs: self.seeds.count,
-                        });
-                        continue;
-                    }
-                    if plan.configurations.iter().any(|c| c.id == id) {
-                        return usage(format!("configuration `{id}` is listed twice"));
-                    }
-                    let c = plan.configurations.len();
-                    for s in 0..self.seeds.count {
-                        plan.jobs.push(Job {
-                            index: plan.jobs.len(),
-                            configuration: c,
-                            seed: self.seeds.first + s,
-                        });
-                    }
-                    plan.configurations.push(Configuration {
-                        id,
-                        base: base.clone(),
-                        values: values.clone(),
-                        noise_mode: mode,
-                        cfg,
-                    });
-                }
-                // Next combination.
-                let mut d = 0;
-                loop {
-                    if d == idx.len() {
-                        break;
-                    }
-                    idx[d] += 1;
-                    if idx[d] < self.axes[d].values.len() {
-                        break;
-                    }
-                    idx[d] = 0;
-                    d += 1;
-                }
-                if d == idx.len() {
-                    break;
-                }
-            }
+        Ok(())
+    }
+
+    /// The base configuration `base` (`auv`, `drone` or a file) with the
+    /// spec's run length, observers and area stride, and its tag in ids.
+    fn base_config(&self, base: &str) -> Result<(ScenarioConfig, String)> {
+        let mut base_cfg = load_base(base)?;
+        if let Some(s) = self.steps {
+            base_cfg.steps = s;
+            base_cfg.quick_steps = base_cfg.quick_steps.min(s);
         }
-        Ok(plan)
+        if let Some(v) = &self.variants {
+            base_cfg.variants = v.clone();
+        }
+        base_cfg.area.stride = self
+            .area_stride
+            .unwrap_or_else(|| (base_cfg.steps / 4).max(1));
+        base_cfg.figure.set_step = base_cfg.figure.set_step.min(base_cfg.steps);
+        let tag = match base {
+            "auv" | "drone" => base.to_string(),
+            path => Path::new(path)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| path.to_string()),
+        };
+        Ok((base_cfg, tag))
+    }
+
+    /// The configurations of one combination of axis values, one per noise
+    /// mode: planned with a job per seed, or skipped with the reason.
+    fn add_configurations(
+        &self,
+        plan: &mut Plan,
+        base: &str,
+        base_cfg: &ScenarioConfig,
+        tag: &str,
+        values: &[(Axis, f64)],
+    ) -> Result<()> {
+        for &mode in &self.noise_modes {
+            let mut id = tag.to_string();
+            for (a, v) in values {
+                let _ = write!(id, " {}={}", a.name(), format_value(*a, *v));
+            }
+            let _ = write!(id, " noise={}", mode.label());
+            let mut cfg = base_cfg.clone();
+            // The file of the configuration carries its noise mode:
+            // a failing run's written file reproduces it alone.
+            cfg.noise_mode = mode;
+            let reason = values
+                .iter()
+                .find_map(|(a, v)| a.apply(&mut cfg, *v).err())
+                .or_else(|| mode.supported(cfg.fleet.n_vehicles).err())
+                .or_else(|| cfg.validate().err().map(|e| format!("invalid: {e}")));
+            if let Some(reason) = reason {
+                plan.skipped.push(Skipped {
+                    id,
+                    reason,
+                    runs: self.seeds.count,
+                });
+                continue;
+            }
+            if plan.configurations.iter().any(|c| c.id == id) {
+                return Err(self.usage(format!("configuration `{id}` is listed twice")));
+            }
+            let c = plan.configurations.len();
+            for s in 0..self.seeds.count {
+                plan.jobs.push(Job {
+                    index: plan.jobs.len(),
+                    configuration: c,
+                    seed: self.seeds.first + s,
+                });
+            }
+            plan.configurations.push(Configuration {
+                id,
+                base: base.to_string(),
+                values: values.to_vec(),
+                noise_mode: mode,
+                cfg,
+            });
+        }
+        Ok(())
+    }
+
+    /// Advances the odometer `idx` over the axes' values; `false` after the
+    /// last combination.
+    fn next_combination(&self, idx: &mut [usize]) -> bool {
+        for (d, i) in idx.iter_mut().enumerate() {
+            *i += 1;
+            if *i < self.axes[d].values.len() {
+                return true;
+            }
+            *i = 0;
+        }
+        false
     }
 }
 

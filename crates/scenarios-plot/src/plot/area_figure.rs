@@ -4,6 +4,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::legend::{self, Entry, LegendPosition, Obstacles, Placement, Symbol};
@@ -267,28 +268,7 @@ impl Render for AreaFigure {
         root.fill(&WHITE).map_err(backend_err)?;
         let log = self.is_log_scale();
         let (xs, ys) = self.ranges(log);
-        let y_bottom = ys.start;
-        // Plotted y: log10 of the area on a log axis, clipped to the bottom.
-        let ty = |y: f64| match (log, y > 0.0) {
-            (false, _) => y,
-            (true, true) => y.log10().max(y_bottom),
-            (true, false) => y_bottom,
-        };
-        let bands: Vec<Vec<(f64, f64)>> = self
-            .curves
-            .iter()
-            .filter_map(|c| c.band.as_ref())
-            .map(|band| {
-                let mut poly: Vec<(f64, f64)> = band.iter().map(|&(t, _, u)| (t, ty(u))).collect();
-                poly.extend(band.iter().rev().map(|&(t, l, _)| (t, ty(l))));
-                poly
-            })
-            .collect();
-        let lines: Vec<Vec<(f64, f64)>> = self
-            .curves
-            .iter()
-            .map(|c| c.line.iter().map(|&(t, y)| (t, ty(y))).collect())
-            .collect();
+        let (bands, lines) = self.plotted(log, ys.start);
 
         let area = root
             .margin(8, 0, 0, 0)
@@ -338,13 +318,63 @@ impl Render for AreaFigure {
             placement = Some(p);
         }
 
+        self.draw_mesh(&mut chart, log, ys.end - ys.start)?;
+        let pa = chart.plotting_area();
+        if log && ys.end - ys.start <= 10.0 {
+            minor_log_grid(pa, &xs, &ys)?;
+        }
+        self.draw_series(pa, &bands, &lines)?;
+        if let (Some(b), Some(Placement::Inside(origin))) = (&lbox, placement) {
+            legend::draw(root, b, &entries, origin)?;
+        }
+        Ok(())
+    }
+}
+
+/// Points of a plotted polygon or line.
+type Points = Vec<(f64, f64)>;
+
+impl AreaFigure {
+    /// The bands (closed polygons) and lines in plotted coordinates: `y`, or
+    /// `log10 y` on a log axis, clipped to the bottom `y_bottom`.
+    fn plotted(&self, log: bool, y_bottom: f64) -> (Vec<Points>, Vec<Points>) {
+        // Plotted y: log10 of the area on a log axis, clipped to the bottom.
+        let ty = |y: f64| match (log, y > 0.0) {
+            (false, _) => y,
+            (true, true) => y.log10().max(y_bottom),
+            (true, false) => y_bottom,
+        };
+        let bands: Vec<Vec<(f64, f64)>> = self
+            .curves
+            .iter()
+            .filter_map(|c| c.band.as_ref())
+            .map(|band| {
+                let mut poly: Vec<(f64, f64)> = band.iter().map(|&(t, _, u)| (t, ty(u))).collect();
+                poly.extend(band.iter().rev().map(|&(t, l, _)| (t, ty(l))));
+                poly
+            })
+            .collect();
+        let lines: Vec<Vec<(f64, f64)>> = self
+            .curves
+            .iter()
+            .map(|c| c.line.iter().map(|&(t, y)| (t, ty(y))).collect())
+            .collect();
+        (bands, lines)
+    }
+
+    /// Axes, labels and grid; on a log axis (`decades` tall) only the
+    /// powers of ten are labelled when there are at least two.
+    fn draw_mesh<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        log: bool,
+        decades: f64,
+    ) -> Result<(), PlotError> {
         let x_fmt = |v: &f64| format_tick(*v);
         let y_fmt_lin = |v: &f64| format_tick(*v);
         let y_fmt_log = |v: &f64| log_tick(*v);
-        let decades = ys.end - ys.start;
         let grid = RGBColor(215, 215, 215);
         let light = RGBColor(240, 240, 240);
-        let minor = RGBColor(244, 244, 244);
         {
             let mut mesh = chart.configure_mesh();
             mesh.x_desc(self.x_label.as_str())
@@ -371,26 +401,16 @@ impl Render for AreaFigure {
             }
             mesh.draw().map_err(backend_err)?;
         }
+        Ok(())
+    }
 
-        let pa = chart.plotting_area();
-        // Minor log grid at 2..9 × 10^k.
-        if log && decades <= 10.0 {
-            let k0 = ys.start.floor() as i64;
-            let k1 = ys.end.ceil() as i64;
-            for k in k0..=k1 {
-                for m in 2..=9 {
-                    let v = k as f64 + f64::from(m).log10();
-                    if ys.contains(&v) {
-                        pa.draw(&PathElement::new(
-                            vec![(xs.start, v), (xs.end, v)],
-                            minor.stroke_width(1),
-                        ))
-                        .map_err(backend_err)?;
-                    }
-                }
-            }
-        }
-        // Bands first so that every line stays on top of every band.
+    /// The bands, then every line on top of every band.
+    fn draw_series<DB: DrawingBackend>(
+        &self,
+        pa: &DrawingArea<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        bands: &[Vec<(f64, f64)>],
+        lines: &[Vec<(f64, f64)>],
+    ) -> Result<(), PlotError> {
         let band_colors = self
             .curves
             .iter()
@@ -410,11 +430,32 @@ impl Render for AreaFigure {
             ))
             .map_err(backend_err)?;
         }
-        if let (Some(b), Some(Placement::Inside(origin))) = (&lbox, placement) {
-            legend::draw(root, b, &entries, origin)?;
-        }
         Ok(())
     }
+}
+
+/// The minor grid of a log axis: lines at 2…9 × 10^k.
+fn minor_log_grid<DB: DrawingBackend>(
+    pa: &DrawingArea<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    xs: &Range<f64>,
+    ys: &Range<f64>,
+) -> Result<(), PlotError> {
+    let minor = RGBColor(244, 244, 244);
+    let k0 = ys.start.floor() as i64;
+    let k1 = ys.end.ceil() as i64;
+    for k in k0..=k1 {
+        for m in 2..=9 {
+            let v = k as f64 + f64::from(m).log10();
+            if ys.contains(&v) {
+                pa.draw(&PathElement::new(
+                    vec![(xs.start, v), (xs.end, v)],
+                    minor.stroke_width(1),
+                ))
+                .map_err(backend_err)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 impl AreaFigure {

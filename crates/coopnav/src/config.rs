@@ -345,20 +345,29 @@ impl Default for FleetConfig {
     }
 }
 
-/// [`Precision`] as `"f64"`, `"f32"` or `"compact"` (serde's `with` module).
+/// [`Precision`] as `"f64"`, `"f32"` or `"compact"` (serde's `with` module):
+/// how [`FleetConfig`] writes it, for files that embed the same field.
 #[cfg(feature = "serde")]
-mod precision_name {
+pub mod precision_name {
     use ccg_reduce::message::Precision;
     use serde::de::Error as _;
     use serde::{Deserialize, Deserializer, Serializer};
 
     const NAMES: [Precision; 3] = [Precision::F64, Precision::F32, Precision::Compact];
 
-    pub(super) fn serialize<S: Serializer>(p: &Precision, s: S) -> Result<S::Ok, S::Error> {
+    /// Writes the name.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<S: Serializer>(p: &Precision, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(p.name())
     }
 
-    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
+    /// Reads a name.
+    ///
+    /// # Errors
+    /// An unknown name, or the deserializer's.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
         let name = String::deserialize(d)?;
         NAMES
             .into_iter()

@@ -45,6 +45,8 @@ pub mod sim;
 mod tdma;
 mod tolerant;
 
+#[cfg(feature = "serde")]
+pub use config::precision_name;
 pub use config::{
     Bounds, DEFAULT_RATE_LIMIT, FleetConfig, PolygonBudget, Recovery, Reduction, ReferenceVelocity,
     SyncMode, UnknownVariant, Variant,

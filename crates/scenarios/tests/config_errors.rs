@@ -343,3 +343,25 @@ fn the_loss_override_is_one_rule() {
         assert_eq!(l, bursty);
     }
 }
+
+/// `fleet.precision` is coopnav's `Precision` under the names `FleetConfig`
+/// uses; an unknown name is a parse error naming it, and a file without the
+/// key is lossless.
+#[test]
+fn the_precision_is_the_librarys_type_and_names() {
+    use ccg_reduce::message::Precision;
+    let text = |p: &str| AUV_TOML.replace("precision = \"f64\"", p);
+    let cfg = ScenarioConfig::from_toml_str(&text("precision = \"compact\""), "x.toml").unwrap();
+    assert_eq!(cfg.fleet.precision, Precision::Compact);
+    assert!(
+        cfg.to_toml_string()
+            .unwrap()
+            .contains("precision = \"compact\"")
+    );
+    let cfg = ScenarioConfig::from_toml_str(&text(""), "x.toml").unwrap();
+    assert_eq!(cfg.fleet.precision, Precision::F64);
+    let e = ScenarioConfig::from_toml_str(&text("precision = \"f16\""), "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("f16") && e.contains("compact"), "{e}");
+}

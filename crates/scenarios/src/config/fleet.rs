@@ -69,7 +69,7 @@ impl ScenarioConfig {
                 relative_radius: self.bounds.relative_radius,
             },
             variant,
-            precision: f.precision.precision(),
+            precision: f.precision,
             initial_guess: self.initial.guess.clone(),
             initial_radius: self.initial.radius.clone(),
             ..FleetConfig::default()

@@ -56,7 +56,7 @@ pub use link::{BurstSection, LinkMode, LinkSection};
 pub use noise::NoiseMode;
 pub use sections::{
     AreaSection, BoundsSection, FigureSection, FleetSection, InitialSection, Kind, Launch,
-    PrecisionName, ReferenceSection, SensorSection, VehicleSection,
+    ReferenceSection, SensorSection, VehicleSection,
 };
 pub use source::{AUV_TOML, DRONE_TOML, Source};
 

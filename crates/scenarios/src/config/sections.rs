@@ -52,8 +52,8 @@ pub struct FleetSection {
     pub max_speed_change: f64,
     /// Number format of the broadcast message: `"f64"`, `"f32"` or
     /// `"compact"` (the acoustic-modem frames of `docs/frame.md`).
-    #[serde(default)]
-    pub precision: PrecisionName,
+    #[serde(default = "lossless", with = "coopnav::precision_name")]
+    pub precision: Precision,
     /// The measured real-time settings of [`coopnav::FleetConfig::real_time`]
     /// (working order `min(n_max, 15)`, template share 0.5, a cheaper
     /// broadcast polygon) instead of the paper's `ord_red` at `n_max`.
@@ -69,27 +69,8 @@ fn infinity() -> f64 {
     f64::INFINITY
 }
 
-/// Number format of the broadcast message.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PrecisionName {
-    /// IEEE binary64 (lossless).
-    #[default]
-    F64,
-    /// IEEE binary32 with outward rounding.
-    F32,
-    /// The compact message and frames (fixed point, rounded outward).
-    Compact,
-}
-
-impl PrecisionName {
-    pub(super) fn precision(self) -> Precision {
-        match self {
-            PrecisionName::F64 => Precision::F64,
-            PrecisionName::F32 => Precision::F32,
-            PrecisionName::Compact => Precision::Compact,
-        }
-    }
+fn lossless() -> Precision {
+    Precision::F64
 }
 
 /// The feed-forward reference velocity of the whole fleet: the leader's
@@ -116,6 +97,10 @@ pub enum ReferenceSection {
 }
 
 impl ReferenceSection {
+    /// The library's [`ReferenceVelocity`]: the one conversion of this
+    /// section, which differs from it on purpose — the file gives the
+    /// course and turn rate in degrees (`course_deg`, `turn_rate_deg_s`),
+    /// coopnav takes radians.
     pub(super) fn velocity(&self) -> ReferenceVelocity {
         match *self {
             ReferenceSection::Zero => ReferenceVelocity::Zero,

@@ -328,8 +328,10 @@ impl FrameAuth {
 }
 
 /// The 64-bit configuration fingerprint: BLAKE3 of the tag version, the
-/// fleet id and every field of the configuration
-/// ([`canonical_words`]), truncated to 64 bits. Two
+/// fleet id and every field of the configuration as 64-bit words in a fixed
+/// order (the configuration and its parts destructured without `..`, so a
+/// new field must be placed or said to stay out; only the reduction's
+/// worker threads, which change no result, stay out), truncated to 64 bits. Two
 /// configurations that differ anywhere have unrelated fingerprints (a
 /// collision among `n` configurations has probability about `n²·2⁻⁶⁵`).
 pub fn config_fingerprint(config: &FleetConfig) -> u64 {

@@ -220,6 +220,61 @@ pub(crate) fn check_function_lengths(root: &Path, files: &[std::path::PathBuf]) 
     findings
 }
 
+/// `crates/coopnav-zenoh` is a Cargo workspace of its own (its dependency
+/// tree is kept apart), so it cannot inherit `[workspace.lints]` and
+/// `rust-version`: its `[lints.rust]`, `[lints.clippy]` and `rust-version`
+/// must equal the root's, entry for entry (comments and order aside).
+pub(crate) fn check_zenoh_policy(root: &Path) -> Vec<String> {
+    // The `key = value` lines of one `[section]` of a manifest, sorted.
+    let entries = |manifest: &str, section: &str| {
+        let mut inside = false;
+        let mut out = Vec::new();
+        for line in manifest.lines() {
+            let t = line.split('#').next().unwrap_or("").trim();
+            if t.starts_with('[') {
+                inside = t == section;
+            } else if inside && !t.is_empty() {
+                out.push(t.split_whitespace().collect::<Vec<_>>().join(" "));
+            }
+        }
+        out.sort();
+        out
+    };
+    let (Ok(workspace), Ok(zenoh)) = (
+        std::fs::read_to_string(root.join("Cargo.toml")),
+        std::fs::read_to_string(root.join("crates/coopnav-zenoh/Cargo.toml")),
+    ) else {
+        return Vec::new();
+    };
+    let rust_version = |lines: Vec<String>| {
+        lines
+            .into_iter()
+            .find(|l| l.starts_with("rust-version "))
+            .unwrap_or_default()
+    };
+    let mut findings = Vec::new();
+    let pairs = [
+        ("[workspace.lints.rust]", "[lints.rust]"),
+        ("[workspace.lints.clippy]", "[lints.clippy]"),
+    ];
+    for (theirs, ours) in pairs {
+        let (want, have) = (entries(&workspace, theirs), entries(&zenoh, ours));
+        if want != have {
+            findings.push(format!(
+                "crates/coopnav-zenoh/Cargo.toml: {ours} is {have:?}, the root's {theirs} is {want:?}"
+            ));
+        }
+    }
+    let want = rust_version(entries(&workspace, "[workspace.package]"));
+    let have = rust_version(entries(&zenoh, "[package]"));
+    if want != have {
+        findings.push(format!(
+            "crates/coopnav-zenoh/Cargo.toml: `{have}`, the root's [workspace.package] has `{want}`"
+        ));
+    }
+    findings
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -265,5 +320,34 @@ mod tests {
         assert!(long[0].contains("`long`"), "{long:?}");
         assert_eq!(layers.len(), 1, "{layers:?}");
         assert!(layers[0].contains("`scenarios`"), "{layers:?}");
+    }
+
+    #[test]
+    fn the_zenoh_workspace_must_follow_the_root_policy() {
+        let root = std::env::temp_dir().join(format!("tidy-zenoh-{}", std::process::id()));
+        std::fs::create_dir_all(root.join("crates/coopnav-zenoh")).unwrap();
+        std::fs::write(
+            root.join("Cargo.toml"),
+            "[workspace.package]\nrust-version = \"1.88\"\n[workspace.lints.rust]\nunsafe_code = \"forbid\" # why\n[workspace.lints.clippy]\nunwrap_used = \"warn\"\n",
+        )
+        .unwrap();
+        let zenoh = root.join("crates/coopnav-zenoh/Cargo.toml");
+        std::fs::write(
+            &zenoh,
+            "[package]\nrust-version = \"1.88\"\n[lints.rust]\nunsafe_code = \"forbid\"\n\n[lints.clippy]\nunwrap_used = \"warn\"\n[workspace]\n",
+        )
+        .unwrap();
+        let same = check_zenoh_policy(&root);
+        std::fs::write(
+            &zenoh,
+            "[package]\nrust-version = \"1.89\"\n[lints.rust]\nunsafe_code = \"forbid\"\n[lints.clippy]\n",
+        )
+        .unwrap();
+        let differ = check_zenoh_policy(&root);
+        std::fs::remove_dir_all(&root).ok();
+        assert!(same.is_empty(), "{same:?}");
+        assert_eq!(differ.len(), 2, "{differ:?}");
+        assert!(differ[0].contains("unwrap_used"), "{differ:?}");
+        assert!(differ[1].contains("1.89"), "{differ:?}");
     }
 }

@@ -392,6 +392,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_file_lengths(root));
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
+    all.extend(crate::structure::check_zenoh_policy(root));
     all.extend(crate::structure::check_function_lengths(
         root,
         &files(root, &["crates"], &[".rs"]),

@@ -5,6 +5,7 @@
 //! whose certificate another authority signed (naming a fleet member), a
 //! client with a certificate of the fleet's own authority that names no
 //! member, and vehicle 0 publishing on keys that are not its own.
+#![allow(clippy::unwrap_used, unreachable_pub)]
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};

@@ -3,6 +3,7 @@
 //! results are compared with the in-process runs of the same experiment:
 //! the harness `coopnav::sim::SimFleet` with the `scenarios` truth, node by
 //! node and slot by slot, and `scenarios::run::run`, record by record.
+#![allow(clippy::unwrap_used, unreachable_pub)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -36,6 +36,10 @@ pub enum Error {
     /// The world refused this vehicle (its configuration is not the world's).
     #[error("refused: {0}")]
     Refused(String),
+    /// Stopped by a signal (SIGINT, SIGTERM: its number) after a clean
+    /// shutdown.
+    #[error("stopped by signal {0}")]
+    Stopped(i32),
     /// A file or a child process.
     #[error("i/o: {0}")]
     Io(#[from] std::io::Error),

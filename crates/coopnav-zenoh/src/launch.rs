@@ -18,7 +18,8 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::options::RunOptions;
+use crate::exit::Exit;
+use crate::options::{Resolved, RunOptions, parse_restart};
 use crate::pki::{self, Member, PrivateDir, TlsFiles};
 use crate::secrets::{self, CredentialArgs};
 use crate::transport;
@@ -209,9 +210,42 @@ fn relay(out: impl std::io::Read + Send + 'static) {
             .lines()
             .map_while(std::result::Result::ok)
         {
-            println!("{l}");
+            crate::out!("{l}");
         }
     });
+}
+
+/// Checks `launch`'s own options against the run before anything starts
+/// (the world checks the rest again).
+fn check(opts: &LaunchOptions, resolved: &Resolved) -> Result<()> {
+    let n = resolved.fleet.n_vehicles;
+    for &i in &opts.skip {
+        resolved.check_vehicle("--skip", i)?;
+    }
+    if (0..n).all(|i| opts.skip.contains(&i)) {
+        return Err(Error::Args(format!(
+            "`--skip`: every one of the {n} vehicles is skipped"
+        )));
+    }
+    for &(i, n_max) in &opts.misconfigured {
+        resolved.check_vehicle("--vehicle-n-max", i)?;
+        if n_max == 0 {
+            return Err(Error::Args(format!("`--vehicle-n-max {i}:0`: N ≥ 1")));
+        }
+    }
+    let restarts = opts
+        .restarts
+        .iter()
+        .map(|s| parse_restart(s))
+        .collect::<Result<Vec<_>>>()?;
+    resolved.check_restarts(&restarts)?;
+    if let Some(r) = restarts.iter().find(|r| opts.skip.contains(&r.vehicle)) {
+        return Err(Error::Args(format!(
+            "`--restart {}:…`: vehicle {} is also skipped (--skip)",
+            r.vehicle, r.vehicle
+        )));
+    }
+    Ok(())
 }
 
 /// Starts the world, waits for it to listen, starts every vehicle (and the
@@ -221,9 +255,11 @@ fn relay(out: impl std::io::Read + Send + 'static) {
 /// # Errors
 /// A process that cannot be started, certificates that cannot be made, or
 /// a world that never gets ready.
-pub fn launch(opts: &LaunchOptions) -> Result<i32> {
+pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
     let exe = std::env::current_exe()?;
-    let config = opts.run.config()?;
+    let resolved = opts.run.resolve()?;
+    check(opts, &resolved)?;
+    let config = &resolved.fleet;
     let n = config.n_vehicles;
     let fleet = config.fleet_id;
     // This run's authority, certificates, fleet key and mission.
@@ -277,7 +313,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         world_args.push("--restart".into());
         world_args.push(r.clone());
     }
-    println!(
+    crate::out!(
         "launch: world + {} vehicle processes on {endpoint} (QUIC with mutual TLS, mission {mission})",
         n - opts.skip.iter().filter(|&&i| i < n).count()
     );
@@ -295,7 +331,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
     loop {
         match lines.next() {
             Some(Ok(l)) if l.trim() == "ready" => break,
-            Some(Ok(l)) => println!("{l}"),
+            Some(Ok(l)) => crate::out!("{l}"),
             _ => {
                 kill(world);
                 return Err(Error::Protocol(
@@ -399,17 +435,17 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
                 let _ = c.wait();
                 *killed = true;
             }
-            println!("launch: vehicle {v} killed (SIGKILL)");
+            crate::out!("launch: vehicle {v} killed (SIGKILL)");
         } else if let Some(v) = control("@start ") {
             match vehicle(v, true) {
                 Ok(c) => {
-                    println!("launch: vehicle {v} restarted (pid {})", c.id());
+                    crate::out!("launch: vehicle {v} restarted (pid {})", c.id());
                     children.push((v, c, false));
                 }
-                Err(e) => println!("launch: vehicle {v} could not be restarted: {e}"),
+                Err(e) => crate::out!("launch: vehicle {v} could not be restarted: {e}"),
             }
         } else {
-            println!("{l}");
+            crate::out!("{l}");
         }
     }
     let status = world.wait()?;
@@ -423,7 +459,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
             match c.try_wait() {
                 Ok(Some(s)) => {
                     if !s.success() && !killed {
-                        println!("launch: vehicle {i} exited with {s}");
+                        crate::out!("launch: vehicle {i} exited with {s}");
                     }
                     break;
                 }
@@ -438,5 +474,5 @@ pub fn launch(opts: &LaunchOptions) -> Result<i32> {
         }
     }
     drop(dir);
-    Ok(status.code().unwrap_or(1))
+    Ok(Exit::of_code(status.code()))
 }

@@ -1,6 +1,6 @@
 //! # coopnav-zenoh: the fleet over Zenoh, one process per vehicle
 //!
-//! Drives [`coopnav::Node`] over [Zenoh](https://zenoh.io) (issue 11). A run
+//! Drives [`coopnav::Node`] over [Zenoh](https://zenoh.io). A run
 //! is N + 1 operating-system processes on loopback:
 //!
 //! * a **world** ([`world`]) that owns the truth of `scenarios run`: the
@@ -38,9 +38,11 @@
 pub mod acl;
 pub mod control;
 pub mod error;
+pub mod exit;
 pub mod keys;
 pub mod launch;
 pub mod options;
+pub mod out;
 pub mod pki;
 pub mod procstat;
 pub mod secrets;

@@ -17,14 +17,14 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
-use coopnav::sim::Restart;
+use coopnav_zenoh::exit::Exit;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
+use coopnav_zenoh::options::parse_restart;
 use coopnav_zenoh::pki::Member;
-use coopnav_zenoh::{Args, VehicleOptions, World, WorldOptions, run_vehicle, secrets, tools};
-
-type BoxError = Box<dyn std::error::Error + Send + Sync>;
+use coopnav_zenoh::{
+    Args, Error, Result, VehicleOptions, World, WorldOptions, out, run_vehicle, secrets, tools,
+};
 
 const USAGE: &str =
     "usage: coopnav-zenoh <launch|world|vehicle|intrude|provision|mission> [options]
@@ -53,87 +53,74 @@ security:    --tls-ca FILE --tls-cert FILE --tls-key FILE (mutual TLS on every l
              --key-file FILE (the fleet key, 64 hex digits, mode 0600; or COOPNAV_FLEET_KEY)
              --mission HEX (32 hex digits, the same for every process of a mission)";
 
-fn seconds(a: &mut Args, name: &str, default: f64) -> Result<Duration, BoxError> {
-    let s: f64 = a.get(name)?.unwrap_or(default);
-    Duration::try_from_secs_f64(s).map_err(|e| format!("`{name} {s}`: {e}").into())
-}
-
-/// `I:DOWN:UP`: vehicle I is killed at slot DOWN and restarted at slot UP,
-/// with a 1 m own prior and the operating area `(0, 0) ± 100 m`.
-fn parse_restart(s: &str) -> Result<Restart, BoxError> {
-    let p: Vec<&str> = s.split(':').collect();
-    let [v, down, up] = p.as_slice() else {
-        return Err(format!("--restart `{s}`: expected I:DOWN:UP").into());
-    };
-    let (down, up): (u64, u64) = (down.parse()?, up.parse()?);
-    let vehicle: usize = v.parse()?;
-    if down < 2 || up <= down {
-        return Err(format!("--restart `{s}`: needs 2 ≤ DOWN < UP").into());
-    }
-    Ok(Restart {
-        vehicle,
-        down_from: down,
-        up_at: Some(up),
-        own_radius: 1.0,
-        area: ([0.0, 0.0], 100.0),
-    })
-}
-
-fn world(mut a: Args) -> Result<(), BoxError> {
+fn world(mut a: Args) -> Result<Exit> {
     let run = a.run_options()?;
     let listen = a.all("--listen");
     if listen.is_empty() {
-        return Err("world needs --listen quic/127.0.0.1:PORT".into());
+        return Err(Error::Args(
+            "world needs --listen quic/127.0.0.1:PORT".into(),
+        ));
     }
-    let security = a.security(run.fleet_id, Member::World)?;
+    let restarts = a
+        .all("--restart")
+        .iter()
+        .map(|s| parse_restart(s))
+        .collect::<Result<Vec<_>>>()?;
     let opts = WorldOptions {
-        run,
-        listen,
-        security,
-        join_timeout: seconds(&mut a, "--join-timeout", 30.0)?,
-        slot_timeout: seconds(&mut a, "--slot-timeout", 60.0)?,
+        join_timeout: a.seconds("--join-timeout", 30.0)?,
+        slot_timeout: a.seconds("--slot-timeout", 60.0)?,
         realtime: a.flag("--realtime"),
         check_every: a.get("--check-every")?.unwrap_or(1),
         log: a.get::<PathBuf>("--log")?,
         summary: a.get::<PathBuf>("--summary")?,
         result: a.get::<PathBuf>("--result")?,
         quiet: a.flag("--quiet"),
-        restarts: a
-            .all("--restart")
-            .iter()
-            .map(|s| parse_restart(s))
-            .collect::<Result<_, _>>()?,
+        security: a.security(run.fleet_id, Member::World)?,
+        restarts,
+        listen,
+        run,
     };
     a.finish()?;
     let w = World::new(opts)?;
     // `launch` starts the vehicles on this line.
-    println!("ready");
-    w.run()?;
-    Ok(())
+    out::line("ready");
+    let (summary, result) = w.run()?;
+    Ok(coopnav_zenoh::world::exit_status(&summary, &result))
 }
 
-fn vehicle(mut a: Args) -> Result<(), BoxError> {
-    let id: usize = a.get("--id")?.ok_or("vehicle needs --id I")?;
+fn vehicle(mut a: Args) -> Result<Exit> {
+    let id: usize = a
+        .get("--id")?
+        .ok_or_else(|| Error::Args("vehicle needs --id I".into()))?;
     let run = a.run_options()?;
     let connect = a.all("--connect");
     if connect.is_empty() {
-        return Err("vehicle needs --connect quic/HOST:PORT".into());
+        return Err(Error::Args("vehicle needs --connect quic/HOST:PORT".into()));
     }
+    // Checked before anything else: a bad id or configuration fails at once.
+    let resolved = run.resolve()?;
+    resolved.check_vehicle("--id", id)?;
     let security = a.security(run.fleet_id, Member::Vehicle(id))?;
     let opts = VehicleOptions {
         listen: a.all("--listen"),
         connect,
-        idle_timeout: seconds(&mut a, "--idle-timeout", 120.0)?,
-        frame_timeout: seconds(&mut a, "--frame-timeout", 10.0)?,
+        idle_timeout: a.seconds("--idle-timeout", 120.0)?,
+        frame_timeout: a.seconds("--frame-timeout", 10.0)?,
         launch: None,
         tls: security.tls,
         credentials: security.credentials,
     };
     let join = a.flag("--join");
     a.finish()?;
+    if join && !resolved.loss_tolerant() {
+        return Err(Error::Args(
+            "`--join`: joining a running fleet needs the loss-tolerant mode \
+             (--loss-tolerant, --loss P > 0, or link.mode = \"tolerant\")"
+                .into(),
+        ));
+    }
     // The vehicle's own configuration files: its fleet configuration and
     // the launch plan (everyone at the reference velocity over slot 0 → 1).
-    let resolved = run.resolve()?;
     let (setup, _) = resolved.world()?;
     let opts = VehicleOptions {
         launch: setup.launch,
@@ -144,54 +131,66 @@ fn vehicle(mut a: Args) -> Result<(), BoxError> {
         .map(|f| resolved.fleet_config(f))
         .collect();
     let slots = run_vehicle(id, configs, opts, join)?;
-    eprintln!("vehicle {id}: {slots} slots, done");
-    Ok(())
+    coopnav_zenoh::err!("vehicle {id}: {slots} slots, done");
+    Ok(Exit::Success)
 }
 
-fn do_launch(mut a: Args) -> Result<ExitCode, BoxError> {
+fn do_launch(mut a: Args) -> Result<Exit> {
     let run = a.run_options()?;
     let skip = a
         .all("--skip")
         .iter()
-        .map(|s| s.parse::<usize>())
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| format!("--skip: {e}"))?;
+        .map(|s| {
+            s.parse::<usize>()
+                .map_err(|e| Error::Args(format!("`--skip {s}`: {e}")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let misconfigured = a
+        .all("--vehicle-n-max")
+        .iter()
+        .map(|s| {
+            let bad = |e: &dyn std::fmt::Display| {
+                Error::Args(format!("`--vehicle-n-max {s}`: {e} (expected I:N)"))
+            };
+            let (v, n) = s.split_once(':').ok_or_else(|| bad(&"no `:`"))?;
+            Ok((
+                v.parse().map_err(|e| bad(&e))?,
+                n.parse().map_err(|e| bad(&e))?,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let positive = |a: &mut Args, name: &str| -> Result<Option<f64>> {
+        match a.get::<f64>(name)? {
+            Some(s) if !(s.is_finite() && s > 0.0) => Err(Error::Args(format!(
+                "`{name} {s}`: needs a positive number of seconds"
+            ))),
+            v => Ok(v),
+        }
+    };
     let opts = LaunchOptions {
-        run,
         skip,
         log: a.get("--log")?,
         summary: a.get("--summary")?,
         result: a.get("--result")?,
-        join_timeout_s: a.get("--join-timeout")?,
-        slot_timeout_s: a.get("--slot-timeout")?,
+        join_timeout_s: positive(&mut a, "--join-timeout")?,
+        slot_timeout_s: positive(&mut a, "--slot-timeout")?,
         check_every: a.get("--check-every")?,
         intruder: a.get("--intruder")?,
-        misconfigured: a
-            .all("--vehicle-n-max")
-            .iter()
-            .map(|s| {
-                let (v, n) = s.split_once(':').ok_or("--vehicle-n-max I:N")?;
-                Ok((v.parse()?, n.parse()?))
-            })
-            .collect::<Result<_, BoxError>>()?,
+        misconfigured,
         quiet: a.flag("--quiet"),
         realtime: a.flag("--realtime"),
         restarts: a.all("--restart"),
+        run,
     };
     a.finish()?;
-    let code = launch(&opts)?;
-    Ok(if code == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    launch(&opts)
 }
 
 /// Prints a fresh mission id (not a secret).
-fn mission(a: &Args) -> Result<ExitCode, BoxError> {
+fn mission(a: &Args) -> Result<Exit> {
     a.finish()?;
-    println!("{}", secrets::new_mission()?.to_hex());
-    Ok(ExitCode::SUCCESS)
+    out::line(&secrets::new_mission()?.to_hex());
+    Ok(Exit::Success)
 }
 
 fn main() -> ExitCode {
@@ -200,38 +199,41 @@ fn main() -> ExitCode {
     zenoh::try_init_log_from_env();
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let Some((cmd, rest)) = argv.split_first() else {
-        eprintln!("{USAGE}");
-        return ExitCode::from(2);
+        out::err_line(USAGE);
+        return Exit::Invalid.into();
     };
     let args = match Args::parse(rest) {
         Ok(a) => a,
         Err(e) => {
-            eprintln!("{e}\n{USAGE}");
-            return ExitCode::from(2);
+            out::err_line(&format!("coopnav-zenoh {cmd}: {e}\n{USAGE}"));
+            return Exit::Invalid.into();
         }
     };
     let result = match cmd.as_str() {
         "launch" => do_launch(args),
-        "world" => world(args).map(|()| ExitCode::SUCCESS),
-        "vehicle" => vehicle(args).map(|()| ExitCode::SUCCESS),
-        "intrude" => tools::intrude(args)
-            .map(|()| ExitCode::SUCCESS)
-            .map_err(BoxError::from),
-        "provision" => tools::provision(args)
-            .map(|()| ExitCode::SUCCESS)
-            .map_err(BoxError::from),
+        "world" => world(args),
+        "vehicle" => vehicle(args),
+        "intrude" => tools::intrude(args).map(|()| Exit::Success),
+        "provision" => tools::provision(args).map(|()| Exit::Success),
         "mission" => mission(&args),
         "help" | "--help" | "-h" => {
-            println!("{USAGE}");
-            Ok(ExitCode::SUCCESS)
+            out::line(USAGE);
+            Ok(Exit::Success)
         }
-        other => Err(format!("unknown command `{other}`\n{USAGE}").into()),
+        other => Err(Error::Args(format!("unknown command `{other}`\n{USAGE}"))),
     };
-    match result {
-        Ok(c) => c,
+    let exit = match result {
+        Ok(exit) => exit,
         Err(e) => {
-            eprintln!("coopnav-zenoh {cmd}: {e}");
-            ExitCode::FAILURE
+            out::err_line(&format!("coopnav-zenoh {cmd}: {e}"));
+            Exit::of_error(&e)
         }
+    };
+    if exit != Exit::Success {
+        out::err_line(&format!(
+            "coopnav-zenoh {cmd}: exit status {} ({exit:?}; docs/deployment.md, \"Exit status\")",
+            exit.code()
+        ));
     }
+    exit.into()
 }

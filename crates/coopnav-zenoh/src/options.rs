@@ -11,9 +11,10 @@
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
+use std::time::Duration;
 
-use coopnav::sim::SimSetup;
-use coopnav::{FleetConfig, Variant};
+use coopnav::sim::{Restart, SimSetup};
+use coopnav::{FleetConfig, SyncMode, Variant};
 use scenarios::ScenarioConfig;
 use scenarios::config::{LinkMode, Source, VariantName};
 use scenarios::run::VehicleDynamics;
@@ -126,6 +127,95 @@ impl Resolved {
         )
         .map_err(|e| Error::Args(e.to_string()))
     }
+}
+
+impl Resolved {
+    /// Checks that `i` names a vehicle of the fleet (`option` names where it
+    /// came from, for the message).
+    ///
+    /// # Errors
+    /// [`Error::Args`] naming `option`.
+    pub fn check_vehicle(&self, option: &str, i: usize) -> Result<()> {
+        let n = self.fleet.n_vehicles;
+        if i >= n {
+            return Err(Error::Args(format!(
+                "`{option} {i}`: the fleet has {n} vehicles (0 … {})",
+                n - 1
+            )));
+        }
+        Ok(())
+    }
+
+    /// Whether the run is in the loss-tolerant mode (the only one a vehicle
+    /// can join or rejoin in: [`coopnav::Node::join`]).
+    pub fn loss_tolerant(&self) -> bool {
+        matches!(self.fleet.sync, SyncMode::LossTolerant { .. })
+    }
+
+    /// Checks planned restarts against the run: an existing vehicle, at
+    /// most one restart per vehicle, `UP` within the run, and the
+    /// loss-tolerant mode.
+    ///
+    /// # Errors
+    /// [`Error::Args`] naming the `--restart` at fault.
+    pub fn check_restarts(&self, restarts: &[Restart]) -> Result<()> {
+        for (i, r) in restarts.iter().enumerate() {
+            let up = r.up_at.unwrap_or(0);
+            let name = format!("--restart {}:{}:{up}", r.vehicle, r.down_from);
+            let n = self.fleet.n_vehicles;
+            if r.vehicle >= n {
+                return Err(Error::Args(format!(
+                    "`{name}`: the fleet has {n} vehicles (0 … {})",
+                    n - 1
+                )));
+            }
+            if !self.loss_tolerant() {
+                return Err(Error::Args(format!(
+                    "`{name}`: a restarted vehicle rejoins with Node::join, which needs the \
+                     loss-tolerant mode (--loss-tolerant, --loss P > 0, or link.mode = \"tolerant\")"
+                )));
+            }
+            if up > self.steps() {
+                return Err(Error::Args(format!(
+                    "`{name}`: UP is after the last slot ({})",
+                    self.steps()
+                )));
+            }
+            if restarts[..i].iter().any(|o| o.vehicle == r.vehicle) {
+                return Err(Error::Args(format!(
+                    "`{name}`: vehicle {} is restarted twice",
+                    r.vehicle
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `I:DOWN:UP`: vehicle I is killed at slot DOWN and restarted at slot UP,
+/// with a 1 m own prior and the operating area `(0, 0) ± 100 m`
+/// ([`Resolved::check_restarts`] checks it against the run).
+///
+/// # Errors
+/// [`Error::Args`] naming the option.
+pub fn parse_restart(s: &str) -> Result<Restart> {
+    let bad = |why: &str| Error::Args(format!("`--restart {s}`: {why}"));
+    let p: Vec<&str> = s.split(':').collect();
+    let [v, down, up] = p.as_slice() else {
+        return Err(bad("expected I:DOWN:UP"));
+    };
+    let number = |t: &str| t.parse::<u64>().map_err(|e| bad(&format!("`{t}`: {e}")));
+    let (vehicle, down, up) = (number(v)?, number(down)?, number(up)?);
+    if down < 2 || up <= down {
+        return Err(bad("needs 2 ≤ DOWN < UP"));
+    }
+    Ok(Restart {
+        vehicle: usize::try_from(vehicle).map_err(|e| bad(&e.to_string()))?,
+        down_from: down,
+        up_at: Some(up),
+        own_radius: 1.0,
+        area: ([0.0, 0.0], 100.0),
+    })
 }
 
 impl RunOptions {
@@ -329,6 +419,21 @@ impl Args {
         }
     }
 
+    /// A duration in seconds (`--name S`, `default` when absent), which
+    /// must be a positive finite number.
+    ///
+    /// # Errors
+    /// [`Error::Args`] naming the option.
+    pub fn seconds(&mut self, name: &str, default: f64) -> Result<Duration> {
+        let s: f64 = self.get(name)?.unwrap_or(default);
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Error::Args(format!(
+                "`{name} {s}`: needs a positive number of seconds"
+            )));
+        }
+        Duration::try_from_secs_f64(s).map_err(|e| Error::Args(format!("`{name} {s}`: {e}")))
+    }
+
     /// The run options (`--config`, `--variant`, `--seed`, `--steps`,
     /// `--loss`, `--loss-tolerant`, `--n-max`, `--fleet-id`).
     ///
@@ -468,6 +573,45 @@ mod tests {
                 Variant::Ccg,
                 Variant::NonCooperative
             ]
+        );
+    }
+
+    #[test]
+    fn restarts_and_vehicles_are_checked_against_the_run() {
+        let tolerant = RunOptions {
+            loss_tolerant: true,
+            steps: Some(20),
+            ..RunOptions::default()
+        }
+        .resolve()
+        .unwrap();
+        let paper = RunOptions::default().resolve().unwrap();
+        let ok = parse_restart("2:4:7").unwrap();
+        tolerant.check_restarts(&[ok]).unwrap();
+        let msg = |e: Error| e.to_string();
+        assert!(msg(paper.check_restarts(&[ok]).unwrap_err()).contains("loss-tolerant"));
+        let far = parse_restart("9:4:7").unwrap();
+        assert!(msg(tolerant.check_restarts(&[far]).unwrap_err()).contains("4 vehicles"));
+        let late = parse_restart("1:4:70").unwrap();
+        assert!(msg(tolerant.check_restarts(&[late]).unwrap_err()).contains("last slot"));
+        assert!(tolerant.check_restarts(&[ok, ok]).is_err());
+        for bad in ["2:7:4", "2:4:4", "2:1:5", "2:4", "x:4:7", "2:-1:7"] {
+            assert!(
+                msg(parse_restart(bad).unwrap_err()).contains("--restart"),
+                "{bad}"
+            );
+        }
+        assert!(tolerant.check_vehicle("--skip", 3).is_ok());
+        assert!(msg(tolerant.check_vehicle("--skip", 9).unwrap_err()).contains("`--skip 9`"));
+        for bad in ["0", "-1", "nan", "inf"] {
+            let mut a = Args::parse(&strings(&["--slot-timeout", bad])).unwrap();
+            let e = a.seconds("--slot-timeout", 1.0).unwrap_err();
+            assert!(msg(e).contains("--slot-timeout"), "{bad}");
+        }
+        let mut a = Args::parse(&strings(&["--slot-timeout", "0.5"])).unwrap();
+        assert_eq!(
+            a.seconds("--slot-timeout", 1.0).unwrap(),
+            Duration::from_millis(500)
         );
     }
 

@@ -345,7 +345,8 @@ impl TlsIdentity {
         let common_name = certificate_name(&cert_pem, &files.cert)?;
         if common_name != expected {
             return Err(Error::Tls(format!(
-                "{} is the certificate of `{common_name}`, this process is `{expected}`",
+                "{} is the certificate of `{common_name}`, this process is `{expected}` \
+                 (check --id, --fleet-id and --tls-cert)",
                 files.cert.display()
             )));
         }

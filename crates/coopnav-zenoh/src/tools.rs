@@ -73,7 +73,7 @@ pub fn provision(mut a: Args) -> Result<()> {
     let ca = pki::provision(&dir, fleet, n, lifetime, &hosts_of)?;
     pki::write_private(&dir.join("ca.key"), ca.key_pem().as_bytes())?;
     secrets::write_key_file(&dir.join("fleet.key"), &secrets::new_fleet_key()?)?;
-    println!(
+    crate::out!(
         "{}: ca.pem, ca.key (keep offline), fleet.key, and for each of world, vehicle 0 … {}: \
          <name>.pem and <name>.key (names {} …), valid {days} days",
         dir.display(),
@@ -200,7 +200,7 @@ pub fn intrude(mut a: Args) -> Result<()> {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    println!("ready");
+    crate::out!("ready");
     let mut shown = 0;
     let mut last_shown: Option<Instant> = None;
     while Instant::now() < end {
@@ -215,7 +215,9 @@ pub fn intrude(mut a: Args) -> Result<()> {
                 .ok()
                 .and_then(|k| k.clone())
                 .unwrap_or_default();
-            println!("intruder: has received {now} samples on coopnav/** (the first on {first})");
+            crate::out!(
+                "intruder: has received {now} samples on coopnav/** (the first on {first})"
+            );
             shown = now;
             last_shown = Some(Instant::now());
         }

@@ -378,7 +378,7 @@ fn a_vehicle_with_another_n_max_is_refused() {
     assert!(run.stdout.contains("vehicle 3 refused"), "{}", run.stdout);
     assert!(
         run.stdout
-            .contains("launch: vehicle 3 exited with exit status: 1"),
+            .contains("launch: vehicle 3 exited with exit status: 6"),
         "{}",
         run.stdout
     );

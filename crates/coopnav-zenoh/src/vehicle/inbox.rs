@@ -138,9 +138,11 @@ impl FrameInbox {
                     break;
                 }
                 if Instant::now() >= deadline {
-                    eprintln!(
+                    crate::err!(
                         "vehicle {}: slot {k}: the frame of vehicle {} did not arrive within {:?}",
-                        self.vehicle, v.sender, frame_timeout
+                        self.vehicle,
+                        v.sender,
+                        frame_timeout
                     );
                     break;
                 }

@@ -268,7 +268,7 @@ impl ZenohVehicleLink {
                     else {
                         if !self.warned {
                             self.warned = true;
-                            eprintln!(
+                            crate::err!(
                                 "vehicle {}: dropped a message on its sense key that does not verify \
                                  (forged, replayed, or another fleet key or mission than the world's)",
                                 self.vehicle
@@ -289,7 +289,7 @@ impl ZenohVehicleLink {
                             self.greeted = true;
                             return Ok(msg);
                         }
-                        Err(e) => eprintln!("vehicle {}: ignored: {e}", self.vehicle),
+                        Err(e) => crate::err!("vehicle {}: ignored: {e}", self.vehicle),
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
@@ -365,7 +365,7 @@ impl SlotSource for ZenohVehicleLink {
                 }
                 ToVehicle::End => return Ok(None),
                 ToVehicle::Join(_) => {
-                    eprintln!("vehicle {}: ignored a join prior mid-run", self.vehicle);
+                    crate::err!("vehicle {}: ignored a join prior mid-run", self.vehicle);
                 }
                 ToVehicle::Refused { .. } => {}
             }

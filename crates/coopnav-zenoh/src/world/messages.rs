@@ -147,7 +147,7 @@ impl World {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            println!(
+            crate::out!(
                 "vehicle {v} refused: its configuration fingerprints [{}] are not the world's [{}]",
                 hex(theirs),
                 hex(&self.fingerprints)
@@ -253,7 +253,7 @@ impl World {
     /// the join prior, drawn as [`coopnav::sim::SimFleet`] does.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
-        println!("@start {v}");
+        crate::out!("@start {v}");
         self.rejoin_hello[v] = false;
         let deadline = Instant::now() + self.opts.join_timeout;
         while !self.rejoin_hello[v] && self.pump(deadline)? {}

@@ -80,7 +80,7 @@ use scenarios::run::{RunResult, Timing, VehicleDynamics};
 
 pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
-    EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, print_summary,
+    EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, exit_status, print_summary,
 };
 
 use crate::control::{self, ControlOut, Opener, Sealer, Stream};
@@ -203,6 +203,7 @@ impl World {
     /// Invalid options or a Zenoh failure.
     pub fn new(opts: WorldOptions) -> Result<World> {
         let resolved = opts.run.resolve()?;
+        resolved.check_restarts(&opts.restarts)?;
         let (mut setup, vehicles) = resolved.world()?;
         setup.restarts.clone_from(&opts.restarts);
         if !setup.faults.bad_range_at.is_empty() || !setup.faults.corrupt_message_at.is_empty() {
@@ -290,7 +291,7 @@ impl World {
 
     fn say(&self, line: &str) {
         if !self.opts.quiet {
-            println!("{line}");
+            crate::out!("{line}");
         }
     }
 
@@ -402,7 +403,7 @@ impl World {
                 // As the harness: the vehicle holds the input it applied in
                 // the last slot, not the one its node computed there.
                 self.reports.remove(&r.vehicle);
-                println!("@kill {}", r.vehicle);
+                crate::out!("@kill {}", r.vehicle);
             }
             if r.up_at == Some(k) && r.vehicle < n {
                 self.bring_up(r)?;
@@ -679,6 +680,11 @@ impl World {
             }
         }
         self.summary.wall_s = started.elapsed().as_secs_f64();
+        let mut gone: Vec<usize> = self.summary.lost.clone();
+        gone.retain(|&v| !self.live[v]);
+        gone.sort_unstable();
+        gone.dedup();
+        self.summary.lost_at_end = gone;
         let t_checks = Instant::now();
         for (k, sets, now) in std::mem::take(&mut self.deferred) {
             for (f, sets) in sets.iter().enumerate() {
@@ -741,18 +747,15 @@ impl World {
             std::fs::write(p, json)?;
         }
         if opts.check_every == 1 {
-            print!(
-                "{}",
-                scenarios::summary::run_section(
-                    &result,
-                    &scenarios::summary::RunContext {
-                        config: resolved.describe.clone(),
-                        quick: false,
-                    }
-                )
-            );
+            crate::out::text(&scenarios::summary::run_section(
+                &result,
+                &scenarios::summary::RunContext {
+                    config: resolved.describe.clone(),
+                    quick: false,
+                },
+            ));
         } else {
-            println!(
+            crate::out!(
                 "(sets checked every {} slots: the scenarios summary needs every slot, `--check-every 1`)",
                 opts.check_every
             );

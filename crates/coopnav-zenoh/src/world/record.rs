@@ -126,6 +126,13 @@ pub struct Summary {
     pub lost: Vec<usize>,
     /// Vehicles restarted and rejoined mid-run.
     pub rejoined: Vec<usize>,
+    /// Vehicles declared lost that had not come back when the run ended
+    /// (exit status 4).
+    #[serde(default)]
+    pub lost_at_end: Vec<usize>,
+    /// The signal that stopped the run before its last slot, if any.
+    #[serde(default)]
+    pub stopped_by: Option<i32>,
     /// Containment checks made (vehicle-slots).
     pub containment_checks: u64,
     /// Checks where the truth was certified outside a set.
@@ -186,15 +193,15 @@ pub struct Summary {
 /// Prints the transport part of the end-of-run summary (what `scenarios
 /// run` has no counterpart for: processes, bytes on the wire, latency).
 pub fn print_summary(s: &Summary, n: usize) {
-    println!("== processes and transport ==");
+    crate::out!("== processes and transport ==");
     if s.observers.len() > 1 {
-        println!(
+        crate::out!(
             "observers: {} driving, {} as shadow fleets (below: the driving fleet's, but for the shadow frames)",
             s.observers[0],
             s.observers[1..].join(", ")
         );
     }
-    println!(
+    crate::out!(
         "slots {}  vehicles {} of {n} started{}{}",
         s.slots,
         s.started.len(),
@@ -209,25 +216,31 @@ pub fn print_summary(s: &Summary, n: usize) {
             format!(", lost {:?}", s.lost)
         }
     );
-    println!(
+    crate::out!(
         "containment (fleet state in every node's set, own position in its own set): {} checks, {} outside, {} undecided",
-        s.containment_checks, s.containment_outside, s.containment_undecided
+        s.containment_checks,
+        s.containment_outside,
+        s.containment_undecided
     );
-    println!(
+    crate::out!(
         "synchronization: {}/{} slots bit-identical, {} unreported desynchronizations, {} desync events",
-        s.synchronized_slots, s.slots, s.unreported_desync, s.events.desynchronized
+        s.synchronized_slots,
+        s.slots,
+        s.unreported_desync,
+        s.events.desynchronized
     );
     if !s.refused.is_empty() {
-        println!("refused (configuration not the world's): {:?}", s.refused);
+        crate::out!("refused (configuration not the world's): {:?}", s.refused);
     }
-    println!(
+    crate::out!(
         "control messages dropped (tag, sender, recipient or replay): {} by the world, {} by the vehicles",
-        s.control_rejected, s.vehicle_control_rejected
+        s.control_rejected,
+        s.vehicle_control_rejected
     );
     if s.late_reports > 0 {
-        println!("deadlines: {} late vehicle-slots", s.late_reports);
+        crate::out!("deadlines: {} late vehicle-slots", s.late_reports);
     }
-    println!(
+    crate::out!(
         "faults: {} skipped updates, {} fallbacks; frames: {} published, {} delivered, {} lost by the link, {} missing, {} rejected (tag), {} rejected (other)",
         s.events.faults,
         s.events.fallbacks,
@@ -240,14 +253,14 @@ pub fn print_summary(s: &Summary, n: usize) {
     );
     let slots = s.slots.max(1) as f64;
     if s.shadow_frames_published > 0 {
-        println!(
+        crate::out!(
             "shadow fleets: {} frames published, {} bytes ({:.0} per slot)",
             s.shadow_frames_published,
             s.shadow_frame_bytes_in,
             s.shadow_frame_bytes_in as f64 / slots
         );
     }
-    println!(
+    crate::out!(
         "bytes (payload): frames {} ({:.0} per slot, vehicle → vehicle), pings {}, world → vehicles {} ({:.0} per slot), vehicles → world {} (of which sets {}; {:.0} per slot without them)",
         s.frame_bytes_in,
         s.frame_bytes_in as f64 / slots,
@@ -258,17 +271,38 @@ pub fn print_summary(s: &Summary, n: usize) {
         s.set_json_bytes,
         s.report_bytes.saturating_sub(s.set_json_bytes) as f64 / slots
     );
-    println!(
+    crate::out!(
         "time: {:.2} s, slot latency mean {:.1} ms max {:.1} ms, node step mean {:.1} ms",
-        s.wall_s, s.mean_slot_ms, s.max_slot_ms, s.mean_step_ms
+        s.wall_s,
+        s.mean_slot_ms,
+        s.max_slot_ms,
+        s.mean_step_ms
     );
     for p in &s.processes {
-        println!(
+        crate::out!(
             "process {}: cpu {} ms, peak rss {} KiB",
             p.vehicle
                 .map_or("world".to_string(), |v| format!("vehicle {v}")),
             p.cpu_ms,
             p.max_rss_kib
         );
+    }
+}
+
+/// The exit status a run's summary and record call for
+/// ([`crate::exit`]): stopped by a signal, then a containment failure of
+/// any observer, then a vehicle lost for good, else success.
+pub fn exit_status(summary: &Summary, result: &scenarios::run::RunResult) -> crate::exit::Exit {
+    use crate::exit::Exit;
+    if let Some(s) = summary.stopped_by {
+        Exit::Signal(s)
+    } else if summary.containment_outside > 0
+        || result.variants.iter().any(|v| !v.failures.is_empty())
+    {
+        Exit::Containment
+    } else if !summary.lost_at_end.is_empty() {
+        Exit::Lost
+    } else {
+        Exit::Success
     }
 }

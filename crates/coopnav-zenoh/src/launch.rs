@@ -15,6 +15,7 @@
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
@@ -22,7 +23,7 @@ use crate::exit::Exit;
 use crate::options::{Resolved, RunOptions, parse_restart};
 use crate::pki::{self, Member, PrivateDir, TlsFiles};
 use crate::secrets::{self, CredentialArgs};
-use crate::transport;
+use crate::{stop, transport};
 
 /// An attacker `launch` can start next to the fleet ([`intruder_args`]); each
 /// holds a certificate of the fleet's authority, so that its links come up
@@ -317,31 +318,45 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
         "launch: world + {} vehicle processes on {endpoint} (QUIC with mutual TLS, mission {mission})",
         n - opts.skip.iter().filter(|&&i| i < n).count()
     );
+    let parent = std::process::id().to_string();
     let mut world = Command::new(&exe)
         .args(&world_args)
+        .env(stop::PARENT_ENV, &parent)
         .stdout(Stdio::piped())
         .spawn()?;
     let stdout = world
         .stdout
         .take()
         .ok_or_else(|| Error::Protocol("no stdout of the world".into()))?;
-    let mut lines = BufReader::new(stdout).lines();
+    let lines = line_channel(stdout);
     // The world prints `ready` once it listens and has subscribed.
-    let ready_by = Instant::now() + Duration::from_secs(60);
+    let ready_by = Instant::now() + READY_TIMEOUT;
     loop {
-        match lines.next() {
-            Some(Ok(l)) if l.trim() == "ready" => break,
-            Some(Ok(l)) => crate::out!("{l}"),
-            _ => {
-                kill(world);
-                return Err(Error::Protocol(
-                    "the world exited before it was ready".into(),
-                ));
-            }
+        if let Some(s) = stop::requested() {
+            signal(&world, s);
+            let status = world.wait()?;
+            crate::out!("launch: signal {s} before the world was ready (the world: {status})");
+            return Ok(Exit::Signal(s));
         }
-        if Instant::now() > ready_by {
-            kill(world);
-            return Err(Error::Timeout("the world did not get ready".into()));
+        match lines.recv_timeout(stop::POLL) {
+            Ok(l) if l.trim() == "ready" => break,
+            Ok(l) => crate::out!("{l}"),
+            Err(mpsc::RecvTimeoutError::Timeout) if Instant::now() < ready_by => {}
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                kill(world);
+                return Err(Error::Timeout(format!(
+                    "launch: {} s elapsed and the world has not printed `ready`",
+                    READY_TIMEOUT.as_secs()
+                )));
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                let status = world.wait()?;
+                crate::out!("launch: the world exited before it was ready ({status})");
+                return Ok(match Exit::of_code(status.code()) {
+                    Exit::Success => Exit::Failure,
+                    e => e,
+                });
+            }
         }
     }
     // The intruder first: it is `ready` once it is linked (and, unless it
@@ -355,6 +370,7 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
             .and_then(|args| {
                 Ok(Command::new(&exe)
                     .args(&args)
+                    .env(stop::PARENT_ENV, &parent)
                     .stdout(Stdio::piped())
                     .spawn()?)
             });
@@ -407,7 +423,11 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
         if join {
             args.push("--join".into());
         }
-        Command::new(&exe).args(&args).stdout(Stdio::null()).spawn()
+        Command::new(&exe)
+            .args(&args)
+            .env(stop::PARENT_ENV, &parent)
+            .stdout(Stdio::null())
+            .spawn()
     };
     // (vehicle, process, killed by `@kill`), in start order.
     let mut children: Vec<(usize, Child, bool)> = Vec::new();
@@ -423,7 +443,36 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
             }
         }
     }
-    for l in lines.map_while(std::result::Result::ok) {
+    // Relay the world's lines and act on its `@kill` and `@start`, until
+    // it exits; a signal is forwarded to the world (which ends the run and
+    // tells the vehicles) and to the intruder.
+    let mut stopping: Option<(i32, Instant)> = None;
+    loop {
+        if stopping.is_none()
+            && let Some(s) = stop::requested()
+        {
+            crate::out!("launch: signal {s}: stopping the world, which ends the run");
+            signal(&world, s);
+            for c in &extras {
+                signal(c, s);
+            }
+            stopping = Some((s, Instant::now()));
+        }
+        if let Some((s, since)) = stopping
+            && since.elapsed() > WORLD_STOP_TIMEOUT
+        {
+            crate::out!(
+                "launch: the world has not ended {} s after signal {s}: killing it",
+                WORLD_STOP_TIMEOUT.as_secs()
+            );
+            // SIGKILL; an exited world is fine.
+            let _ = world.kill();
+        }
+        let l = match lines.recv_timeout(stop::POLL) {
+            Ok(l) => l,
+            Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        };
         let control = |p: &str| {
             l.strip_prefix(p)
                 .and_then(|v| v.trim().parse::<usize>().ok())
@@ -437,6 +486,9 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
             }
             crate::out!("launch: vehicle {v} killed (SIGKILL)");
         } else if let Some(v) = control("@start ") {
+            if stopping.is_some() {
+                continue;
+            }
             match vehicle(v, true) {
                 Ok(c) => {
                     crate::out!("launch: vehicle {v} restarted (pid {})", c.id());
@@ -452,27 +504,93 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
     for c in extras {
         kill(c);
     }
-    // Vehicles exit when the world ends the run; give them a moment.
-    let deadline = Instant::now() + Duration::from_secs(5);
-    for (i, mut c, killed) in children {
-        loop {
+    reap(children);
+    drop(dir);
+    Ok(match stopping {
+        Some((s, _)) => Exit::Signal(s),
+        None => Exit::of_code(status.code()),
+    })
+}
+
+/// How long `launch` waits for the world's `ready`.
+pub const READY_TIMEOUT: Duration = Duration::from_secs(60);
+/// How long `launch` waits for the world to end after forwarding a signal.
+pub const WORLD_STOP_TIMEOUT: Duration = Duration::from_secs(30);
+/// How long the vehicles have to exit once the world has ended, before
+/// `launch` sends them SIGTERM, and as long again before SIGKILL.
+pub const VEHICLE_EXIT_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// The world's lines, as a thread reads them (the channel closes when the
+/// world's standard output does).
+fn line_channel(out: impl std::io::Read + Send + 'static) -> mpsc::Receiver<String> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for l in BufReader::new(out)
+            .lines()
+            .map_while(std::result::Result::ok)
+        {
+            if tx.send(l).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+/// Sends signal `s` (SIGINT or SIGTERM) to `c`; a child that has exited
+/// already is fine.
+fn signal(c: &Child, s: i32) {
+    use rustix::process::{Pid, Signal, kill_process};
+    let sig = if s == signal_hook::consts::SIGINT {
+        Signal::INT
+    } else {
+        Signal::TERM
+    };
+    let _ = kill_process(Pid::from_child(c), sig);
+}
+
+/// Waits for the vehicles to exit after the world ended the run: SIGTERM
+/// after [`VEHICLE_EXIT_TIMEOUT`], SIGKILL after as long again. Reports a
+/// vehicle that failed (but not one `@kill` killed).
+fn reap(children: Vec<(usize, Child, bool)>) {
+    let started = Instant::now();
+    let mut termed = false;
+    let mut left = children;
+    while !left.is_empty() {
+        let mut still = Vec::new();
+        for (i, mut c, killed) in left {
             match c.try_wait() {
                 Ok(Some(s)) => {
                     if !s.success() && !killed {
                         crate::out!("launch: vehicle {i} exited with {s}");
                     }
-                    break;
                 }
-                Ok(None) if Instant::now() < deadline => {
-                    std::thread::sleep(Duration::from_millis(50));
-                }
-                _ => {
-                    kill(c);
-                    break;
-                }
+                Ok(None) => still.push((i, c, killed)),
+                Err(_) => kill(c),
             }
         }
+        left = still;
+        if left.is_empty() {
+            break;
+        }
+        let waited = started.elapsed();
+        if waited > 2 * VEHICLE_EXIT_TIMEOUT {
+            for (i, c, _) in left {
+                crate::out!("launch: vehicle {i} did not exit after SIGTERM: SIGKILL");
+                kill(c);
+            }
+            break;
+        }
+        if waited > VEHICLE_EXIT_TIMEOUT && !termed {
+            termed = true;
+            for (i, c, _) in &left {
+                crate::out!(
+                    "launch: vehicle {i} still runs {} s after the world ended: SIGTERM",
+                    VEHICLE_EXIT_TIMEOUT.as_secs()
+                );
+                signal(c, signal_hook::consts::SIGTERM);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
     }
-    drop(dir);
-    Ok(Exit::of_code(status.code()))
 }

@@ -46,6 +46,7 @@ pub mod out;
 pub mod pki;
 pub mod procstat;
 pub mod secrets;
+pub mod stop;
 pub mod tools;
 pub mod transport;
 pub mod vehicle;

@@ -209,6 +209,13 @@ fn main() -> ExitCode {
             return Exit::Invalid.into();
         }
     };
+    // SIGINT and SIGTERM end the long-running roles cleanly (`stop`).
+    if matches!(cmd.as_str(), "launch" | "world" | "vehicle" | "intrude")
+        && let Err(e) = coopnav_zenoh::stop::install()
+    {
+        out::err_line(&format!("coopnav-zenoh {cmd}: {e}"));
+        return Exit::of_error(&e).into();
+    }
     let result = match cmd.as_str() {
         "launch" => do_launch(args),
         "world" => world(args),

@@ -71,7 +71,11 @@ impl FrameInbox {
     /// `until` for the first.
     fn take_frames(&mut self, until: Option<Instant>) -> Result<()> {
         if let Some(until) = until {
-            let wait = until.saturating_duration_since(Instant::now());
+            crate::stop::check()?;
+            // In steps, so that a signal is seen within one.
+            let wait = until
+                .saturating_duration_since(Instant::now())
+                .min(crate::stop::POLL);
             match self.rx.recv_timeout(wait) {
                 Ok(f) => self.keep(f),
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
@@ -139,10 +143,10 @@ impl FrameInbox {
                 }
                 if Instant::now() >= deadline {
                     crate::err!(
-                        "vehicle {}: slot {k}: the frame of vehicle {} did not arrive within {:?}",
+                        "vehicle {}: slot {k}: --frame-timeout {:?} elapsed: the frame of vehicle {} did not arrive",
                         self.vehicle,
-                        v.sender,
-                        frame_timeout
+                        frame_timeout,
+                        v.sender
                     );
                     break;
                 }

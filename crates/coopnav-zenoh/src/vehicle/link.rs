@@ -19,6 +19,9 @@ use crate::transport::{self, Received};
 use crate::wire::{SlotTick, ToVehicle, ToWorld, VehicleReport};
 use crate::{acl, keys, procstat};
 
+/// How long a vehicle waits for its session to close when it leaves.
+pub(crate) const CLOSE_TIMEOUT: Duration = Duration::from_secs(1);
+
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
@@ -223,17 +226,34 @@ impl ZenohVehicleLink {
         })
     }
 
-    /// Stops pinging and closes the session.
+    /// Stops pinging and closes the session, waiting at most
+    /// [`CLOSE_TIMEOUT`]: when a peer (the world, a vehicle) has left just
+    /// before, zenoh 1.10.2's close waits for the reconnection attempt to
+    /// it to time out (10 s; seen on 127.0.0.1 in about one run of two).
     ///
     /// # Errors
-    /// [`Error::Zenoh`].
+    /// [`Error::Zenoh`] for a close that fails (not one that times out:
+    /// the process is leaving anyway).
     pub fn close(mut self) -> Result<()> {
         self.stop.store(true, Ordering::Relaxed);
         if let Some(p) = self.pinger.take() {
             // A panicked pinger only means no more pings.
             let _ = p.join();
         }
-        self.session.close().wait().map_err(Error::zenoh)
+        // Closed on a thread of its own, so that a close stuck behind a
+        // reconnection attempt holds up nothing.
+        let session = self.session.clone();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            // The receiver may have given up: then nobody needs the result.
+            let _ = tx.send(session.close().wait());
+        });
+        match rx.recv_timeout(CLOSE_TIMEOUT) {
+            Ok(closed) => closed.map_err(Error::zenoh),
+            // A peer left first: the process leaves anyway, its links
+            // close with it.
+            Err(_) => Ok(()),
+        }
     }
 
     /// The next message from the world that verifies. Until the first one,
@@ -245,8 +265,11 @@ impl ZenohVehicleLink {
     /// configuration; a timeout; a transport failure.
     fn next_message(&mut self) -> Result<ToVehicle> {
         let started = Instant::now();
+        let mut hello_at: Option<Instant> = None;
         loop {
-            if !self.greeted {
+            crate::stop::check()?;
+            let hello_due = hello_at.is_none_or(|t| t.elapsed() >= Duration::from_millis(200));
+            if !self.greeted && hello_due {
                 let hello = ToWorld::Hello {
                     vehicle: self.vehicle,
                     fingerprints: self.fingerprints.clone(),
@@ -254,13 +277,10 @@ impl ZenohVehicleLink {
                     heard: self.heard_now(),
                 };
                 self.send(&hello)?;
+                hello_at = Some(Instant::now());
             }
-            let wait = if self.greeted {
-                self.opts.idle_timeout
-            } else {
-                Duration::from_millis(200)
-            };
-            match self.rx.recv_timeout(wait) {
+            // In steps, so that a signal is seen within one.
+            match self.rx.recv_timeout(crate::stop::POLL) {
                 Ok(sample) => {
                     let Some(body) = self
                         .opener
@@ -295,8 +315,14 @@ impl ZenohVehicleLink {
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if started.elapsed() >= self.opts.idle_timeout {
                         return Err(Error::Timeout(format!(
-                            "vehicle {}: nothing from the world for {:?}",
-                            self.vehicle, self.opts.idle_timeout
+                            "--idle-timeout {} s elapsed: vehicle {} heard nothing from the world{}",
+                            self.opts.idle_timeout.as_secs_f64(),
+                            self.vehicle,
+                            if self.greeted {
+                                ""
+                            } else {
+                                " (is it up, with the same --fleet-id, authority, fleet key and --mission?)"
+                            }
                         )));
                     }
                 }

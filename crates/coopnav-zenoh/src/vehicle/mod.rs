@@ -313,12 +313,19 @@ pub fn run_vehicle(
             None => return link.close().map(|()| 0),
         }
     }
-    let slots = drive(&mut nodes, &mut link)?;
+    let driven = drive(&mut nodes, &mut link);
+    // After the last slot, or stopped by a signal: the world learns that
+    // this process leaves (it counts it lost at once, not at a deadline).
+    let slots = match &driven {
+        Ok(slots) => *slots,
+        Err(Error::Stopped(_)) => 0,
+        Err(_) => return driven,
+    };
     link.bye(slots)?;
     // Give the last message time to leave before the session closes.
     std::thread::sleep(Duration::from_millis(100));
     link.close()?;
-    Ok(slots)
+    driven
 }
 
 #[cfg(test)]

@@ -19,11 +19,23 @@ use crate::wire::{ToVehicle, ToWorld};
 impl World {
     /// Handles one incoming sample, waiting at most until `deadline`.
     /// Returns `false` on timeout.
+    ///
+    /// # Errors
+    /// [`Error::Stopped`] once a signal asks the world to stop (not while it
+    /// is ending the run), a closed subscriber.
     pub(super) fn pump(&mut self, deadline: Instant) -> Result<bool> {
-        let wait = deadline.saturating_duration_since(Instant::now());
+        if !self.ending {
+            crate::stop::check()?;
+        }
+        // In steps, so that a signal is seen within one.
+        let wait = deadline
+            .saturating_duration_since(Instant::now())
+            .min(crate::stop::POLL);
         let sample = match self.rx.recv_timeout(wait) {
             Ok(s) => s,
-            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => return Ok(false),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                return Ok(Instant::now() < deadline);
+            }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(Error::Zenoh("subscriber closed".into()));
             }
@@ -112,6 +124,21 @@ impl World {
                     } else if let Some(shadow) = self.shadow_reports.get_mut(fleet - 1) {
                         shadow.insert(rep.vehicle, *rep);
                     }
+                }
+            }
+            Ok(ToWorld::Bye { vehicle, .. }) if vehicle == from && !self.ending => {
+                // A vehicle that stopped (a signal) before the run ended:
+                // lost from now on, without waiting for its deadline.
+                if self.k == 0 {
+                    self.incarnation[vehicle] = 0;
+                    self.say(&format!("vehicle {vehicle} left before slot 1"));
+                } else if self.live[vehicle] {
+                    self.live[vehicle] = false;
+                    self.summary.lost.push(vehicle);
+                    self.say(&format!(
+                        "slot {}: vehicle {vehicle} stopped: lost, it holds its last input",
+                        self.k
+                    ));
                 }
             }
             Ok(ToWorld::Bye {
@@ -217,8 +244,10 @@ impl World {
     /// (with `answer`, only for their [`ToWorld::Answered`]). Vehicles that
     /// miss it are late (real time) or declared lost (lock-step).
     pub(super) fn collect(&mut self, who: &[usize], answer: bool, deadline: Instant) -> Result<()> {
+        // A vehicle that left or restarted meanwhile (no longer live) is
+        // waited for no more.
         let has = |w: &World, i: &usize| {
-            w.reports.contains_key(i) || (answer && w.answered.contains_key(i))
+            w.reports.contains_key(i) || (answer && w.answered.contains_key(i)) || !w.live[*i]
         };
         while !who.iter().all(|i| has(self, i)) {
             if !self.pump(deadline)? {

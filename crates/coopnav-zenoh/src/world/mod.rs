@@ -176,6 +176,8 @@ pub struct World {
     query_s: f64,
     /// Real time: the sets of every slot, checked after the run.
     deferred: Vec<Deferred>,
+    /// The run is ending: no more slots, a signal no longer interrupts.
+    ending: bool,
 }
 
 /// A slot's sets (JSON, per fleet and by vehicle) and truth, to be checked
@@ -277,6 +279,7 @@ impl World {
             step_count: 0,
             query_s: 0.0,
             deferred: Vec::new(),
+            ending: false,
             setup,
         })
     }
@@ -652,24 +655,14 @@ impl World {
         })
     }
 
-    /// Runs the handshake, every slot and the shutdown; writes the log, the
-    /// summary and the [`RunResult`] if asked, and prints the summary of
-    /// `scenarios run` followed by the transport's.
-    ///
-    /// # Errors
-    /// A Zenoh or file failure.
-    pub fn run(mut self) -> Result<(Summary, RunResult)> {
+    /// The handshake, the priors and every slot, each slot's record to
+    /// `log`.
+    fn run_slots(&mut self, log: &mut Option<std::io::BufWriter<std::fs::File>>) -> Result<()> {
         self.handshake()?;
         self.check_priors()?;
-        let mut log = match &self.opts.log {
-            Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
-            None => None,
-        };
-        let started = Instant::now();
-        let cpu0 = procstat::cpu_ms();
         for _ in 0..self.steps() {
             let record = self.step()?;
-            if let Some(log) = &mut log {
+            if let Some(log) = log {
                 serde_json::to_writer(&mut *log, &record)
                     .map_err(|e| Error::Io(std::io::Error::other(e)))?;
                 log.write_all(b"\n")?;
@@ -677,6 +670,57 @@ impl World {
             if !self.live.iter().any(|&l| l) {
                 self.say("no vehicle left: stopping");
                 break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Tells every vehicle that said hello (and every one still live) that
+    /// the run is over; best effort, since the world is ending anyway.
+    fn end_all(&mut self) {
+        for i in 0..self.n() {
+            if (self.incarnation[i] != 0 || self.live[i])
+                && let Err(e) = self.send(i, &ToVehicle::End)
+            {
+                crate::err!("world: the end message to vehicle {i}: {e}");
+            }
+        }
+    }
+
+    /// Runs the handshake, every slot and the shutdown; writes the log, the
+    /// summary and the [`RunResult`] if asked, and prints the summary of
+    /// `scenarios run` followed by the transport's.
+    ///
+    /// # Errors
+    /// A Zenoh or file failure.
+    /// A signal (SIGINT, SIGTERM) ends the run after the current slot's
+    /// wait: the world sends its end message, checks and writes what it has,
+    /// and the summary says which signal stopped it.
+    ///
+    /// # Errors
+    /// A Zenoh or file failure (every vehicle that said hello is still told
+    /// that the run is over).
+    pub fn run(mut self) -> Result<(Summary, RunResult)> {
+        let mut log = match &self.opts.log {
+            Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
+            None => None,
+        };
+        let started = Instant::now();
+        let cpu0 = procstat::cpu_ms();
+        let slots = self.run_slots(&mut log);
+        self.ending = true;
+        match slots {
+            Ok(()) => {}
+            Err(Error::Stopped(s)) => {
+                self.summary.stopped_by = Some(s);
+                self.say(&format!(
+                    "stopped by signal {s} after slot {}: ending the run",
+                    self.summary.slots
+                ));
+            }
+            Err(e) => {
+                self.end_all();
+                return Err(e);
             }
         }
         self.summary.wall_s = started.elapsed().as_secs_f64();
@@ -695,11 +739,8 @@ impl World {
         if let Some(mut log) = log {
             log.flush()?;
         }
-        // Shut down: every vehicle that started is told, the live ones say bye.
-        let started_vehicles = self.summary.started.clone();
-        for &i in &started_vehicles {
-            self.send(i, &ToVehicle::End)?;
-        }
+        // Shut down: every vehicle that said hello is told, the live ones say bye.
+        self.end_all();
         let deadline = Instant::now() + Duration::from_secs(3);
         let alive = self.live.iter().filter(|&&l| l).count();
         while self.summary.processes.len() < alive && self.pump(deadline)? {}

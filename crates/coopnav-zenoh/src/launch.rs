@@ -408,6 +408,8 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
         args.extend(creds.to_args());
         args.extend(["--listen".to_string(), vehicle_endpoints[i].clone()]);
         args.extend(["--connect".to_string(), endpoint.clone()]);
+        let state = dir.path().join(format!("vehicle-{i}.state.json"));
+        args.extend(["--state-file".to_string(), state.display().to_string()]);
         // One side of each vehicle pair connects (the higher id): links
         // opened from both ends would be deduplicated by closing one, and
         // a closed link is reconnected, so both ends would keep churning.

@@ -21,7 +21,8 @@ use std::process::ExitCode;
 use coopnav_zenoh::exit::Exit;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
 use coopnav_zenoh::options::parse_restart;
-use coopnav_zenoh::pki::Member;
+use coopnav_zenoh::pki::{Member, TlsIdentity, common_name};
+use coopnav_zenoh::vehicle::{StateFile, VehicleState};
 use coopnav_zenoh::{
     Args, Error, Result, VehicleOptions, World, WorldOptions, out, run_vehicle, secrets, tools,
 };
@@ -88,6 +89,27 @@ fn world(mut a: Args) -> Result<Exit> {
     Ok(coopnav_zenoh::world::exit_status(&summary, &result))
 }
 
+/// The state file of vehicle `id` of fleet `fleet`: `--state-file PATH`,
+/// `none` for none, by default `$XDG_STATE_HOME/coopnav/` (else
+/// `$HOME/.local/state/coopnav/`) `fleet-F-vehicle-I.json`.
+fn state_path(a: &mut Args, fleet: u64, id: usize) -> Result<Option<PathBuf>> {
+    match a.get::<String>("--state-file")? {
+        Some(p) if p == "none" => Ok(None),
+        Some(p) => Ok(Some(PathBuf::from(p))),
+        None => {
+            let base = std::env::var_os("XDG_STATE_HOME")
+                .map(PathBuf::from)
+                .or_else(|| {
+                    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state"))
+                });
+            Ok(base.map(|b| {
+                b.join("coopnav")
+                    .join(format!("fleet-{fleet}-vehicle-{id}.json"))
+            }))
+        }
+    }
+}
+
 fn vehicle(mut a: Args) -> Result<Exit> {
     let id: usize = a
         .get("--id")?
@@ -100,16 +122,52 @@ fn vehicle(mut a: Args) -> Result<Exit> {
     // Checked before anything else: a bad id or configuration fails at once.
     let resolved = run.resolve()?;
     resolved.check_vehicle("--id", id)?;
-    let security = a.security(run.fleet_id, Member::Vehicle(id))?;
+    let files = a.tls_files()?.ok_or_else(|| {
+        Error::Args("every link is TLS: give --tls-ca FILE --tls-cert FILE --tls-key FILE".into())
+    })?;
+    let tls = TlsIdentity::load(&files, &common_name(run.fleet_id, Member::Vehicle(id)))?;
+    // The mission and the key file: the command line's, else the state
+    // file's (a restart by hand needs neither again).
+    let state_path = state_path(&mut a, run.fleet_id, id)?;
+    let saved = match &state_path {
+        Some(p) => VehicleState::load(p)?,
+        None => None,
+    };
+    let mut creds = a.credential_args()?;
+    if let Some(s) = saved
+        .as_ref()
+        .filter(|s| s.vehicle == id && s.fleet_id == run.fleet_id)
+    {
+        if creds.mission.is_none() {
+            creds.mission = Some(s.mission.clone());
+        }
+        if creds.key_file.is_none() {
+            creds.key_file.clone_from(&s.key_file);
+        }
+    }
+    let credentials = creds.load()?;
+    let state = match (state_path, &creds.mission) {
+        (Some(path), Some(mission)) => Some(StateFile {
+            path,
+            mission: mission.clone(),
+            key_file: creds
+                .key_file
+                .as_ref()
+                .map(|k| std::fs::canonicalize(k).unwrap_or_else(|_| k.clone())),
+        }),
+        _ => None,
+    };
     let opts = VehicleOptions {
         listen: a.all("--listen"),
         connect,
         idle_timeout: a.seconds("--idle-timeout", 120.0)?,
         frame_timeout: a.seconds("--frame-timeout", 10.0)?,
         launch: None,
-        tls: security.tls,
-        credentials: security.credentials,
+        tls,
+        credentials,
+        state,
     };
+    // Kept for old scripts: a vehicle joins a running fleet by itself.
     let join = a.flag("--join");
     a.finish()?;
     if join && !resolved.loss_tolerant() {
@@ -130,7 +188,7 @@ fn vehicle(mut a: Args) -> Result<Exit> {
     let configs = (0..resolved.n_fleets())
         .map(|f| resolved.fleet_config(f))
         .collect();
-    let slots = run_vehicle(id, configs, opts, join)?;
+    let slots = run_vehicle(id, configs, opts)?;
     coopnav_zenoh::err!("vehicle {id}: {slots} slots, done");
     Ok(Exit::Success)
 }

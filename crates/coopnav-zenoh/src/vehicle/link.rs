@@ -46,6 +46,10 @@ pub struct ZenohVehicleLink {
     ping_opener: Arc<Mutex<Opener>>,
     /// Whether a message on the sense key that does not verify was reported.
     warned: bool,
+    /// The first slot, received while waiting to start.
+    pending: Option<crate::wire::SlotMsg>,
+    /// Whether writing the state file failed (reported once).
+    state_failed: bool,
     /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
 }
@@ -184,6 +188,8 @@ impl ZenohVehicleLink {
             opener: Opener::new(auth, me),
             ping_opener,
             warned: false,
+            pending: None,
+            state_failed: false,
             bytes_out: 0,
         })
     }
@@ -333,22 +339,63 @@ impl ZenohVehicleLink {
         }
     }
 
-    /// For a restarted vehicle: waits for the world's join prior (`None` if
-    /// the run ended first).
+    /// Waits for the world to take this process in: slot 1 of a fleet
+    /// starting ([`Start::Fresh`]), a join prior of a planned restart or of
+    /// a process that came back (or started late) by itself, or the end of
+    /// the run. A slot of a fleet already running (sent to this vehicle's
+    /// predecessor) is skipped, and the hellos go on, until the world takes
+    /// this process in.
     ///
     /// # Errors
-    /// A transport failure, a timeout, a refusal, or a slot before the prior.
-    pub fn wait_join(&mut self) -> Result<Option<JoinPrior>> {
-        match self.next_message()? {
-            ToVehicle::Join(p) => Ok(Some(p)),
-            ToVehicle::End => Ok(None),
-            ToVehicle::Slot(t) => Err(Error::Protocol(format!(
-                "vehicle {}: slot {} before the join prior",
-                self.vehicle, t.k
-            ))),
-            ToVehicle::Refused { .. } => Err(Error::Protocol("refused".into())),
+    /// A transport failure, a timeout, a refusal or a declined join
+    /// ([`Error::Refused`]), [`Error::Stopped`].
+    pub fn wait_start(&mut self) -> Result<Start> {
+        let mut told = false;
+        loop {
+            match self.next_message()? {
+                ToVehicle::Slot(t) if t.k == 1 => {
+                    self.pending = Some(t);
+                    return Ok(Start::Fresh);
+                }
+                ToVehicle::Slot(t) => {
+                    if !told {
+                        told = true;
+                        crate::err!(
+                            "vehicle {}: slot {} of a fleet already running: waiting for the world to take this process in",
+                            self.vehicle,
+                            t.k
+                        );
+                    }
+                    self.greeted = false;
+                }
+                ToVehicle::Join(p) => return Ok(Start::Join(p)),
+                ToVehicle::Rejoin(p) => return Ok(Start::Rejoin(p)),
+                ToVehicle::End => return Ok(Start::End),
+                ToVehicle::Declined { reason } => {
+                    return Err(Error::Refused(format!(
+                        "the world cannot take vehicle {} into the run: {reason}",
+                        self.vehicle
+                    )));
+                }
+                ToVehicle::Refused { .. } => self.greeted = false,
+            }
         }
     }
+}
+
+/// How a vehicle process enters the run ([`ZenohVehicleLink::wait_start`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// With the fleet, at slot 1.
+    Fresh,
+    /// Into the running fleet, with the prior of a planned restart (used as
+    /// it is, as the in-process harness does).
+    Join(JoinPrior),
+    /// Into the running fleet, with the prior the world drew for a process
+    /// that came back without a plan (the state file may tighten it).
+    Rejoin(JoinPrior),
+    /// The run ended first.
+    End,
 }
 
 /// `[0x…, 0x…]`.
@@ -360,7 +407,11 @@ fn hex_list(v: &[u64]) -> String {
 impl SlotSource for ZenohVehicleLink {
     fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
         loop {
-            match self.next_message()? {
+            let next = match self.pending.take() {
+                Some(first) => ToVehicle::Slot(first),
+                None => self.next_message()?,
+            };
+            match next {
                 ToVehicle::Slot(msg) => {
                     let k = msg.k;
                     let timeout = self.opts.frame_timeout;
@@ -390,10 +441,10 @@ impl SlotSource for ZenohVehicleLink {
                     return Ok(Some(ticks));
                 }
                 ToVehicle::End => return Ok(None),
-                ToVehicle::Join(_) => {
+                ToVehicle::Join(_) | ToVehicle::Rejoin(_) => {
                     crate::err!("vehicle {}: ignored a join prior mid-run", self.vehicle);
                 }
-                ToVehicle::Refused { .. } => {}
+                ToVehicle::Refused { .. } | ToVehicle::Declined { .. } => {}
             }
         }
     }
@@ -426,5 +477,24 @@ impl SlotSink for ZenohVehicleLink {
     fn report(&mut self, mut report: VehicleReport) -> Result<()> {
         report.heard = self.heard_now();
         self.send(&ToWorld::Report(Box::new(report)))
+    }
+    fn settled(&mut self, node: &coopnav::Node, input: [f64; 2]) -> Result<()> {
+        let Some(file) = &self.opts.state else {
+            return Ok(());
+        };
+        let state = file.state_of(node, &self.fingerprints, input);
+        // A state that cannot be written costs a later restart its
+        // tightening, not this run: said once, and the run goes on.
+        if let Err(e) = state.save(&file.path)
+            && !self.state_failed
+        {
+            self.state_failed = true;
+            crate::err!(
+                "vehicle {}: the state file {} cannot be written: {e}",
+                self.vehicle,
+                file.path.display()
+            );
+        }
+        Ok(())
     }
 }

@@ -41,7 +41,7 @@
 use std::time::{Duration, Instant};
 
 use coopnav::auth::Credentials;
-use coopnav::{FleetConfig, Node, SlotInput};
+use coopnav::{FleetConfig, JoinPrior, Node, SlotInput};
 
 use crate::error::{Error, Result};
 use crate::pki::TlsIdentity;
@@ -49,7 +49,9 @@ use crate::wire::{EventCounts, FaultNote, SlotTick, VehicleReport};
 
 mod inbox;
 mod link;
-pub use link::ZenohVehicleLink;
+mod state;
+pub use link::{Start, ZenohVehicleLink};
+pub use state::{STATE_FORMAT, StateFile, VehicleState};
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
 /// slot, and the frames delivered in it.
@@ -81,6 +83,16 @@ pub trait SlotSink {
     /// # Errors
     /// A transport failure.
     fn report(&mut self, report: VehicleReport) -> Result<()>;
+    /// The driving node has settled its slot, whose input `input` the
+    /// vehicle applies: what a restart needs may be kept (nothing by
+    /// default).
+    ///
+    /// # Errors
+    /// A failure the run must not go on with.
+    fn settled(&mut self, node: &Node, input: [f64; 2]) -> Result<()> {
+        let _ = (node, input);
+        Ok(())
+    }
 }
 
 /// A slot the node has answered ([`Node::respond`]) but not yet settled.
@@ -229,6 +241,9 @@ pub fn drive<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Resu
             report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
             reports.push(report);
         }
+        if let (Some(node), Some(report)) = (nodes.first(), reports.first()) {
+            link.settled(node, report.input)?;
+        }
         // The driving fleet's report last.
         reports.rotate_left(1);
         for report in reports {
@@ -257,6 +272,8 @@ pub struct VehicleOptions {
     pub tls: TlsIdentity,
     /// The fleet key and the mission (frames and control messages).
     pub credentials: Credentials,
+    /// Where the vehicle keeps what a restart needs (none: nothing kept).
+    pub state: Option<StateFile>,
 }
 
 /// This process's incarnation id: its process id mixed with the clock, never
@@ -279,38 +296,92 @@ pub fn fingerprints(configs: &[FleetConfig]) -> Vec<u64> {
         .collect()
 }
 
+/// The saved state of `opts.state` if it may seed this vehicle (same fleet,
+/// vehicle, mission and configuration); says why not otherwise.
+fn saved_state(id: usize, configs: &[FleetConfig], opts: &VehicleOptions) -> Option<VehicleState> {
+    let file = opts.state.as_ref()?;
+    let fleet = configs.first()?.fleet_id;
+    match VehicleState::load(&file.path) {
+        Ok(Some(s)) => match s.mismatch(fleet, id, &file.mission, &fingerprints(configs)) {
+            None => Some(s),
+            Some(why) => {
+                crate::err!(
+                    "vehicle {id}: state file {} not used: {why}",
+                    file.path.display()
+                );
+                None
+            }
+        },
+        Ok(None) => None,
+        Err(e) => {
+            crate::err!("vehicle {id}: {e}: not used");
+            None
+        }
+    }
+}
+
 /// Runs vehicle `id` with one node per observer fleet of `configs` (`[0]`
-/// the driving one, then the shadows), until the world ends the run. With
-/// `join`, the vehicle restarts into a running fleet: it waits for the
-/// world's [`ToVehicle::Join`] prior and builds its nodes with
-/// [`Node::join`] (loss-tolerant mode only). Returns the number of slots
-/// run.
+/// the driving one, then the shadows), until the world ends the run.
+///
+/// The process starts with the fleet at slot 1, or joins it later by
+/// itself: a process restarted after a crash, or started late, is taken in
+/// by the world when it says hello, with a join prior (loss-tolerant mode
+/// only: [`Node::join`]); an unplanned one is tightened by the state file's
+/// boxes ([`VehicleState::refine`]). Writes the state file after every slot.
+/// Returns the number of slots run.
 ///
 /// # Errors
-/// An invalid configuration or id, a transport failure, a timeout, or a node
-/// error.
-pub fn run_vehicle(
-    id: usize,
-    configs: Vec<FleetConfig>,
-    opts: VehicleOptions,
-    join: bool,
-) -> Result<u64> {
+/// An invalid configuration or id, a transport failure, a timeout, a
+/// refusal ([`Error::Refused`]), a node error, or [`Error::Stopped`] after a
+/// clean leave on a signal.
+pub fn run_vehicle(id: usize, configs: Vec<FleetConfig>, opts: VehicleOptions) -> Result<u64> {
     // Checked before connecting: a bad id or configuration fails at once.
     let credentials = opts.credentials.clone();
     let mut nodes = configs
         .iter()
         .map(|c| Node::new(id, c.clone(), &credentials))
         .collect::<std::result::Result<Vec<_>, _>>()?;
+    let saved = saved_state(id, &configs, &opts);
     let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
-    if join {
-        match link.wait_join()? {
-            Some(prior) => {
-                nodes = configs
-                    .into_iter()
-                    .map(|c| Node::join(id, c, &credentials, &prior))
-                    .collect::<std::result::Result<Vec<_>, _>>()?;
+    let start = match link.wait_start() {
+        Ok(s) => s,
+        Err(e) => {
+            if matches!(e, Error::Stopped(_)) {
+                link.bye(0)?;
             }
-            None => return link.close().map(|()| 0),
+            link.close()?;
+            return Err(e);
+        }
+    };
+    let join = |prior: &JoinPrior| {
+        configs
+            .iter()
+            .map(|c| Node::join(id, c.clone(), &credentials, prior))
+            .collect::<std::result::Result<Vec<_>, _>>()
+    };
+    match start {
+        Start::Fresh => {}
+        Start::Join(prior) => nodes = join(&prior)?,
+        Start::Rejoin(prior) => {
+            let refined = saved
+                .as_ref()
+                .zip(configs.first())
+                .and_then(|(s, c)| s.refine(&prior, c));
+            match &refined {
+                Some(_) => crate::err!(
+                    "vehicle {id}: rejoins at slot {} with the world's prior tightened by its state file",
+                    prior.k + 1
+                ),
+                None => crate::err!(
+                    "vehicle {id}: rejoins at slot {} with the world's prior",
+                    prior.k + 1
+                ),
+            }
+            nodes = join(refined.as_ref().unwrap_or(&prior))?;
+        }
+        Start::End => {
+            link.close()?;
+            return Ok(0);
         }
     }
     let driven = drive(&mut nodes, &mut link);

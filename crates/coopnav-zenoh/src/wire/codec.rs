@@ -288,8 +288,18 @@ impl ToVehicle {
                 w.u64s(fingerprints);
                 w.0
             }
-            ToVehicle::Join(p) => {
-                let mut w = W::new(TAG_JOIN);
+            ToVehicle::Declined { reason } => {
+                let mut w = W::new(TAG_DECLINED);
+                w.bytes(reason.as_bytes());
+                w.0
+            }
+            ToVehicle::Join(p) | ToVehicle::Rejoin(p) => {
+                let tag = if matches!(self, ToVehicle::Join(_)) {
+                    TAG_JOIN
+                } else {
+                    TAG_REJOIN
+                };
+                let mut w = W::new(tag);
                 w.u64(p.k);
                 w.len(p.boxes.len());
                 for (c, r) in &p.boxes {
@@ -331,18 +341,26 @@ impl ToVehicle {
             TAG_REFUSED => ToVehicle::Refused {
                 fingerprints: r.u64s()?,
             },
-            TAG_JOIN => {
+            TAG_DECLINED => ToVehicle::Declined {
+                reason: String::from_utf8_lossy(&r.bytes()?).into_owned(),
+            },
+            TAG_JOIN | TAG_REJOIN => {
                 let k = r.u64()?;
                 let nb = r.len(24)?;
                 let boxes = (0..nb)
                     .map(|_| Ok(([r.f64()?, r.f64()?], r.f64()?)))
                     .collect::<Result<_>>()?;
                 let own_input = [r.f64()?, r.f64()?];
-                ToVehicle::Join(JoinPrior {
+                let prior = JoinPrior {
                     k,
                     boxes,
                     own_input,
-                })
+                };
+                if tag == TAG_JOIN {
+                    ToVehicle::Join(prior)
+                } else {
+                    ToVehicle::Rejoin(prior)
+                }
             }
             TAG_SLOT => {
                 let k = r.u64()?;

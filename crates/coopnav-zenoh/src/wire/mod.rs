@@ -28,6 +28,8 @@ const TAG_JOIN: u8 = 6;
 const TAG_HEARD: u8 = 7;
 const TAG_ANSWERED: u8 = 8;
 const TAG_REFUSED: u8 = 9;
+const TAG_REJOIN: u8 = 10;
+const TAG_DECLINED: u8 = 11;
 
 /// One slot's tick for a vehicle: what a [`crate::SlotSource`] yields, and
 /// what the node is stepped with.
@@ -111,6 +113,18 @@ pub enum ToVehicle {
     /// Join the running fleet with this prior ([`coopnav::Node::join`]): the
     /// first message a restarted vehicle gets.
     Join(JoinPrior),
+    /// Join the running fleet with this prior, which the world drew for a
+    /// vehicle that came back (or started late) without a plan: the vehicle
+    /// may tighten it with what its state file proves
+    /// ([`crate::vehicle::VehicleState::refine`]) before [`coopnav::Node::join`].
+    Rejoin(JoinPrior),
+    /// The world cannot take the vehicle (back) into the run, and says why
+    /// (the paper mode, a vehicle outside the operating area). The vehicle
+    /// exits with an error.
+    Declined {
+        /// Why, for the operator.
+        reason: String,
+    },
     /// The world refuses the vehicle: its configuration fingerprint is not
     /// the world's. The vehicle exits with an error.
     Refused {

@@ -132,6 +132,14 @@ fn messages_round_trip_bit_for_bit() {
         ToVehicle::Refused {
             fingerprints: vec![u64::MAX - 5],
         },
+        ToVehicle::Declined {
+            reason: "the paper mode: Node::join needs the loss-tolerant one".into(),
+        },
+        ToVehicle::Rejoin(JoinPrior {
+            k: 9,
+            boxes: vec![([0.0, 1.0], 1.0), ([-3.0, 2.5], 100.0)],
+            own_input: [-0.5, 0.25],
+        }),
     ] {
         assert_eq!(ToVehicle::decode(&msg.encode()).ok(), Some(msg));
     }

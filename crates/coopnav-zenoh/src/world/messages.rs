@@ -82,6 +82,20 @@ impl World {
                 }
                 self.heard[vehicle] = heard.into_iter().collect();
                 if self.live[vehicle] {
+                    if self.k > 0 && incarnation != self.incarnation[vehicle] {
+                        // A new process of a live vehicle: the old one
+                        // crashed (`kill -9`) and this one restarted by
+                        // itself. Lost from now on, and taken back in at
+                        // the start of a slot (`accept_rejoins`).
+                        self.live[vehicle] = false;
+                        self.summary.lost.push(vehicle);
+                        self.incarnation[vehicle] = incarnation;
+                        self.rejoin_hello[vehicle] = true;
+                        self.say(&format!(
+                            "slot {}: vehicle {vehicle} restarted (a new process): lost until it rejoins",
+                            self.k
+                        ));
+                    }
                     return Ok(true);
                 }
                 if self.k == 0 {
@@ -186,7 +200,7 @@ impl World {
 
     /// Whether vehicle `i` hears every vehicle of `others` (their current
     /// incarnations).
-    fn hears(&self, i: usize, others: &[usize]) -> bool {
+    pub(super) fn hears(&self, i: usize, others: &[usize]) -> bool {
         others
             .iter()
             .filter(|&&j| j != i)

@@ -60,6 +60,7 @@
 mod checks;
 mod messages;
 mod record;
+mod rejoin;
 mod shadows;
 
 use std::collections::BTreeMap;
@@ -82,6 +83,7 @@ pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
     EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, exit_status, print_summary,
 };
+pub use rejoin::{REJOIN_AREA, REJOIN_OWN_RADIUS};
 
 use crate::control::{self, ControlOut, Opener, Sealer, Stream};
 use crate::error::{Error, Result};
@@ -412,6 +414,8 @@ impl World {
                 self.bring_up(r)?;
             }
         }
+        // Vehicles that came back (or started late) without a plan.
+        self.accept_rejoins(k)?;
         // 1. Truth: each vehicle applies the input it reported for k − 1
         //    (its node's own input); one that did not report holds its last.
         let previous = std::mem::take(&mut self.reports);

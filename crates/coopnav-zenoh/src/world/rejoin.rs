@@ -1,0 +1,129 @@
+//! Vehicles that come back without a plan: a process restarted by hand
+//! after a crash, or one started after slot 1. The world learns of it from
+//! its hello (a new incarnation of a live vehicle, or a hello of a vehicle
+//! that is down) and takes it in at the start of the next slot in which it
+//! and every live vehicle hear each other.
+//!
+//! # The join prior
+//! The world plays the vehicle's position fix when it comes back (a GNSS
+//! fix at the surface, say): a box of [`REJOIN_OWN_RADIUS`] around its
+//! true position, off-centre by up to half of it, drawn from a generator of
+//! its own (so the link draws of the run are those of a run in which the
+//! vehicle stayed down); every other vehicle is somewhere in the operating
+//! area [`REJOIN_AREA`]. Both contain the truth (the world checks the area,
+//! and declines the rejoin if some vehicle is outside it, rather than send
+//! a prior that is not sound). The vehicle may tighten the prior with its
+//! state file before it joins ([`crate::vehicle::VehicleState::refine`]).
+//! Only the loss-tolerant mode can take a vehicle in ([`coopnav::Node::join`]);
+//! in the paper mode the world declines, and says why.
+
+use coopnav::JoinPrior;
+use coopnav::sim::Dynamics;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+use super::World;
+use crate::error::Result;
+use crate::wire::ToVehicle;
+
+/// Half-width of the position fix a vehicle that comes back gets `[m]`.
+pub const REJOIN_OWN_RADIUS: f64 = 1.0;
+/// The operating area every vehicle is in: centre and half-width `[m]`.
+pub const REJOIN_AREA: ([f64; 2], f64) = ([0.0, 0.0], 100.0);
+/// Salt of the generator of the fixes (with the seed, the slot and the
+/// vehicle).
+const REJOIN_SALT: u64 = 0x7265_6a6f_696e_2121;
+
+impl World {
+    /// Takes in, at the start of slot `k`, every vehicle that said hello
+    /// while down and is not due for a planned restart, once it and every
+    /// live vehicle hear each other.
+    ///
+    /// # Errors
+    /// A Zenoh failure.
+    pub(super) fn accept_rejoins(&mut self, k: u64) -> Result<()> {
+        for v in 0..self.n() {
+            let planned = self
+                .opts
+                .restarts
+                .iter()
+                .any(|r| r.vehicle == v && r.up_at.is_some_and(|u| u >= k));
+            if self.live[v] || !self.rejoin_hello[v] || planned || k < 2 {
+                continue;
+            }
+            if let Some(reason) = self.cannot_rejoin() {
+                self.rejoin_hello[v] = false;
+                self.say(&format!("vehicle {v} cannot rejoin: {reason}"));
+                self.send(v, &ToVehicle::Declined { reason })?;
+                continue;
+            }
+            let mut mesh: Vec<usize> = (0..self.n()).filter(|&i| self.live[i]).collect();
+            mesh.push(v);
+            if !mesh.iter().all(|&i| self.hears(i, &mesh)) {
+                // Not yet: the links to the new process are still coming up.
+                continue;
+            }
+            let prior = self.rejoin_prior(k, v);
+            self.send(v, &ToVehicle::Rejoin(prior))?;
+            self.live[v] = true;
+            self.rejoin_hello[v] = false;
+            self.summary.rejoined.push(v);
+            self.say(&format!(
+                "vehicle {v} rejoins at slot {k} (no plan: a {REJOIN_OWN_RADIUS} m fix and the operating area)"
+            ));
+        }
+        Ok(())
+    }
+
+    /// Why no vehicle can be taken in now (`None`: it can).
+    fn cannot_rejoin(&self) -> Option<String> {
+        if !self.resolved.loss_tolerant() {
+            return Some(
+                "the run is in the paper mode; joining a running fleet needs the loss-tolerant one \
+                 (--loss-tolerant, --loss P > 0, or link.mode = \"tolerant\")"
+                    .into(),
+            );
+        }
+        let (c, r) = REJOIN_AREA;
+        let outside = self
+            .vehicles
+            .iter()
+            .map(Dynamics::position)
+            .position(|p| (0..2).any(|a| (p[a] - c[a]).abs() > r));
+        outside.map(|j| {
+            format!(
+                "vehicle {j} is outside the operating area ({}, {}) ± {r} m: no sound prior",
+                c[0], c[1]
+            )
+        })
+    }
+
+    /// The prior of vehicle `v` taken in at the start of slot `k` (the
+    /// truth is still that of slot `k − 1`).
+    fn rejoin_prior(&self, k: u64, v: usize) -> JoinPrior {
+        let mut rng = StdRng::seed_from_u64(self.setup.seed ^ REJOIN_SALT ^ (k << 8) ^ v as u64);
+        let mut centre = self.vehicles[v].position();
+        let half = 0.5 * REJOIN_OWN_RADIUS;
+        for c in &mut centre {
+            *c += rng.random_range(-half..=half);
+        }
+        let boxes = (0..self.n())
+            .map(|j| {
+                if j == v {
+                    (centre, REJOIN_OWN_RADIUS)
+                } else {
+                    REJOIN_AREA
+                }
+            })
+            .collect();
+        // The input the vehicle applies over slot k − 1 → k: the one it
+        // reported for k − 1 (a report that made it before the crash), else
+        // the one it holds.
+        let own_input = self.reports.get(&v).map_or(self.held[v], |r| r.input);
+        JoinPrior {
+            k: k - 1,
+            boxes,
+            own_input,
+        }
+    }
+}

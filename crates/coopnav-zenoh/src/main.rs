@@ -4,6 +4,7 @@
 //! coopnav-zenoh launch    [run options] [--skip I]... [--log F] [--summary F] [--result F]
 //! coopnav-zenoh world     [run options] [security] --listen quic/HOST:PORT [--log F] …
 //! coopnav-zenoh vehicle   --id I [run options] [security] --listen quic/HOST:PORT --connect EP...
+//!                         [--state-file PATH|none]
 //! coopnav-zenoh intrude   [run options of the intruder] [security] --target-fleet F --connect EP
 //! coopnav-zenoh provision --dir DIR --fleet-id F --vehicles N [--host MEMBER=HOST]...
 //! coopnav-zenoh mission
@@ -38,8 +39,10 @@ const USAGE: &str =
             [--result FILE] [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
             [--realtime] [--restart I:DOWN:UP]...
   vehicle   --id I [run options] [security] [--listen quic/HOST:PORT] --connect EP [--connect EP]...
-            [--idle-timeout S] [--frame-timeout S] [--join]
-            (connect to the world and to the listen endpoints of the lower ids)
+            [--idle-timeout S] [--frame-timeout S] [--state-file PATH|none]
+            (connect to the world and to the listen endpoints of the lower ids;
+            started late or again after a crash, it joins the running fleet by
+            itself; --mission and --key-file default to the state file's)
   intrude   [run options of the intruder] [security] --target-fleet F --connect EP...
             [--mode frames|end] [--as-vehicle I] [--blocked] [--duration S]
   provision --dir DIR --fleet-id F --vehicles N [--host world=HOST] [--host I=HOST]... [--days D]
@@ -52,7 +55,9 @@ run options: --config auv|drone|FILE --variant ccg|cz|noncoop[,...]... --seed S 
              the others shadow fleets on the same trajectory)
 security:    --tls-ca FILE --tls-cert FILE --tls-key FILE (mutual TLS on every link)
              --key-file FILE (the fleet key, 64 hex digits, mode 0600; or COOPNAV_FLEET_KEY)
-             --mission HEX (32 hex digits, the same for every process of a mission)";
+             --mission HEX (32 hex digits, the same for every process of a mission)
+exit status: 0 ok, 1 failure, 2 invalid option, 3 containment failed, 4 vehicle lost,
+             5 timeout, 6 refused, 128+s stopped by signal s (docs/deployment.md)";
 
 fn world(mut a: Args) -> Result<Exit> {
     let run = a.run_options()?;

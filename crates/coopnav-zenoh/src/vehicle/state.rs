@@ -54,9 +54,9 @@ pub struct VehicleState {
     pub k: u64,
     /// The input the vehicle applied over slot `k → k + 1`.
     pub input: [f64; 2],
-    /// Per vehicle, the interval hull of the driving node's fleet set at
-    /// slot `k` on its two coordinates, `[[x_lo, x_hi], [y_lo, y_hi]]`
-    /// (certified outward, [`ccg_core::Ccg::interval_hull`]); `None` when a
+    /// Per vehicle, a box around the driving node's fleet set at slot `k`
+    /// on its two coordinates, `[[x_lo, x_hi], [y_lo, y_hi]]`, from the
+    /// set's generators (an outer bound, rounded outward); `None` when a
     /// face is not finite.
     pub boxes: Vec<Option<[[f64; 2]; 2]>>,
 }
@@ -78,18 +78,13 @@ impl StateFile {
     /// applied `input`.
     pub fn state_of(&self, node: &Node, fingerprints: &[u64], input: [f64; 2]) -> VehicleState {
         let n = node.config().n_vehicles;
-        let boxes = match node.fleet_set().interval_hull() {
-            Ok(h) => (0..n)
-                .map(|j| {
-                    let b = [
-                        [h.lo[2 * j], h.hi[2 * j]],
-                        [h.lo[2 * j + 1], h.hi[2 * j + 1]],
-                    ];
-                    b.iter().flatten().all(|v| v.is_finite()).then_some(b)
-                })
-                .collect(),
-            Err(_) => vec![None; n],
-        };
+        let (lo, hi) = generator_box(node.fleet_set());
+        let boxes = (0..n)
+            .map(|j| {
+                let b = [[lo[2 * j], hi[2 * j]], [lo[2 * j + 1], hi[2 * j + 1]]];
+                b.iter().flatten().all(|v| v.is_finite()).then_some(b)
+            })
+            .collect();
         VehicleState {
             format: STATE_FORMAT,
             fleet_id: node.config().fleet_id,
@@ -102,6 +97,39 @@ impl StateFile {
             boxes,
         }
     }
+}
+
+/// A box around `set = {c + G ξ : A ξ = b, ξ in its blocks' unit balls}`
+/// from its generators alone: `|x_i − c_i| ≤ Σ_j |G_ij|`, since every
+/// coordinate of a point of a unit ball (of any norm the blocks use) is at
+/// most 1 in magnitude; the constraints `A ξ = b` are ignored, which only
+/// makes the box larger. No solver: one pass over `G`, where the certified
+/// interval hull ([`ccg_core::Ccg::interval_hull`]) costs `4N` conic
+/// solves (measured: computing it every slot doubled the time of the
+/// 40-slot AUV run at `n_max` 100). Infinite faces for a set with
+/// unbounded generators.
+///
+/// # Soundness
+/// Outer bound: the sums are rounded up by a relative `2 m ε` (more than
+/// the error of `m` additions of non-negative terms) and the faces
+/// outward by one ulp.
+fn generator_box(set: &ccg_core::Ccg) -> (Vec<f64>, Vec<f64>) {
+    let d = set.dim();
+    if !set.has_bounded_generators() {
+        return (vec![f64::NEG_INFINITY; d], vec![f64::INFINITY; d]);
+    }
+    let g = set.g();
+    let m = set.n_generators();
+    let slack = 1.0 + 2.0 * (m.max(1) as f64) * f64::EPSILON;
+    let mut lo = Vec::with_capacity(d);
+    let mut hi = Vec::with_capacity(d);
+    for (i, &c) in set.c().iter().enumerate() {
+        let sum: f64 = (0..m).map(|j| g[(i, j)].abs()).sum();
+        let r = (sum * slack).next_up();
+        lo.push((c - r).next_down());
+        hi.push((c + r).next_up());
+    }
+    (lo, hi)
 }
 
 impl VehicleState {
@@ -197,8 +225,8 @@ impl VehicleState {
     ///
     /// # Soundness
     /// Outer bound under the observer's own model: the state's boxes contain
-    /// the truth at slot `k` whenever the node's set did (they are its
-    /// certified interval hull), and every slot moves a vehicle by at most
+    /// the truth at slot `k` whenever the node's set did (they are outer
+    /// bounds of it), and every slot moves a vehicle by at most
     /// `Δt v_max + w` per axis; the grown box is rounded outward, so it
     /// contains the truth at `prior.k`. The intersection of two boxes that
     /// both contain a point contains it, and each result is returned as the
@@ -313,5 +341,23 @@ mod tests {
         assert!(state(7, s.boxes.clone()).refine(&prior, &config).is_none());
         let far = state(4, vec![Some([[500.0, 501.0], [0.0, 1.0]]), None]);
         assert!(far.refine(&prior, &config).is_none());
+    }
+}
+
+#[cfg(test)]
+mod generator_box_tests {
+    use super::generator_box;
+    use ccg_core::Ccg;
+
+    #[test]
+    fn the_generator_box_contains_the_certified_hull() {
+        let disc = Ccg::ball_l2(&[1.0, -2.0], 0.5).unwrap();
+        let square = Ccg::interval(&[0.0, 0.0], &[1.0, 3.0]).unwrap();
+        let set = disc.minkowski_sum(&square).unwrap();
+        let hull = set.interval_hull().unwrap();
+        let (lo, hi) = generator_box(&set);
+        for i in 0..2 {
+            assert!(lo[i] <= hull.lo[i] && hull.hi[i] <= hi[i], "{i}");
+        }
     }
 }

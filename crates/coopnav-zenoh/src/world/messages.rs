@@ -242,13 +242,19 @@ impl World {
         self.summary.never_started = (0..n).filter(|i| !up.contains(i)).collect();
         if self.summary.started.is_empty() {
             return Err(Error::Timeout(format!(
-                "no vehicle said hello within {:?}",
-                self.opts.join_timeout
+                "--join-timeout {} s elapsed: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)",
+                self.opts.join_timeout.as_secs_f64()
             )));
         }
         for i in &self.summary.never_started {
+            let why = if self.summary.refused.contains(i) {
+                "refused"
+            } else {
+                "no hello"
+            };
             self.say(&format!(
-                "vehicle {i} never started: it holds its initial input"
+                "vehicle {i} not started at slot 1 ({why}; --join-timeout {} s): it holds its initial input, and may join later",
+                self.opts.join_timeout.as_secs_f64()
             ));
         }
         Ok(())
@@ -283,8 +289,9 @@ impl World {
                 self.live[i] = false;
                 self.summary.lost.push(i);
                 self.say(&format!(
-                    "slot {}: vehicle {i} did not report within {:?}: lost, it holds its last input",
-                    self.k, self.opts.slot_timeout
+                    "slot {}: --slot-timeout {} s elapsed: vehicle {i} did not report: lost, it holds its last input",
+                    self.k,
+                    self.opts.slot_timeout.as_secs_f64()
                 ));
             }
         }
@@ -301,7 +308,10 @@ impl World {
         let deadline = Instant::now() + self.opts.join_timeout;
         while !self.rejoin_hello[v] && self.pump(deadline)? {}
         if !self.rejoin_hello[v] {
-            self.say(&format!("vehicle {v} did not come back"));
+            self.say(&format!(
+                "--join-timeout {} s elapsed: vehicle {v} did not come back",
+                self.opts.join_timeout.as_secs_f64()
+            ));
             return Ok(());
         }
         let mut mesh: Vec<usize> = (0..self.n()).filter(|&i| self.live[i]).collect();

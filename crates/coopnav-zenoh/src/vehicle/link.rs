@@ -61,6 +61,24 @@ fn open_ping(opener: &Mutex<Opener>, from: usize, bytes: &[u8]) -> Option<u32> {
     Some(u32::from_le_bytes(<[u8; 4]>::try_from(body).ok()?))
 }
 
+/// Pings `key` with `incarnation` every 100 ms until `stop`.
+fn spawn_pinger(
+    stop: Arc<AtomicBool>,
+    out: Arc<ControlOut>,
+    key: String,
+    incarnation: u32,
+) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        while !stop.load(Ordering::Relaxed) {
+            let ping = incarnation.to_le_bytes();
+            if out.send(&key, Stream::Peer, None, &ping).is_err() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    })
+}
+
 impl ZenohVehicleLink {
     /// Opens a peer session (listening on `opts.listen`, connected to
     /// `opts.connect`, mutual TLS with `opts.tls` and the fleet's access
@@ -156,20 +174,12 @@ impl ZenohVehicleLink {
             subs.push(sub);
         }
         let stop = Arc::new(AtomicBool::new(false));
-        let pinger = {
-            let stop = Arc::clone(&stop);
-            let out = Arc::clone(&out);
-            let key = keys::peer(fleet, vehicle);
-            std::thread::spawn(move || {
-                while !stop.load(Ordering::Relaxed) {
-                    let ping = incarnation.to_le_bytes();
-                    if out.send(&key, Stream::Peer, None, &ping).is_err() {
-                        break;
-                    }
-                    std::thread::sleep(Duration::from_millis(100));
-                }
-            })
-        };
+        let pinger = spawn_pinger(
+            Arc::clone(&stop),
+            Arc::clone(&out),
+            keys::peer(fleet, vehicle),
+            incarnation,
+        );
         Ok(ZenohVehicleLink {
             session,
             vehicle,

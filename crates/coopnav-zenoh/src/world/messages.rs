@@ -1,7 +1,8 @@
 //! The world's side of the protocol: incoming samples, the handshake (every
-//! live vehicle hears every other), the reports of a slot, and restarted
-//! vehicles rejoining.
+//! live vehicle hears every other), the reports of a slot, planned restarts
+//! rejoining, the loop over the slots and the end message to every vehicle.
 
+use std::io::Write;
 use std::time::Instant;
 
 use coopnav::JoinPrior;
@@ -75,40 +76,7 @@ impl World {
                 fingerprints,
                 incarnation,
                 heard,
-            }) if vehicle == from => {
-                if fingerprints != self.fingerprints {
-                    self.refuse(vehicle, &fingerprints)?;
-                    return Ok(true);
-                }
-                self.heard[vehicle] = heard.into_iter().collect();
-                if self.live[vehicle] {
-                    if self.k > 0 && incarnation != self.incarnation[vehicle] {
-                        // A new process of a live vehicle: the old one
-                        // crashed (`kill -9`) and this one restarted by
-                        // itself. Lost from now on, and taken back in at
-                        // the start of a slot (`accept_rejoins`).
-                        self.live[vehicle] = false;
-                        self.summary.lost.push(vehicle);
-                        self.incarnation[vehicle] = incarnation;
-                        self.rejoin_hello[vehicle] = true;
-                        self.say(&format!(
-                            "slot {}: vehicle {vehicle} restarted (a new process): lost until it rejoins",
-                            self.k
-                        ));
-                    }
-                    return Ok(true);
-                }
-                if self.k == 0 {
-                    if self.incarnation[vehicle] != incarnation {
-                        self.incarnation[vehicle] = incarnation;
-                        self.summary.refused.retain(|&v| v != vehicle);
-                        self.say(&format!("vehicle {vehicle} is up"));
-                    }
-                } else {
-                    self.incarnation[vehicle] = incarnation;
-                    self.rejoin_hello[vehicle] = true;
-                }
-            }
+            }) if vehicle == from => self.hello(vehicle, &fingerprints, incarnation, heard)?,
             Ok(ToWorld::Answered {
                 k,
                 vehicle,
@@ -141,19 +109,7 @@ impl World {
                 }
             }
             Ok(ToWorld::Bye { vehicle, .. }) if vehicle == from && !self.ending => {
-                // A vehicle that stopped (a signal) before the run ended:
-                // lost from now on, without waiting for its deadline.
-                if self.k == 0 {
-                    self.incarnation[vehicle] = 0;
-                    self.say(&format!("vehicle {vehicle} left before slot 1"));
-                } else if self.live[vehicle] {
-                    self.live[vehicle] = false;
-                    self.summary.lost.push(vehicle);
-                    self.say(&format!(
-                        "slot {}: vehicle {vehicle} stopped: lost, it holds its last input",
-                        self.k
-                    ));
-                }
+                self.left(vehicle);
             }
             Ok(ToWorld::Bye {
                 vehicle,
@@ -179,7 +135,7 @@ impl World {
     /// fingerprints `theirs`: it is not a member of this run (a refused
     /// vehicle never starts and holds its initial input, as one that never
     /// starts), and it is told so, so that its process exits with an error.
-    fn refuse(&mut self, v: usize, theirs: &[u64]) -> Result<()> {
+    pub(super) fn refuse(&mut self, v: usize, theirs: &[u64]) -> Result<()> {
         if !self.summary.refused.contains(&v) {
             self.summary.refused.push(v);
             let hex = |l: &[u64]| {
@@ -361,5 +317,40 @@ impl World {
         self.summary.rejoined.push(v);
         self.say(&format!("vehicle {v} rejoins at slot {}", self.k));
         Ok(())
+    }
+
+    /// The handshake, the priors and every slot, each slot's record to
+    /// `log`.
+    pub(super) fn run_slots(
+        &mut self,
+        log: &mut Option<std::io::BufWriter<std::fs::File>>,
+    ) -> Result<()> {
+        self.handshake()?;
+        self.check_priors()?;
+        for _ in 0..self.steps() {
+            let record = self.step()?;
+            if let Some(log) = log {
+                serde_json::to_writer(&mut *log, &record)
+                    .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+                log.write_all(b"\n")?;
+            }
+            if !self.live.iter().any(|&l| l) {
+                self.say("no vehicle left: stopping");
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Tells every vehicle that said hello (and every one still live) that
+    /// the run is over; best effort, since the world is ending anyway.
+    pub(super) fn end_all(&mut self) {
+        for i in 0..self.n() {
+            if (self.incarnation[i] != 0 || self.live[i])
+                && let Err(e) = self.send(i, &ToVehicle::End)
+            {
+                crate::err!("world: the end message to vehicle {i}: {e}");
+            }
+        }
     }
 }

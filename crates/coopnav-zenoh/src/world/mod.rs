@@ -52,7 +52,9 @@
 //! and tallies every fleet, so that its [`RunResult`] has every variant.
 //!
 //! # Files
-//! `messages` (incoming samples, handshake, reports, rejoining), `checks`
+//! `messages` (incoming samples, handshake, reports, planned restarts, the
+//! slot loop and the end), `rejoin` (hellos and byes mid-run, vehicles that
+//! come back without a plan), `checks`
 //! (the checks and tallies of `scenarios run`), `record` (the slot log and
 //! the transport summary), `shadows` (the shadow fleets' verdicts, checks
 //! and tallies); this file owns the truth and runs the slots.
@@ -657,38 +659,6 @@ impl World {
             frame_bytes,
             late: std::mem::take(&mut self.late_now),
         })
-    }
-
-    /// The handshake, the priors and every slot, each slot's record to
-    /// `log`.
-    fn run_slots(&mut self, log: &mut Option<std::io::BufWriter<std::fs::File>>) -> Result<()> {
-        self.handshake()?;
-        self.check_priors()?;
-        for _ in 0..self.steps() {
-            let record = self.step()?;
-            if let Some(log) = log {
-                serde_json::to_writer(&mut *log, &record)
-                    .map_err(|e| Error::Io(std::io::Error::other(e)))?;
-                log.write_all(b"\n")?;
-            }
-            if !self.live.iter().any(|&l| l) {
-                self.say("no vehicle left: stopping");
-                break;
-            }
-        }
-        Ok(())
-    }
-
-    /// Tells every vehicle that said hello (and every one still live) that
-    /// the run is over; best effort, since the world is ending anyway.
-    fn end_all(&mut self) {
-        for i in 0..self.n() {
-            if (self.incarnation[i] != 0 || self.live[i])
-                && let Err(e) = self.send(i, &ToVehicle::End)
-            {
-                crate::err!("world: the end message to vehicle {i}: {e}");
-            }
-        }
     }
 
     /// Runs the handshake, every slot and the shutdown; writes the log, the

@@ -35,6 +35,64 @@ pub const REJOIN_AREA: ([f64; 2], f64) = ([0.0, 0.0], 100.0);
 const REJOIN_SALT: u64 = 0x7265_6a6f_696e_2121;
 
 impl World {
+    /// An authentic hello of `vehicle`: refused if its configuration is not
+    /// the world's; before slot 1 it is up; later, a new process of a live
+    /// vehicle (the old one crashed and this one restarted by itself) makes
+    /// it lost until it rejoins, and a hello of a vehicle that is down asks
+    /// to be taken in ([`World::accept_rejoins`], or a planned restart).
+    ///
+    /// # Errors
+    /// A Zenoh failure.
+    pub(super) fn hello(
+        &mut self,
+        vehicle: usize,
+        fingerprints: &[u64],
+        incarnation: u32,
+        heard: Vec<(usize, u32)>,
+    ) -> Result<()> {
+        if fingerprints != self.fingerprints {
+            return self.refuse(vehicle, fingerprints);
+        }
+        self.heard[vehicle] = heard.into_iter().collect();
+        if self.k == 0 {
+            if !self.live[vehicle] && self.incarnation[vehicle] != incarnation {
+                self.incarnation[vehicle] = incarnation;
+                self.summary.refused.retain(|&v| v != vehicle);
+                self.say(&format!("vehicle {vehicle} is up"));
+            }
+            return Ok(());
+        }
+        if self.live[vehicle] && incarnation != self.incarnation[vehicle] {
+            self.live[vehicle] = false;
+            self.summary.lost.push(vehicle);
+            self.say(&format!(
+                "slot {}: vehicle {vehicle} restarted (a new process): lost until it rejoins",
+                self.k
+            ));
+        }
+        if !self.live[vehicle] {
+            self.incarnation[vehicle] = incarnation;
+            self.rejoin_hello[vehicle] = true;
+        }
+        Ok(())
+    }
+
+    /// `vehicle` said bye before the run ended (it was stopped): lost from
+    /// now on, without waiting for its deadline; before slot 1, not up.
+    pub(super) fn left(&mut self, vehicle: usize) {
+        if self.k == 0 {
+            self.incarnation[vehicle] = 0;
+            self.say(&format!("vehicle {vehicle} left before slot 1"));
+        } else if self.live[vehicle] {
+            self.live[vehicle] = false;
+            self.summary.lost.push(vehicle);
+            self.say(&format!(
+                "slot {}: vehicle {vehicle} stopped: lost, it holds its last input",
+                self.k
+            ));
+        }
+    }
+
     /// Takes in, at the start of slot `k`, every vehicle that said hello
     /// while down and is not due for a planned restart, once it and every
     /// live vehicle hear each other.

@@ -100,6 +100,7 @@ impl World {
                 let fleet = usize::from(rep.fleet);
                 if known && rep.k == self.k {
                     if fleet == 0 {
+                        self.late_since[rep.vehicle] = None;
                         self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
                         self.report_at.insert(rep.vehicle, Instant::now());
                         self.reports.insert(rep.vehicle, *rep);
@@ -234,12 +235,25 @@ impl World {
             if has(self, &i) {
                 continue;
             }
-            if self.opts.realtime {
+            // Real time: late in every slot for `--slot-timeout` is lost.
+            let since = *self.late_since[i].get_or_insert(self.k);
+            let late_for = (self.k - since + 1) as f64 * self.setup.config.dt;
+            if self.opts.realtime && late_for < self.opts.slot_timeout.as_secs_f64() {
                 self.summary.late_reports += 1;
                 self.late_now.push(i);
                 self.say(&format!(
                     "slot {}: vehicle {i} is late for its deadline: it holds its last input",
                     self.k
+                ));
+            } else if self.opts.realtime {
+                self.summary.late_reports += 1;
+                self.late_now.push(i);
+                self.live[i] = false;
+                self.summary.lost.push(i);
+                self.say(&format!(
+                    "slot {}: --slot-timeout {} s elapsed: vehicle {i} late in every slot since {since}: lost, it holds its last input",
+                    self.k,
+                    self.opts.slot_timeout.as_secs_f64()
                 ));
             } else {
                 self.live[i] = false;
@@ -314,6 +328,7 @@ impl World {
         };
         self.send(v, &ToVehicle::Join(prior))?;
         self.live[v] = true;
+        self.late_since[v] = None;
         self.summary.rejoined.push(v);
         self.say(&format!("vehicle {v} rejoins at slot {}", self.k));
         Ok(())

@@ -107,7 +107,9 @@ pub struct WorldOptions {
     pub security: Security,
     /// How long to wait for the vehicles' hellos before slot 1.
     pub join_timeout: Duration,
-    /// Lock-step: how long to wait for a vehicle's report in a slot.
+    /// Lock-step: how long to wait for a vehicle's report in a slot; real
+    /// time: how long a vehicle may be late in every slot before it is
+    /// declared lost.
     pub slot_timeout: Duration,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.
@@ -182,6 +184,8 @@ pub struct World {
     deferred: Vec<Deferred>,
     /// The run is ending: no more slots, a signal no longer interrupts.
     ending: bool,
+    /// Real time: the first slot of each vehicle's run of late slots.
+    late_since: Vec<Option<u64>>,
 }
 
 /// A slot's sets (JSON, per fleet and by vehicle) and truth, to be checked
@@ -284,6 +288,7 @@ impl World {
             query_s: 0.0,
             deferred: Vec::new(),
             ending: false,
+            late_since: vec![None; n],
             setup,
         })
     }

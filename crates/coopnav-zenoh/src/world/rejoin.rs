@@ -124,6 +124,7 @@ impl World {
             let prior = self.rejoin_prior(k, v);
             self.send(v, &ToVehicle::Rejoin(prior))?;
             self.live[v] = true;
+            self.late_since[v] = None;
             self.rejoin_hello[v] = false;
             self.summary.rejoined.push(v);
             self.say(&format!(

@@ -272,8 +272,9 @@ fn main() -> ExitCode {
             return Exit::Invalid.into();
         }
     };
-    // SIGINT and SIGTERM end the long-running roles cleanly (`stop`).
-    if matches!(cmd.as_str(), "launch" | "world" | "vehicle" | "intrude")
+    // SIGINT and SIGTERM end the long-running roles cleanly (`stop`); the
+    // test intruder keeps their default action (it ends at once).
+    if matches!(cmd.as_str(), "launch" | "world" | "vehicle")
         && let Err(e) = coopnav_zenoh::stop::install()
     {
         out::err_line(&format!("coopnav-zenoh {cmd}: {e}"));

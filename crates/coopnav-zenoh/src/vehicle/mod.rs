@@ -241,13 +241,16 @@ pub fn drive<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Resu
             report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
             reports.push(report);
         }
-        if let (Some(node), Some(report)) = (nodes.first(), reports.first()) {
-            link.settled(node, report.input)?;
-        }
+        let input = reports.first().map(|r| r.input);
         // The driving fleet's report last.
         reports.rotate_left(1);
         for report in reports {
             link.report(report)?;
+        }
+        // After the reports: writing the state (a synced file, ≈ 7 ms
+        // measured on this machine) does not hold up the world's slot.
+        if let (Some(node), Some(input)) = (nodes.first(), input) {
+            link.settled(node, input)?;
         }
         slots += 1;
     }

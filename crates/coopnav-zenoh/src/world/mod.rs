@@ -52,7 +52,9 @@
 //! and tallies every fleet, so that its [`RunResult`] has every variant.
 //!
 //! # Files
-//! `messages` (incoming samples, handshake, reports, rejoining), `checks`
+//! `messages` (incoming samples, handshake, reports, planned restarts, the
+//! slot loop and the end), `rejoin` (hellos and byes mid-run, vehicles that
+//! come back without a plan), `checks`
 //! (the checks and tallies of `scenarios run`), `record` (the slot log and
 //! the transport summary), `shadows` (the shadow fleets' verdicts, checks
 //! and tallies); this file owns the truth and runs the slots.
@@ -60,6 +62,7 @@
 mod checks;
 mod messages;
 mod record;
+mod rejoin;
 mod shadows;
 
 use std::collections::BTreeMap;
@@ -80,8 +83,9 @@ use scenarios::run::{RunResult, Timing, VehicleDynamics};
 
 pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
-    EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, print_summary,
+    EventCountsRecord, ProcessUse, SlotRecord, Summary, VehicleRecord, exit_status, print_summary,
 };
+pub use rejoin::{REJOIN_AREA, REJOIN_OWN_RADIUS};
 
 use crate::control::{self, ControlOut, Opener, Sealer, Stream};
 use crate::error::{Error, Result};
@@ -103,7 +107,9 @@ pub struct WorldOptions {
     pub security: Security,
     /// How long to wait for the vehicles' hellos before slot 1.
     pub join_timeout: Duration,
-    /// Lock-step: how long to wait for a vehicle's report in a slot.
+    /// Lock-step: how long to wait for a vehicle's report in a slot; real
+    /// time: how long a vehicle may be late in every slot before it is
+    /// declared lost.
     pub slot_timeout: Duration,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.
@@ -176,6 +182,10 @@ pub struct World {
     query_s: f64,
     /// Real time: the sets of every slot, checked after the run.
     deferred: Vec<Deferred>,
+    /// The run is ending: no more slots, a signal no longer interrupts.
+    ending: bool,
+    /// Real time: the first slot of each vehicle's run of late slots.
+    late_since: Vec<Option<u64>>,
 }
 
 /// A slot's sets (JSON, per fleet and by vehicle) and truth, to be checked
@@ -203,6 +213,7 @@ impl World {
     /// Invalid options or a Zenoh failure.
     pub fn new(opts: WorldOptions) -> Result<World> {
         let resolved = opts.run.resolve()?;
+        resolved.check_restarts(&opts.restarts)?;
         let (mut setup, vehicles) = resolved.world()?;
         setup.restarts.clone_from(&opts.restarts);
         if !setup.faults.bad_range_at.is_empty() || !setup.faults.corrupt_message_at.is_empty() {
@@ -276,6 +287,8 @@ impl World {
             step_count: 0,
             query_s: 0.0,
             deferred: Vec::new(),
+            ending: false,
+            late_since: vec![None; n],
             setup,
         })
     }
@@ -290,7 +303,7 @@ impl World {
 
     fn say(&self, line: &str) {
         if !self.opts.quiet {
-            println!("{line}");
+            crate::out!("{line}");
         }
     }
 
@@ -402,12 +415,14 @@ impl World {
                 // As the harness: the vehicle holds the input it applied in
                 // the last slot, not the one its node computed there.
                 self.reports.remove(&r.vehicle);
-                println!("@kill {}", r.vehicle);
+                crate::out!("@kill {}", r.vehicle);
             }
             if r.up_at == Some(k) && r.vehicle < n {
                 self.bring_up(r)?;
             }
         }
+        // Vehicles that came back (or started late) without a plan.
+        self.accept_rejoins(k)?;
         // 1. Truth: each vehicle applies the input it reported for k − 1
         //    (its node's own input); one that did not report holds its last.
         let previous = std::mem::take(&mut self.reports);
@@ -657,28 +672,42 @@ impl World {
     ///
     /// # Errors
     /// A Zenoh or file failure.
+    /// A signal (SIGINT, SIGTERM) ends the run after the current slot's
+    /// wait: the world sends its end message, checks and writes what it has,
+    /// and the summary says which signal stopped it.
+    ///
+    /// # Errors
+    /// A Zenoh or file failure (every vehicle that said hello is still told
+    /// that the run is over).
     pub fn run(mut self) -> Result<(Summary, RunResult)> {
-        self.handshake()?;
-        self.check_priors()?;
         let mut log = match &self.opts.log {
             Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
             None => None,
         };
         let started = Instant::now();
         let cpu0 = procstat::cpu_ms();
-        for _ in 0..self.steps() {
-            let record = self.step()?;
-            if let Some(log) = &mut log {
-                serde_json::to_writer(&mut *log, &record)
-                    .map_err(|e| Error::Io(std::io::Error::other(e)))?;
-                log.write_all(b"\n")?;
+        let slots = self.run_slots(&mut log);
+        self.ending = true;
+        match slots {
+            Ok(()) => {}
+            Err(Error::Stopped(s)) => {
+                self.summary.stopped_by = Some(s);
+                self.say(&format!(
+                    "stopped by signal {s} after slot {}: ending the run",
+                    self.summary.slots
+                ));
             }
-            if !self.live.iter().any(|&l| l) {
-                self.say("no vehicle left: stopping");
-                break;
+            Err(e) => {
+                self.end_all();
+                return Err(e);
             }
         }
         self.summary.wall_s = started.elapsed().as_secs_f64();
+        let mut gone: Vec<usize> = self.summary.lost.clone();
+        gone.retain(|&v| !self.live[v]);
+        gone.sort_unstable();
+        gone.dedup();
+        self.summary.lost_at_end = gone;
         let t_checks = Instant::now();
         for (k, sets, now) in std::mem::take(&mut self.deferred) {
             for (f, sets) in sets.iter().enumerate() {
@@ -689,11 +718,8 @@ impl World {
         if let Some(mut log) = log {
             log.flush()?;
         }
-        // Shut down: every vehicle that started is told, the live ones say bye.
-        let started_vehicles = self.summary.started.clone();
-        for &i in &started_vehicles {
-            self.send(i, &ToVehicle::End)?;
-        }
+        // Shut down: every vehicle that said hello is told, the live ones say bye.
+        self.end_all();
         let deadline = Instant::now() + Duration::from_secs(3);
         let alive = self.live.iter().filter(|&&l| l).count();
         while self.summary.processes.len() < alive && self.pump(deadline)? {}
@@ -741,18 +767,15 @@ impl World {
             std::fs::write(p, json)?;
         }
         if opts.check_every == 1 {
-            print!(
-                "{}",
-                scenarios::summary::run_section(
-                    &result,
-                    &scenarios::summary::RunContext {
-                        config: resolved.describe.clone(),
-                        quick: false,
-                    }
-                )
-            );
+            crate::out::text(&scenarios::summary::run_section(
+                &result,
+                &scenarios::summary::RunContext {
+                    config: resolved.describe.clone(),
+                    quick: false,
+                },
+            ));
         } else {
-            println!(
+            crate::out!(
                 "(sets checked every {} slots: the scenarios summary needs every slot, `--check-every 1`)",
                 opts.check_every
             );

@@ -371,6 +371,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
     all.extend(crate::modules::check_module_circles(root));
+    all.extend(crate::structure::check_zenoh_policy(root));
     all.extend(crate::tracker_refs::check_tracker_refs(root));
     all.extend(crate::structure::check_function_lengths(
         root,

@@ -3,6 +3,7 @@
 //! results are compared with the in-process runs of the same experiment:
 //! the harness `coopnav::sim::SimFleet` with the `scenarios` truth, node by
 //! node and slot by slot, and `scenarios::run::run`, record by record.
+#![allow(clippy::unwrap_used, unreachable_pub)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -377,7 +378,7 @@ fn a_vehicle_with_another_n_max_is_refused() {
     assert!(run.stdout.contains("vehicle 3 refused"), "{}", run.stdout);
     assert!(
         run.stdout
-            .contains("launch: vehicle 3 exited with exit status: 1"),
+            .contains("launch: vehicle 3 exited with exit status: 6"),
         "{}",
         run.stdout
     );

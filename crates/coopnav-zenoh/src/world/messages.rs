@@ -1,7 +1,8 @@
 //! The world's side of the protocol: incoming samples, the handshake (every
-//! live vehicle hears every other), the reports of a slot, and restarted
-//! vehicles rejoining.
+//! live vehicle hears every other), the reports of a slot, planned restarts
+//! rejoining, the loop over the slots and the end message to every vehicle.
 
+use std::io::Write;
 use std::time::Instant;
 
 use coopnav::JoinPrior;
@@ -19,11 +20,23 @@ use crate::wire::{ToVehicle, ToWorld};
 impl World {
     /// Handles one incoming sample, waiting at most until `deadline`.
     /// Returns `false` on timeout.
+    ///
+    /// # Errors
+    /// [`Error::Stopped`] once a signal asks the world to stop (not while it
+    /// is ending the run), a closed subscriber.
     pub(super) fn pump(&mut self, deadline: Instant) -> Result<bool> {
-        let wait = deadline.saturating_duration_since(Instant::now());
+        if !self.ending {
+            crate::stop::check()?;
+        }
+        // In steps, so that a signal is seen within one.
+        let wait = deadline
+            .saturating_duration_since(Instant::now())
+            .min(crate::stop::POLL);
         let sample = match self.rx.recv_timeout(wait) {
             Ok(s) => s,
-            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => return Ok(false),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                return Ok(Instant::now() < deadline);
+            }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(Error::Zenoh("subscriber closed".into()));
             }
@@ -63,26 +76,7 @@ impl World {
                 fingerprints,
                 incarnation,
                 heard,
-            }) if vehicle == from => {
-                if fingerprints != self.fingerprints {
-                    self.refuse(vehicle, &fingerprints)?;
-                    return Ok(true);
-                }
-                self.heard[vehicle] = heard.into_iter().collect();
-                if self.live[vehicle] {
-                    return Ok(true);
-                }
-                if self.k == 0 {
-                    if self.incarnation[vehicle] != incarnation {
-                        self.incarnation[vehicle] = incarnation;
-                        self.summary.refused.retain(|&v| v != vehicle);
-                        self.say(&format!("vehicle {vehicle} is up"));
-                    }
-                } else {
-                    self.incarnation[vehicle] = incarnation;
-                    self.rejoin_hello[vehicle] = true;
-                }
-            }
+            }) if vehicle == from => self.hello(vehicle, &fingerprints, incarnation, heard)?,
             Ok(ToWorld::Answered {
                 k,
                 vehicle,
@@ -106,6 +100,7 @@ impl World {
                 let fleet = usize::from(rep.fleet);
                 if known && rep.k == self.k {
                     if fleet == 0 {
+                        self.late_since[rep.vehicle] = None;
                         self.heard[rep.vehicle] = rep.heard.iter().copied().collect();
                         self.report_at.insert(rep.vehicle, Instant::now());
                         self.reports.insert(rep.vehicle, *rep);
@@ -113,6 +108,9 @@ impl World {
                         shadow.insert(rep.vehicle, *rep);
                     }
                 }
+            }
+            Ok(ToWorld::Bye { vehicle, .. }) if vehicle == from && !self.ending => {
+                self.left(vehicle);
             }
             Ok(ToWorld::Bye {
                 vehicle,
@@ -138,7 +136,7 @@ impl World {
     /// fingerprints `theirs`: it is not a member of this run (a refused
     /// vehicle never starts and holds its initial input, as one that never
     /// starts), and it is told so, so that its process exits with an error.
-    fn refuse(&mut self, v: usize, theirs: &[u64]) -> Result<()> {
+    pub(super) fn refuse(&mut self, v: usize, theirs: &[u64]) -> Result<()> {
         if !self.summary.refused.contains(&v) {
             self.summary.refused.push(v);
             let hex = |l: &[u64]| {
@@ -147,7 +145,7 @@ impl World {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            println!(
+            crate::out!(
                 "vehicle {v} refused: its configuration fingerprints [{}] are not the world's [{}]",
                 hex(theirs),
                 hex(&self.fingerprints)
@@ -159,7 +157,7 @@ impl World {
 
     /// Whether vehicle `i` hears every vehicle of `others` (their current
     /// incarnations).
-    fn hears(&self, i: usize, others: &[usize]) -> bool {
+    pub(super) fn hears(&self, i: usize, others: &[usize]) -> bool {
         others
             .iter()
             .filter(|&&j| j != i)
@@ -201,13 +199,19 @@ impl World {
         self.summary.never_started = (0..n).filter(|i| !up.contains(i)).collect();
         if self.summary.started.is_empty() {
             return Err(Error::Timeout(format!(
-                "no vehicle said hello within {:?}",
-                self.opts.join_timeout
+                "--join-timeout {} s elapsed: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)",
+                self.opts.join_timeout.as_secs_f64()
             )));
         }
         for i in &self.summary.never_started {
+            let why = if self.summary.refused.contains(i) {
+                "refused"
+            } else {
+                "no hello"
+            };
             self.say(&format!(
-                "vehicle {i} never started: it holds its initial input"
+                "vehicle {i} not started at slot 1 ({why}; --join-timeout {} s): it holds its initial input, and may join later",
+                self.opts.join_timeout.as_secs_f64()
             ));
         }
         Ok(())
@@ -217,8 +221,10 @@ impl World {
     /// (with `answer`, only for their [`ToWorld::Answered`]). Vehicles that
     /// miss it are late (real time) or declared lost (lock-step).
     pub(super) fn collect(&mut self, who: &[usize], answer: bool, deadline: Instant) -> Result<()> {
+        // A vehicle that left or restarted meanwhile (no longer live) is
+        // waited for no more.
         let has = |w: &World, i: &usize| {
-            w.reports.contains_key(i) || (answer && w.answered.contains_key(i))
+            w.reports.contains_key(i) || (answer && w.answered.contains_key(i)) || !w.live[*i]
         };
         while !who.iter().all(|i| has(self, i)) {
             if !self.pump(deadline)? {
@@ -229,19 +235,33 @@ impl World {
             if has(self, &i) {
                 continue;
             }
-            if self.opts.realtime {
+            // Real time: late in every slot for `--slot-timeout` is lost.
+            let since = *self.late_since[i].get_or_insert(self.k);
+            let late_for = (self.k - since + 1) as f64 * self.setup.config.dt;
+            if self.opts.realtime && late_for < self.opts.slot_timeout.as_secs_f64() {
                 self.summary.late_reports += 1;
                 self.late_now.push(i);
                 self.say(&format!(
                     "slot {}: vehicle {i} is late for its deadline: it holds its last input",
                     self.k
                 ));
+            } else if self.opts.realtime {
+                self.summary.late_reports += 1;
+                self.late_now.push(i);
+                self.live[i] = false;
+                self.summary.lost.push(i);
+                self.say(&format!(
+                    "slot {}: --slot-timeout {} s elapsed: vehicle {i} late in every slot since {since}: lost, it holds its last input",
+                    self.k,
+                    self.opts.slot_timeout.as_secs_f64()
+                ));
             } else {
                 self.live[i] = false;
                 self.summary.lost.push(i);
                 self.say(&format!(
-                    "slot {}: vehicle {i} did not report within {:?}: lost, it holds its last input",
-                    self.k, self.opts.slot_timeout
+                    "slot {}: --slot-timeout {} s elapsed: vehicle {i} did not report: lost, it holds its last input",
+                    self.k,
+                    self.opts.slot_timeout.as_secs_f64()
                 ));
             }
         }
@@ -253,12 +273,15 @@ impl World {
     /// the join prior, drawn as [`coopnav::sim::SimFleet`] does.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
-        println!("@start {v}");
+        crate::out!("@start {v}");
         self.rejoin_hello[v] = false;
         let deadline = Instant::now() + self.opts.join_timeout;
         while !self.rejoin_hello[v] && self.pump(deadline)? {}
         if !self.rejoin_hello[v] {
-            self.say(&format!("vehicle {v} did not come back"));
+            self.say(&format!(
+                "--join-timeout {} s elapsed: vehicle {v} did not come back",
+                self.opts.join_timeout.as_secs_f64()
+            ));
             return Ok(());
         }
         let mut mesh: Vec<usize> = (0..self.n()).filter(|&i| self.live[i]).collect();
@@ -305,8 +328,44 @@ impl World {
         };
         self.send(v, &ToVehicle::Join(prior))?;
         self.live[v] = true;
+        self.late_since[v] = None;
         self.summary.rejoined.push(v);
         self.say(&format!("vehicle {v} rejoins at slot {}", self.k));
         Ok(())
+    }
+
+    /// The handshake, the priors and every slot, each slot's record to
+    /// `log`.
+    pub(super) fn run_slots(
+        &mut self,
+        log: &mut Option<std::io::BufWriter<std::fs::File>>,
+    ) -> Result<()> {
+        self.handshake()?;
+        self.check_priors()?;
+        for _ in 0..self.steps() {
+            let record = self.step()?;
+            if let Some(log) = log {
+                serde_json::to_writer(&mut *log, &record)
+                    .map_err(|e| Error::Io(std::io::Error::other(e)))?;
+                log.write_all(b"\n")?;
+            }
+            if !self.live.iter().any(|&l| l) {
+                self.say("no vehicle left: stopping");
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Tells every vehicle that said hello (and every one still live) that
+    /// the run is over; best effort, since the world is ending anyway.
+    pub(super) fn end_all(&mut self) {
+        for i in 0..self.n() {
+            if (self.incarnation[i] != 0 || self.live[i])
+                && let Err(e) = self.send(i, &ToVehicle::End)
+            {
+                crate::err!("world: the end message to vehicle {i}: {e}");
+            }
+        }
     }
 }

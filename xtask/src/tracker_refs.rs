@@ -18,7 +18,7 @@ const EXTENSIONS: &[&str] = &[".rs", ".md", ".toml", ".py", ".sh", ".txt", ".pyi
 /// scanned files, one line each with file and line.
 pub(crate) fn check_tracker_refs(root: &Path) -> Vec<String> {
     let mut findings = Vec::new();
-    for path in crate::tidy::files(root, SCANNED, EXTENSIONS) {
+    for path in crate::walk::files(root, SCANNED, EXTENSIONS) {
         let Ok(text) = std::fs::read_to_string(&path) else {
             continue;
         };

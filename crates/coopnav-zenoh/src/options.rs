@@ -16,7 +16,7 @@ use std::time::Duration;
 use coopnav::sim::{Restart, SimSetup};
 use coopnav::{FleetConfig, SyncMode, Variant};
 use scenarios::ScenarioConfig;
-use scenarios::config::{LinkMode, Source, VariantName};
+use scenarios::config::{LinkMode, Source};
 use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
@@ -232,12 +232,7 @@ impl RunOptions {
             cfg.seed = seed;
         }
         if !self.variants.is_empty() {
-            cfg.variants = self
-                .variants
-                .iter()
-                .map(|v| VariantName::parse(v.label()))
-                .collect::<std::result::Result<_, _>>()
-                .map_err(bad)?;
+            cfg.variants = self.variants.clone();
         }
         if let Some(p) = self.loss {
             if !(0.0..=1.0).contains(&p) {

@@ -45,9 +45,11 @@ pub mod sim;
 mod tdma;
 mod tolerant;
 
+#[cfg(feature = "serde")]
+pub use config::precision_name;
 pub use config::{
     Bounds, DEFAULT_RATE_LIMIT, FleetConfig, PolygonBudget, Recovery, Reduction, ReferenceVelocity,
-    SyncMode, Variant,
+    SyncMode, UnknownVariant, Variant,
 };
 pub use directions::fleet_directions;
 pub use error::{NodeError, Result};

@@ -3,10 +3,8 @@
 //! sensors, the vehicle model, and how areas and figures are computed.
 
 use ccg_reduce::message::Precision;
-use coopnav::{ReferenceVelocity, Variant};
+use coopnav::ReferenceVelocity;
 use serde::{Deserialize, Serialize};
-
-use crate::error::{Result, ScenarioError};
 
 /// Which experiment a file describes (labels, figure numbers, the fire marker).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -24,47 +22,6 @@ impl Kind {
         match self {
             Kind::Auv => "auv",
             Kind::Drone => "drone",
-        }
-    }
-}
-
-/// An observer variant as written in files and on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum VariantName {
-    /// The proposed CCG observer.
-    Ccg,
-    /// The constrained-zonotope observer.
-    Cz,
-    /// No communication (own absolute sensors only).
-    Noncoop,
-}
-
-impl VariantName {
-    /// The coopnav variant.
-    pub fn variant(self) -> Variant {
-        match self {
-            VariantName::Ccg => Variant::Ccg,
-            VariantName::Cz => Variant::ConstrainedZonotope,
-            VariantName::Noncoop => Variant::NonCooperative,
-        }
-    }
-
-    /// Parses `ccg`, `cz` or `noncoop` (also `constrained_zonotope`,
-    /// `non_cooperative`), case-insensitively.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Usage`] naming the accepted values.
-    pub fn parse(s: &str) -> Result<VariantName> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "ccg" => Ok(VariantName::Ccg),
-            "cz" | "constrained_zonotope" | "constrained-zonotope" => Ok(VariantName::Cz),
-            "noncoop" | "non_cooperative" | "non-cooperative" | "noncooperative" => {
-                Ok(VariantName::Noncoop)
-            }
-            other => Err(ScenarioError::Usage(format!(
-                "unknown observer variant `{other}` (expected ccg, cz or noncoop)"
-            ))),
         }
     }
 }
@@ -95,8 +52,8 @@ pub struct FleetSection {
     pub max_speed_change: f64,
     /// Number format of the broadcast message: `"f64"`, `"f32"` or
     /// `"compact"` (the acoustic-modem frames of `docs/frame.md`).
-    #[serde(default)]
-    pub precision: PrecisionName,
+    #[serde(default = "lossless", with = "coopnav::precision_name")]
+    pub precision: Precision,
     /// The measured real-time settings of [`coopnav::FleetConfig::real_time`]
     /// (working order `min(n_max, 15)`, template share 0.5, a cheaper
     /// broadcast polygon) instead of the paper's `ord_red` at `n_max`.
@@ -112,27 +69,8 @@ fn infinity() -> f64 {
     f64::INFINITY
 }
 
-/// Number format of the broadcast message.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PrecisionName {
-    /// IEEE binary64 (lossless).
-    #[default]
-    F64,
-    /// IEEE binary32 with outward rounding.
-    F32,
-    /// The compact message and frames (fixed point, rounded outward).
-    Compact,
-}
-
-impl PrecisionName {
-    pub(super) fn precision(self) -> Precision {
-        match self {
-            PrecisionName::F64 => Precision::F64,
-            PrecisionName::F32 => Precision::F32,
-            PrecisionName::Compact => Precision::Compact,
-        }
-    }
+fn lossless() -> Precision {
+    Precision::F64
 }
 
 /// The feed-forward reference velocity of the whole fleet: the leader's
@@ -159,6 +97,10 @@ pub enum ReferenceSection {
 }
 
 impl ReferenceSection {
+    /// The library's [`ReferenceVelocity`]: the one conversion of this
+    /// section, which differs from it on purpose — the file gives the
+    /// course and turn rate in degrees (`course_deg`, `turn_rate_deg_s`),
+    /// coopnav takes radians.
     pub(super) fn velocity(&self) -> ReferenceVelocity {
         match *self {
             ReferenceSection::Zero => ReferenceVelocity::Zero,

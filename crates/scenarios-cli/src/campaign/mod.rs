@@ -12,8 +12,10 @@
 //! A campaign runs its jobs (one job = one `run::run` of one configuration
 //! and seed, single-threaded) on `jobs` scoped worker threads, writes one
 //! JSON line per finished run (flushed, so a killed shard keeps what it
-//! did), and then its report. Shards (`--shard i/n`) take every n-th job;
-//! [`merge`] joins their outputs and writes the report of the whole.
+//! did), and then its report. Shards (`--shard i/n`, or the index from an
+//! environment variable, [`Shard`]) take every n-th job and may share one
+//! output folder; [`merge`] joins their outputs ([`shard_files`] finds them
+//! all) and writes the report of the whole.
 //!
 //! Campaign runs compute areas only every `area_stride` slots and draw no
 //! set polygons: containment is what matters, plus the mean own-set area.
@@ -31,7 +33,7 @@
 //!   loss-tolerant mode.
 //!
 //! Each configuration's file carries its noise mode (`[noise]`,
-//! [`crate::config::NoiseMode`]), so the `failing/*.toml` of a failed run
+//! [`scenarios::config::NoiseMode`]), so the `failing/*.toml` of a failed run
 //! and its `scenarios run --config … --seed … --steps …` line reproduce the
 //! run without the campaign's spec.
 
@@ -51,8 +53,8 @@ pub use record::{RunRecord, VariantRecord, read_records};
 pub use report::{Report, write_report};
 pub use spec::{Axis, AxisSpec, NoiseMode, Plan, SeedSpec, Shard, SweepSpec};
 
-use crate::error::{Result, ScenarioError};
-use crate::run::{RunOptions, run};
+use scenarios::error::{Result, ScenarioError};
+use scenarios::run::{RunOptions, run};
 
 /// How to run a campaign.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,6 +91,73 @@ pub fn runs_file_name(shard: Shard) -> String {
     } else {
         format!("runs-{}-of-{}.jsonl", shard.index, shard.count)
     }
+}
+
+/// Where a shard writes its report: `out` for the whole campaign,
+/// `out/shard-i-of-n/` for shard `i` of `n` (so the shards of a job array can
+/// share one `--out`, each with its own runs file and report).
+pub fn report_dir(out: &Path, shard: Shard) -> PathBuf {
+    if shard.count == 1 {
+        out.to_path_buf()
+    } else {
+        out.join(format!("shard-{}-of-{}", shard.index, shard.count))
+    }
+}
+
+/// The shard of a runs file name (`runs-i-of-n.jsonl`), if it is one.
+fn shard_of_file_name(name: &str) -> Option<Shard> {
+    let rest = name.strip_prefix("runs-")?.strip_suffix(".jsonl")?;
+    let (i, n) = rest.split_once("-of-")?;
+    Shard::new(i.parse().ok()?, n.parse().ok()?).ok()
+}
+
+/// The runs files of every shard in `dir` (`runs-i-of-n.jsonl`, as the
+/// shards of one `--out` write them), in shard order.
+///
+/// # Errors
+/// [`ScenarioError::Usage`] if `dir` holds no shard file, files of
+/// different shard counts, or not every shard `0..n` (the missing ones are
+/// named: a job array's task that failed or has not finished);
+/// [`ScenarioError::Io`] if `dir` cannot be read.
+pub fn shard_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut found: BTreeMap<usize, PathBuf> = BTreeMap::new();
+    let mut count: Option<usize> = None;
+    for entry in std::fs::read_dir(dir).map_err(|e| ScenarioError::io(dir, e))? {
+        let entry = entry.map_err(|e| ScenarioError::io(dir, e))?;
+        let name = entry.file_name();
+        let Some(shard) = shard_of_file_name(&name.to_string_lossy()) else {
+            continue;
+        };
+        match count {
+            Some(n) if n != shard.count => {
+                return Err(ScenarioError::Usage(format!(
+                    "campaign merge --from {}: runs files of {n} and of {} shards",
+                    dir.display(),
+                    shard.count
+                )));
+            }
+            _ => count = Some(shard.count),
+        }
+        found.insert(shard.index, entry.path());
+    }
+    let Some(count) = count else {
+        return Err(ScenarioError::Usage(format!(
+            "campaign merge --from {}: no runs-i-of-n.jsonl files",
+            dir.display()
+        )));
+    };
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !found.contains_key(i))
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ScenarioError::Usage(format!(
+            "campaign merge --from {}: shards {} of {count} are missing",
+            dir.display(),
+            missing.join(", ")
+        )));
+    }
+    Ok(found.into_values().collect())
 }
 
 /// Campaign progress on stderr: an `indicatif` bar on a terminal
@@ -201,7 +270,8 @@ fn read_resumable(path: &Path) -> Result<Vec<RunRecord>> {
 }
 
 /// Runs the jobs of `plan` in `options.shard`, writing
-/// `options.out/<runs file>` and the report.
+/// `options.out/<runs file>` ([`runs_file_name`]) and the report (into
+/// [`report_dir`]).
 ///
 /// Runs that fail are recorded (`aborted`, with the error; a panic inside a
 /// run is caught and recorded the same way), not returned as errors.
@@ -213,23 +283,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
     std::fs::create_dir_all(out).map_err(|e| ScenarioError::io(out, e))?;
     let total = plan.jobs.len();
     let path = out.join(runs_file_name(options.shard));
-    // Runs of an earlier, stopped attempt at the same shard.
-    let mut done: Vec<RunRecord> = Vec::new();
-    if options.resume && path.exists() {
-        for rec in read_resumable(&path)? {
-            if rec.campaign != spec.name || rec.jobs_total != total {
-                return Err(ScenarioError::Usage(format!(
-                    "campaign --resume: {} holds runs of another campaign (`{}`, {} jobs)",
-                    path.display(),
-                    rec.campaign,
-                    rec.jobs_total
-                )));
-            }
-            if options.shard.contains(rec.job) && !done.iter().any(|d| d.job == rec.job) {
-                done.push(rec);
-            }
-        }
-    }
+    let done = kept_runs(spec, total, options, &path)?;
     let jobs: Vec<&spec::Job> = plan
         .jobs
         .iter()
@@ -245,41 +299,112 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
     }
     writer.flush().map_err(|e| ScenarioError::io(&path, e))?;
     let start = Instant::now();
+    let mut records: Vec<RunRecord> = Vec::with_capacity(jobs.len() + done.len());
+    records.extend(done);
+    run_jobs(spec, plan, &jobs, options, &path, &mut writer, &mut records)?;
+    let wall = start.elapsed().as_secs_f64();
+    records.sort_by_key(|r| r.job);
+    let skipped = plan
+        .skipped
+        .iter()
+        .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
+        .collect::<Vec<_>>();
+    write_report(
+        &report_dir(out, options.shard),
+        &spec.name,
+        &records,
+        &skipped,
+        Some(wall),
+        options.shard,
+        total,
+    )
+}
+
+/// With `--resume`, the runs of this shard that an earlier, stopped attempt
+/// wrote to `path` (each job once); none otherwise.
+///
+/// # Errors
+/// [`ScenarioError::Usage`] if `path` holds runs of another campaign;
+/// read errors.
+fn kept_runs(
+    spec: &SweepSpec,
+    total: usize,
+    options: &CampaignOptions,
+    path: &Path,
+) -> Result<Vec<RunRecord>> {
+    let mut done: Vec<RunRecord> = Vec::new();
+    if !(options.resume && path.exists()) {
+        return Ok(done);
+    }
+    for rec in read_resumable(path)? {
+        if rec.campaign != spec.name || rec.jobs_total != total {
+            return Err(ScenarioError::Usage(format!(
+                "campaign --resume: {} holds runs of another campaign (`{}`, {} jobs)",
+                path.display(),
+                rec.campaign,
+                rec.jobs_total
+            )));
+        }
+        if options.shard.contains(rec.job) && !done.iter().any(|d| d.job == rec.job) {
+            done.push(rec);
+        }
+    }
+    Ok(done)
+}
+
+/// One job: its configuration with the job's seed, single-threaded, no set
+/// polygons; an error or a panic becomes an aborted record.
+fn run_job(spec: &SweepSpec, plan: &Plan, job: &spec::Job) -> RunRecord {
+    let conf = &plan.configurations[job.configuration];
+    let t0 = Instant::now();
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut cfg = conf.cfg.clone();
+        cfg.seed = job.seed;
+        let mut opts = RunOptions::from_config(&cfg, false);
+        opts.threads = 1;
+        opts.set_step = None;
+        run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
+    }))
+    .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));
+    RunRecord::new(
+        &spec.name,
+        plan.jobs.len(),
+        job,
+        conf,
+        outcome,
+        t0.elapsed().as_secs_f64(),
+    )
+}
+
+/// Runs `jobs` on `options.jobs` scoped workers, writing each record to
+/// `writer` (flushed, so a killed shard keeps what it did) as it arrives
+/// and collecting it into `records`.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if a record cannot be written (the workers then
+/// take no new job and finish their current run).
+fn run_jobs(
+    spec: &SweepSpec,
+    plan: &Plan,
+    jobs: &[&spec::Job],
+    options: &CampaignOptions,
+    path: &Path,
+    writer: &mut impl Write,
+    records: &mut Vec<RunRecord>,
+) -> Result<()> {
     let next = AtomicUsize::new(0);
     let workers = options.jobs.max(1).min(jobs.len().max(1));
     let (tx, rx) = mpsc::channel::<RunRecord>();
-    let mut records: Vec<RunRecord> = Vec::with_capacity(jobs.len() + done.len());
-    records.extend(done);
     let write_error: Mutex<Option<ScenarioError>> = Mutex::new(None);
     std::thread::scope(|scope| {
         for _ in 0..workers {
             let tx = tx.clone();
-            let jobs = &jobs;
             let next = &next;
             scope.spawn(move || {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
-                    let conf = &plan.configurations[job.configuration];
-                    let t0 = Instant::now();
-                    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        let mut cfg = conf.cfg.clone();
-                        cfg.seed = job.seed;
-                        let mut opts = RunOptions::from_config(&cfg, false);
-                        opts.threads = 1;
-                        opts.set_step = None;
-                        run(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())
-                    }))
-                    .unwrap_or_else(|p| Err(format!("panic: {}", panic_message(p.as_ref()))));
-                    let rec = RunRecord::new(
-                        &spec.name,
-                        total,
-                        job,
-                        conf,
-                        outcome,
-                        t0.elapsed().as_secs_f64(),
-                    );
-                    if tx.send(rec).is_err() {
+                    if tx.send(run_job(spec, plan, job)).is_err() {
                         break;
                     }
                 }
@@ -300,7 +425,7 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
             });
             if let Err(e) = res {
                 if let Ok(mut w) = write_error.lock() {
-                    w.get_or_insert(ScenarioError::io(&path, std::io::Error::other(e)));
+                    w.get_or_insert(ScenarioError::io(path, std::io::Error::other(e)));
                 }
                 // Stop handing out jobs; workers finish their current run.
                 next.store(usize::MAX / 2, Ordering::Relaxed);
@@ -310,25 +435,10 @@ pub fn run_campaign(spec: &SweepSpec, plan: &Plan, options: &CampaignOptions) ->
             bar.update(fresh, failed);
         }
     });
-    if let Some(e) = write_error.into_inner().ok().flatten() {
-        return Err(e);
+    match write_error.into_inner().ok().flatten() {
+        Some(e) => Err(e),
+        None => Ok(()),
     }
-    let wall = start.elapsed().as_secs_f64();
-    records.sort_by_key(|r| r.job);
-    let skipped = plan
-        .skipped
-        .iter()
-        .map(|s| (s.id.clone(), s.reason.clone(), s.runs))
-        .collect::<Vec<_>>();
-    write_report(
-        out,
-        &spec.name,
-        &records,
-        &skipped,
-        Some(wall),
-        options.shard,
-        total,
-    )
 }
 
 /// Merges shard outputs (JSON lines) into `out`: `runs.jsonl` with every

@@ -19,12 +19,23 @@ pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
     ("coopnav", &["ccg-core", "ccg-reduce"]),
     ("vehicles", &[]),
     (
-        "scenarios",
+        "coopnav-sim",
         &["ccg-core", "ccg-reduce", "coopnav", "vehicles"],
     ),
     (
+        "scenarios",
+        &["ccg-core", "ccg-reduce", "coopnav", "coopnav-sim", "vehicles"],
+    ),
+    (
         "coopnav-zenoh",
-        &["ccg-core", "ccg-reduce", "coopnav", "vehicles", "scenarios"],
+        &[
+            "ccg-core",
+            "ccg-reduce",
+            "coopnav",
+            "coopnav-sim",
+            "vehicles",
+            "scenarios",
+        ],
     ),
     ("ccg-py", &["ccg-core", "ccg-reduce", "coopnav"]),
 ];
@@ -65,7 +76,7 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
     // Still to split by step (the simulated world, written twice today, is
     // to become one; the report and summary writers, one function per section).
     (
-        "crates/coopnav/src/sim/fleet.rs::step",
+        "crates/coopnav-sim/src/fleet.rs::step",
         "not yet split: the slot loop of the simulated world",
     ),
     (

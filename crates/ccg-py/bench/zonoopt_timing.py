@@ -9,7 +9,7 @@ operation, wall time per call with ``time.perf_counter``.
 Sets: the constrained zonotopes of the Rust-side support comparison
 (``scripts/zonoopt/``): the dense random ``cz_n{2,8}_g{20,100,400}_c{10,50,200}``
 and the observer sets ``obs_cz_k{40,200}``, read from the JSON files that
-``cargo run --release -p coopnav --example support_compare`` writes to
+``cargo run --release -p coopnav-sim --example support_compare`` writes to
 ``target/support-compare/sets`` (with its ``directions.json``). Without that
 directory the dense sets are drawn here with the same recipe (``G`` uniform
 in ``±s``, ``s = 10^U(−1, 1)``, ``c`` in ``±5``, ``A`` in ``±1``, ``b = A ξ0``,

@@ -6,7 +6,7 @@
 //! * a **world** ([`world`]) that owns the truth of `scenarios run`: the
 //!   paper's vehicle models (Medusa AUV, drone), sensors, noise and link
 //!   model, with the same generators and order of draws as
-//!   [`coopnav::sim::SimFleet`], so that a lock-step run gives bit for bit
+//!   [`coopnav_sim::SimFleet`], so that a lock-step run gives bit for bit
 //!   the in-process run's results;
 //! * one **vehicle** process per vehicle ([`vehicle`]), each running one node
 //!   per observer of the run (the driving one and the shadow fleets, as in

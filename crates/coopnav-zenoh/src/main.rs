@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use coopnav::sim::Restart;
+use coopnav_sim::Restart;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
 use coopnav_zenoh::pki::Member;
 use coopnav_zenoh::{Args, VehicleOptions, World, WorldOptions, run_vehicle, secrets, tools};

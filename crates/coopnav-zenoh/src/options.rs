@@ -12,7 +12,7 @@
 use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
 
-use coopnav::sim::SimSetup;
+use coopnav_sim::SimSetup;
 use coopnav::{FleetConfig, Variant};
 use scenarios::ScenarioConfig;
 use scenarios::config::{LinkMode, Source, VariantName};
@@ -37,7 +37,7 @@ pub struct RunOptions {
     pub variants: Vec<Variant>,
     /// Seed of the world's generators (default: the file's): truth `seed`,
     /// noise `seed ^ NOISE_SALT`, links `seed ^ LINK_SALT`, as in
-    /// [`coopnav::sim`].
+    /// [`coopnav_sim`].
     pub seed: Option<u64>,
     /// Slots to run (default: the file's `steps`).
     pub steps: Option<u64>,
@@ -98,7 +98,7 @@ impl Resolved {
 
     /// The configuration of fleet `f` (0: driving, `f ≥ 1`: shadow `f`):
     /// the driving one with the observer changed, as
-    /// [`coopnav::sim::SimFleet`] builds its shadow fleets.
+    /// [`coopnav_sim::SimFleet`] builds its shadow fleets.
     pub fn fleet_config(&self, f: usize) -> FleetConfig {
         let variant = match f {
             0 => self.fleet.variant,

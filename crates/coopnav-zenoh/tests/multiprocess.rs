@@ -1,7 +1,7 @@
 //! Multi-process runs on 127.0.0.1: the `coopnav-zenoh` binary launches a
 //! world and one process per vehicle (frames go vehicle → vehicle); the
 //! results are compared with the in-process runs of the same experiment:
-//! the harness `coopnav::sim::SimFleet` with the `scenarios` truth, node by
+//! the harness `coopnav_sim::SimFleet` with the `scenarios` truth, node by
 //! node and slot by slot, and `scenarios::run::run`, record by record.
 
 use std::path::{Path, PathBuf};
@@ -9,7 +9,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use coopnav::Variant;
-use coopnav::sim::{Restart, SimFleet};
+use coopnav_sim::{Restart, SimFleet};
 use coopnav_zenoh::RunOptions;
 use coopnav_zenoh::world::{SlotRecord, Summary};
 use serde_json::Value;

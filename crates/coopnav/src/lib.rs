@@ -18,21 +18,29 @@
 //! A real-time transport calls [`Node::respond`] (everything the slot's
 //! output needs) and then [`Node::settle`] (the order reduction, which only
 //! the next slot needs) once the output is sent.
-//! [`sim`] drives a fleet of single integrators through them (tests,
-//! benchmarks); the `scenarios` crate drives them with vehicle models.
+//! The simulated world that drives a fleet of nodes (truth, seeded
+//! measurement noise, links, restarts, worker threads) is the `coopnav-sim`
+//! crate; the `scenarios` crate runs the paper's experiments on it.
 //!
 //! ```
-//! use coopnav::sim::{SimFleet, SimSetup};
-//! let setup = SimSetup::auv_paper(coopnav::Variant::Ccg, 7);
-//! let mut fleet = SimFleet::new(setup).unwrap();
-//! for _ in 0..3 {
-//!     fleet.step().unwrap();
-//! }
-//! assert!(fleet.all_contain_truth().unwrap());
+//! use coopnav::{FleetConfig, Node, SlotInput, Variant, auth::Credentials};
+//! let config = FleetConfig::auv_paper(Variant::Ccg);
+//! let credentials = Credentials::for_simulation(7);
+//! let mut node = Node::new(1, config, &credentials).unwrap();
+//! // Slot 1: vehicle 0 broadcasts; node 1 measured nothing and heard nothing.
+//! let out = node
+//!     .step(SlotInput { k: 1, received: Vec::new(), measurements: Vec::new(), applied_inputs: None })
+//!     .unwrap();
+//! assert!(out.broadcast.is_none());
+//! assert_eq!(out.inputs.len(), 4);
 //! ```
 //!
-//! Layering: depends on `ccg-core` and `ccg-reduce`; never touches a clock, a
-//! socket or the file system.
+//! Layering: depends on `ccg-core` and `ccg-reduce` (and `blake3`, `subtle`
+//! and `faer`), none of which reads a clock or a random source. The crate
+//! never touches a clock, a random source, a socket or the file system and
+//! spawns no thread (the n-D reduction of `ccg-reduce` splits its support
+//! computations over scoped threads only when [`Reduction::threads`] asks
+//! for more than one).
 
 pub mod auth;
 mod config;
@@ -41,7 +49,6 @@ mod error;
 mod formation;
 pub mod frame;
 mod node;
-pub mod sim;
 mod tdma;
 mod tolerant;
 
@@ -57,8 +64,3 @@ pub use node::{
     SlotOutput, broadcast_bytes, relative_selector, selector,
 };
 pub use tdma::broadcaster;
-
-/// The code examples of the repository's README, compiled and run as doctests.
-#[doc = include_str!("../../../README.md")]
-#[cfg(doctest)]
-pub struct ReadmeDoctests;

@@ -181,7 +181,7 @@ fn link_section_is_optional_and_parses() {
     );
     assert!(matches!(
         cfg.link.link().loss,
-        coopnav::sim::Loss::Bursts(g) if g.loss_bad == 0.9
+        coopnav_sim::Loss::Bursts(g) if g.loss_bad == 0.9
     ));
 
     // The drones have no rate limit: the tolerant mode takes link.rate_limit,

@@ -1,6 +1,6 @@
 //! Seeded random sets for the n-D tests: a tiny deterministic generator and
 //! a random hexagon around a point. No fleet, vehicle or schedule here: the
-//! fleet sets live in `coopnav` (`coopnav::sim`, `tests/reduce_fleet_sets.rs`).
+//! fleet sets live in `coopnav-sim` (`tests/reduce_fleet_sets.rs`).
 #![allow(dead_code)]
 
 use ccg_core::faer::Mat;

@@ -345,7 +345,7 @@ impl SlotSource for ZenohVehicleLink {
                             f => msg.shadows.get(f - 1).copied().flatten(),
                         };
                         let received = inbox.frames_for(k, verdict, timeout)?;
-                        // As in `coopnav::sim`: the driving fleet knows the
+                        // As in `coopnav_sim`: the driving fleet knows the
                         // others' inputs only at launch, a shadow fleet is
                         // told the driving fleet's applied inputs.
                         let applied_inputs = match f {

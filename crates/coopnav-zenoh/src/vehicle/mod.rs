@@ -13,7 +13,7 @@
 //! channel, so that a lossy run is reproducible from its seed: per slot it
 //! tells each receiver only its link's verdict on the broadcaster's frame
 //! ([`Delivery`](crate::wire::Delivery), drawn as
-//! [`coopnav::sim::SimFleet`] draws it, naming the frame by its CRC). The
+//! [`coopnav_sim::SimFleet`] draws it, naming the frame by its CRC). The
 //! vehicle then waits (bounded) for that frame on the
 //! broadcaster's key and applies the verdict: on time, lost, one slot late,
 //! or with one byte flipped. Frames on the fleet's keys that are not of this
@@ -23,7 +23,7 @@
 //!
 //! # Shadow observers
 //! A run's other observers (the file's `variants` after the first) run as
-//! shadow fleets, as in [`coopnav::sim::SimFleet`]: every vehicle process
+//! shadow fleets, as in [`coopnav_sim::SimFleet`]: every vehicle process
 //! runs one node per observer, on the same measurements; each shadow fleet
 //! has its own frame keys ([`keys::observer_frame`]), the world's verdict on
 //! its broadcaster's frame (the same link draw as the driving fleet's) and
@@ -114,7 +114,7 @@ pub fn respond(node: &mut Node, tick: SlotTick) -> Result<Answered> {
         k: tick.k,
         received: tick.received,
         measurements: tick.measurements,
-        // As in `coopnav::sim`: the node's own inputs of the last slot are
+        // As in `coopnav_sim`: the node's own inputs of the last slot are
         // those its vehicle applied; the others' are known only at launch.
         applied_inputs: tick.applied_inputs,
     })?;
@@ -251,7 +251,7 @@ pub struct VehicleOptions {
     /// How long to wait for a frame the world says was delivered.
     pub frame_timeout: Duration,
     /// Everyone's inputs over slot 0 → 1 when the fleet launches at the
-    /// reference velocity ([`coopnav::sim::SimSetup::launch`]).
+    /// reference velocity ([`coopnav_sim::SimSetup::launch`]).
     pub launch: Option<Vec<[f64; 2]>>,
     /// The vehicle's certificate, its key and the authority it trusts.
     pub tls: TlsIdentity,

@@ -48,7 +48,7 @@ pub struct SlotTick {
 }
 
 /// What the simulated radio did to the slot's frame on one receiver's link,
-/// drawn as [`coopnav::sim::SimFleet`] draws it.
+/// drawn as [`coopnav_sim::SimFleet`] draws it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Delivery {
     /// Delivered intact in this slot.
@@ -93,7 +93,7 @@ pub struct SlotMsg {
     /// The verdicts on the shadow fleets' frames (`shadows[f − 1]`: shadow
     /// fleet `f`), drawn once with the driving fleet's: the same link
     /// outcome, but a shadow frame drawn late is lost (as in
-    /// [`coopnav::sim::SimFleet`]).
+    /// [`coopnav_sim::SimFleet`]).
     pub shadows: Vec<Option<FrameVerdict>>,
     /// The driving fleet's applied inputs over `k − 1 → k`, for the shadow
     /// fleets ([`coopnav::SlotInput::applied_inputs`]); empty without

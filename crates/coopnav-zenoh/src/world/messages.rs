@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use coopnav::JoinPrior;
-use coopnav::sim::{Dynamics, Restart};
+use coopnav_sim::{Dynamics, Restart};
 use rand::RngExt;
 
 use super::World;
@@ -250,7 +250,7 @@ impl World {
 
     /// Brings a restarted vehicle back: `@start I` for `launch`, then its
     /// hello, then every live vehicle hearing it and it hearing them, then
-    /// the join prior, drawn as [`coopnav::sim::SimFleet`] does.
+    /// the join prior, drawn as [`coopnav_sim::SimFleet`] does.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
         println!("@start {v}");

@@ -4,7 +4,7 @@
 //! The truth is that of `scenarios run`: the same configuration file, vehicle
 //! models (the Medusa AUV with its velocity tracker, or the drone), sensors,
 //! noise bounds and link model, built by [`scenarios::run::harness_parts`].
-//! The world reproduces one slot of [`coopnav::sim::SimFleet::step`] with the
+//! The world reproduces one slot of [`coopnav_sim::SimFleet::step`] with the
 //! same generators (truth `seed`, noise `seed ^ NOISE_SALT`, links
 //! `seed ^ LINK_SALT`) and the same order of draws, so that a lock-step run
 //! over Zenoh gives bit for bit the in-process run's `x̂`, inputs and sets.
@@ -47,7 +47,7 @@
 //! every receiver, besides the driving fleet's verdict, one verdict per
 //! shadow fleet on that fleet's broadcaster frame, with the same link draw
 //! (a frame drawn late is lost to a shadow fleet, as in
-//! [`coopnav::sim::SimFleet`]), and every vehicle the driving fleet's
+//! [`coopnav_sim::SimFleet`]), and every vehicle the driving fleet's
 //! applied inputs. The vehicles report each fleet's state; the world checks
 //! and tallies every fleet, so that its [`RunResult`] has every variant.
 //!
@@ -69,7 +69,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
-use coopnav::sim::{
+use coopnav_sim::{
     Delivery as SimDelivery, Dynamics, LINK_SALT, MeasurementModel, NOISE_SALT, Restart, SimSetup,
     draw_measurements,
 };
@@ -119,7 +119,7 @@ pub struct WorldOptions {
     pub result: Option<PathBuf>,
     /// No per-slot progress lines.
     pub quiet: bool,
-    /// Vehicles killed and restarted ([`coopnav::sim::Restart`]: down from
+    /// Vehicles killed and restarted ([`coopnav_sim::Restart`]: down from
     /// slot `down_from`, rejoining with [`coopnav::Node::join`] at `up_at`).
     /// The world prints `@kill I` and `@start I` for `launch` to act on,
     /// waits for the restarted vehicle's hello and sends it the harness's

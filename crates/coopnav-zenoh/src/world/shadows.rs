@@ -9,7 +9,7 @@ use crate::wire::{Delivery, FrameVerdict};
 impl World {
     /// The verdicts of one receiver on the shadow fleets' frames of this
     /// slot (broadcaster `s`), from the receiver's link draw `delivery`,
-    /// shared with the driving fleet: as in [`coopnav::sim::SimFleet`], a
+    /// shared with the driving fleet: as in [`coopnav_sim::SimFleet`], a
     /// shadow fleet's frame drawn late is not delivered at all.
     pub(super) fn shadow_verdicts(
         &self,

@@ -21,12 +21,12 @@
 //! # Noise modes and loss
 //! * [`NoiseMode::Extremes`] draws every range and bearing error at one end of
 //!   its interval, every position error on its circle and every drone
-//!   disturbance at a corner of its box (`coopnav::sim::NoiseMode::Extremes`,
+//!   disturbance at a corner of its box (`coopnav_sim::NoiseMode::Extremes`,
 //!   `vehicles::DisturbancePattern::Corners`). The Medusa's disturbance is its
 //!   own tracking error, recorded per run and compared with the bound.
 //! * [`NoiseMode::Push`] pushes one vehicle the same way every slot: its
 //!   drone disturbance at one fixed corner and every measurement involving it
-//!   at fixed ends of its noise intervals (`coopnav::sim::NoiseMode::Push`).
+//!   at fixed ends of its noise intervals (`coopnav_sim::NoiseMode::Push`).
 //! * [`Axis::Loss`] sets independent loss on every link; any `p > 0` runs the
 //!   loss-tolerant mode.
 //!

@@ -2,7 +2,7 @@
 //! link between the vehicles, the harness's [`Link`] it gives, and the
 //! synchronization mode it implies.
 
-use coopnav::sim::{GilbertElliott, Link, Loss};
+use coopnav_sim::{GilbertElliott, Link, Loss};
 use serde::{Deserialize, Serialize};
 
 use super::validate::finite_pos;

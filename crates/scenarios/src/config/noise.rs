@@ -103,16 +103,16 @@ impl NoiseMode {
         }
     }
 
-    /// The harness's noise mode ([`coopnav::sim::NoiseMode`]): measurement
+    /// The harness's noise mode ([`coopnav_sim::NoiseMode`]): measurement
     /// noise at its extremes or pushed, and the drones' disturbance at the
     /// corners of its box or at one fixed corner. The Medusa's disturbance
     /// is its own tracking error and is not drawn: under `push` only the
     /// measurements of the pushed AUV are pushed.
-    pub fn sim_mode(self) -> coopnav::sim::NoiseMode {
+    pub fn sim_mode(self) -> coopnav_sim::NoiseMode {
         match self {
-            NoiseMode::Uniform => coopnav::sim::NoiseMode::Uniform,
-            NoiseMode::Extremes => coopnav::sim::NoiseMode::Extremes,
-            NoiseMode::Push { vehicle, signs } => coopnav::sim::NoiseMode::Push {
+            NoiseMode::Uniform => coopnav_sim::NoiseMode::Uniform,
+            NoiseMode::Extremes => coopnav_sim::NoiseMode::Extremes,
+            NoiseMode::Push { vehicle, signs } => coopnav_sim::NoiseMode::Push {
                 vehicle: vehicle - 1,
                 signs,
             },

@@ -4,7 +4,7 @@
 
 use ccg_core::Containment;
 use coopnav::Node;
-use coopnav::sim::par_for_each;
+use coopnav_sim::par_for_each;
 
 use super::options::RunOptions;
 use super::record::{AreaSample, RecordedSets, VariantRun};

@@ -1,5 +1,5 @@
 //! The scenario loop: real vehicle models driven by the observers' inputs,
-//! through the fleet harness of `coopnav` ([`coopnav::sim::SimFleet`]).
+//! through the fleet harness of `coopnav` ([`coopnav_sim::SimFleet`]).
 //!
 //! # What one slot `k` does
 //! The harness ([`SimFleet::step`]) owns the fleet loop, with the vehicle
@@ -34,7 +34,7 @@
 //!    nodes' link events are counted ([`LinkStats`]).
 //!
 //! The generators are the harness's: truth `seed`, noise
-//! `seed ^ coopnav::sim::NOISE_SALT`, links `seed ^ coopnav::sim::LINK_SALT`.
+//! `seed ^ coopnav_sim::NOISE_SALT`, links `seed ^ coopnav_sim::LINK_SALT`.
 //! Independent node updates and queries run on a small pool of scoped
 //! threads; each computation is deterministic, so results do not depend on
 //! the thread count.
@@ -59,7 +59,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use ::vehicles::VehicleError;
-use coopnav::sim::{Sensors, SimError, SimFleet, SimSetup};
+use coopnav_sim::{Sensors, SimError, SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeError, Variant};
 
 pub use options::{RunOptions, default_threads};
@@ -204,7 +204,7 @@ pub fn run_valid(
 }
 
 /// The driving fleet's `respond` and `settle` times of one slot.
-fn node_times_of(report: &coopnav::sim::SlotReport, k: u64, n: usize) -> Vec<NodeTime> {
+fn node_times_of(report: &coopnav_sim::SlotReport, k: u64, n: usize) -> Vec<NodeTime> {
     let s = coopnav::broadcaster(k, n);
     let (Some(outputs), Some(respond), Some(settle)) = (
         report.outputs.first(),

@@ -2,7 +2,7 @@
 //! the default number of worker threads.
 
 use coopnav::Variant;
-use coopnav::sim::NoiseMode;
+use coopnav_sim::NoiseMode;
 
 use crate::config::ScenarioConfig;
 

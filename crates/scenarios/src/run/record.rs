@@ -2,7 +2,7 @@
 //! ([`TrackingSummary`]) and for the whole run ([`RunResult`]).
 
 use coopnav::Variant;
-use coopnav::sim::SimCounters;
+use coopnav_sim::SimCounters;
 use serde::Serialize;
 
 use super::timing::{NodeTimes, Timing};

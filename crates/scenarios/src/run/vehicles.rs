@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use coopnav::sim::{Dynamics, NoiseMode};
+use coopnav_sim::{Dynamics, NoiseMode};
 use rand::Rng;
 use vehicles::{Drone, Medusa, MedusaState, Vehicle, VehicleError};
 
@@ -77,7 +77,7 @@ pub(super) fn build_vehicles(
                     Box::new(m)
                 }
                 VehicleSection::Drone { disturbance } => {
-                    use coopnav::sim::DisturbancePattern as Sim;
+                    use coopnav_sim::DisturbancePattern as Sim;
                     let pattern = match noise_mode.disturbance_pattern(i) {
                         Sim::Uniform => vehicles::DisturbancePattern::Uniform,
                         Sim::Corners => vehicles::DisturbancePattern::Corners,

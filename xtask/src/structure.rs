@@ -24,7 +24,13 @@ pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
     ),
     (
         "scenarios",
-        &["ccg-core", "ccg-reduce", "coopnav", "coopnav-sim", "vehicles"],
+        &[
+            "ccg-core",
+            "ccg-reduce",
+            "coopnav",
+            "coopnav-sim",
+            "vehicles",
+        ],
     ),
     (
         "coopnav-zenoh",

@@ -12,8 +12,8 @@ use std::hint::black_box;
 
 use coopnav::auth::{Credentials, Domain, FleetKey, FrameAuth};
 use coopnav::frame;
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{SlotInput, Variant, broadcaster};
+use coopnav_sim::{SimFleet, SimSetup};
 
 fn bench_frame_auth(c: &mut Criterion) {
     let mut group = c.benchmark_group("frame_auth");
@@ -31,7 +31,7 @@ fn bench_frame_auth(c: &mut Criterion) {
         for _ in 0..12 {
             fleet.step().unwrap();
         }
-        let nodes: Vec<coopnav::Node> = fleet.nodes().into_iter().cloned().collect();
+        let nodes: Vec<coopnav::Node> = fleet.live_nodes(0).map(|(_, n)| n.clone()).collect();
         let k = nodes[0].slot() + 1;
         let s = broadcaster(k, config.n_vehicles);
         let genuine = nodes[s]

@@ -30,7 +30,7 @@ fn warmed(setup: SimSetup, warm: usize) -> Vec<coopnav::Node> {
     for _ in 0..warm {
         fleet.step().expect("step");
     }
-    fleet.nodes().into_iter().cloned().collect()
+    fleet.live_nodes(0).map(|(_, n)| n.clone()).collect()
 }
 
 /// Which part of a node's slot a benchmark times.

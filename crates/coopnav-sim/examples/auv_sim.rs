@@ -28,13 +28,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t1 = Instant::now();
         let mut line = format!("k={:3} step {:7.1} ms", fleet.slot(), step_ms);
         for i in 1..4 {
-            let a = fleet.nodes()[i].position_set(i)?.area_bounds(2e-2, 64)?;
-            let b = fleet.shadow(0).ok_or("shadow")?[i]
+            let a = fleet
+                .node(0, i)
+                .ok_or("node")?
+                .position_set(i)?
+                .area_bounds(2e-2, 64)?;
+            let b = fleet
+                .node(1, i)
+                .ok_or("shadow")?
                 .position_set(i)?
                 .area_bounds(2e-2, 64)?;
             line += &format!(" | {i}: {:8.3} / {:8.3}", a.outer, b.outer);
         }
-        let n = &fleet.nodes()[1];
+        let n = fleet.node(0, 1).ok_or("node")?;
         line += &format!(
             " | area {:6.1} ms | ng {} nc {}",
             t1.elapsed().as_secs_f64() * 1e3,

@@ -16,16 +16,16 @@
 //! `n = 4` is the paper's AUV configuration (`SimSetup::auv_paper`), any other
 //! `n` is `SimSetup::circle(n, …)`. The fleet harness (`coopnav_sim`) steps
 //! the nodes on one thread, on a perfect link, and times each
-//! `Node::respond` and `Node::settle` (`SlotReport::step_seconds`,
-//! `SlotReport::settle_seconds`).
+//! `Node::respond` and `Node::settle` (`NodeSlotReport::respond_seconds`,
+//! `NodeSlotReport::settle_seconds`).
 //! The own-set areas (`position_set(i)?.area_bounds(0.05, 32)?.outer`, mean
 //! over the nodes) are computed every 20 slots, outside the timed steps.
 //! Rows are printed as soon as their window is complete; a progress line per
 //! slot goes to stderr.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{NodeEvent, Variant};
+use coopnav_sim::{SimFleet, SimSetup};
 use std::time::Instant;
 
 const WINDOW: u64 = 40;
@@ -182,10 +182,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             faults: 0,
             area: None,
         };
-        let timed = report.step_seconds[0].iter().zip(&report.settle_seconds[0]);
-        for ((i, out), ((_, t), (_, settle))) in report.outputs[0].iter().zip(timed) {
-            let (t, settle) = (*t, *settle);
-            if *i == s {
+        for r in report.observer(0) {
+            let (out, t, settle) = (&r.output, r.respond_seconds, r.settle_seconds);
+            if r.vehicle == s {
                 slot.broadcast = t;
             } else {
                 slot.receive.push(t);
@@ -205,15 +204,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .filter(|e| matches!(e, NodeEvent::Fault { .. }))
                 .count();
         }
-        let nodes = fleet.nodes();
-        for node in &nodes {
+        for (_, node) in fleet.live_nodes(0) {
             let set = node.fleet_set();
             slot.size.0 = slot.size.0.max(set.n_generators());
             slot.size.1 = slot.size.1.max(set.n_constraints());
         }
         if k % area_every == 0 {
             let mut sum = 0.0;
-            for (i, node) in nodes.iter().enumerate() {
+            for (i, node) in fleet.live_nodes(0) {
                 sum += node.position_set(i)?.area_bounds(0.05, 32)?.outer;
             }
             slot.area = Some(sum / n as f64);

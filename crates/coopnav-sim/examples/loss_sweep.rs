@@ -9,8 +9,8 @@
 //! (`paper`: only the paper-mode rows).
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{GilbertElliott, Link, Loss, SimFleet, SimSetup};
 use coopnav::{Variant, broadcast_bytes};
+use coopnav_sim::{GilbertElliott, Link, Loss, SimFleet, SimSetup};
 use std::time::Instant;
 
 struct Row {
@@ -111,7 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             row.longest = row.longest.max(stretch);
                         }
                         if fleet.slot() >= 4 && fleet.slot() % 2 == 0 {
-                            for (i, node) in fleet.nodes().iter().enumerate() {
+                            for (i, node) in fleet.live_nodes(0) {
                                 row.area += node.position_set(i)?.area_bounds(0.03, 48)?.outer;
                                 row.samples += 1;
                             }

@@ -7,8 +7,8 @@
 //! `cargo run --release -p coopnav-sim --example recovery_sweep -- [seeds] [slots]`
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{NodeEvent, Recovery, Variant};
+use coopnav_sim::{SimFleet, SimSetup};
 
 const BAD_UNTIL: u64 = 8;
 
@@ -25,13 +25,13 @@ fn run(
     for k in 1..=slots {
         if k == BAD_UNTIL + 1 {
             for v in fleet.vehicles_mut() {
-                v.disturbance = 0.1;
+                v.set_w_max(0.1)?;
             }
         }
         let report = fleet.step()?;
-        reacquired += report.outputs[0]
-            .iter()
-            .flat_map(|(_, o)| &o.events)
+        reacquired += report
+            .observer(0)
+            .flat_map(|r| &r.output.events)
             .filter(|e| matches!(e, NodeEvent::Reacquired { .. }))
             .count();
         if k > BAD_UNTIL && !fleet.all_contain_truth()? {

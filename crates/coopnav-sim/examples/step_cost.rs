@@ -5,8 +5,8 @@
 //! `cargo run --release -p coopnav-sim --example step_cost -- [steps] [seeds]`
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{Link, SimFleet, SimSetup};
 use coopnav::{NodeEvent, Variant};
+use coopnav_sim::{Link, SimFleet, SimSetup};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     let t0 = Instant::now();
                     let report = fleet.step()?;
                     time += t0.elapsed().as_secs_f64();
-                    for (_, out) in &report.outputs[0] {
+                    for out in report.observer(0).map(|r| &r.output) {
                         node_steps += 1;
                         for e in &out.events {
                             if let NodeEvent::Replayed { slots, .. } = e {

@@ -3,10 +3,11 @@
 //! not depend on the number of threads.
 
 use std::sync::Mutex;
+use std::time::Instant;
 
-use super::SimError;
-use coopnav::NodeError;
-use coopnav::{Node, SlotInput, SlotOutput};
+use coopnav::{Node, NodeError, SlotInput, SlotOutput};
+
+use crate::{NodeSlotReport, SimError};
 
 /// Runs `work` on every item, on up to `threads` scoped threads (each item
 /// is taken by exactly one thread; results do not depend on the count).
@@ -36,35 +37,51 @@ pub fn par_for_each<T: Send>(items: &mut [T], threads: usize, work: impl Fn(&mut
 }
 
 /// One node to step: which, with what, and (once stepped) its output and
-/// wall time.
-pub(super) struct StepJob<'a> {
-    pub(super) fleet: usize,
-    pub(super) node: usize,
-    pub(super) target: &'a mut Node,
-    pub(super) input: Option<SlotInput>,
-    pub(super) out: Option<Result<SlotOutput, NodeError>>,
-    pub(super) seconds: f64,
-    pub(super) settle_seconds: f64,
+/// wall times.
+pub(crate) struct StepJob<'a> {
+    pub(crate) observer: usize,
+    pub(crate) vehicle: usize,
+    pub(crate) target: &'a mut Node,
+    pub(crate) input: Option<SlotInput>,
+    out: Option<Result<SlotOutput, NodeError>>,
+    respond_seconds: f64,
+    settle_seconds: f64,
 }
 
-/// One stepped job: `(fleet, node, output, seconds of Node::respond, seconds
-/// of Node::settle)`.
-pub(super) type Stepped = (usize, usize, SlotOutput, f64, f64);
+impl<'a> StepJob<'a> {
+    /// A job stepping `target`, `vehicle`'s node of `observer`, with `input`.
+    pub(crate) fn new(
+        observer: usize,
+        vehicle: usize,
+        target: &'a mut Node,
+        input: SlotInput,
+    ) -> StepJob<'a> {
+        StepJob {
+            observer,
+            vehicle,
+            target,
+            input: Some(input),
+            out: None,
+            respond_seconds: 0.0,
+            settle_seconds: 0.0,
+        }
+    }
+}
 
 /// Steps every job's node on up to `threads` threads ([`Node::respond`],
 /// then [`Node::settle`], timed apart, their events in one output) and
-/// returns what [`Stepped`] lists, in job order.
-pub(super) fn run_jobs<E: std::error::Error + 'static>(
+/// returns their reports, in job order.
+pub(crate) fn run_jobs(
     mut jobs: Vec<StepJob<'_>>,
     threads: usize,
     k: u64,
-) -> Result<Vec<Stepped>, SimError<E>> {
+) -> Result<Vec<NodeSlotReport>, SimError> {
     par_for_each(&mut jobs, threads, |job| {
         if let Some(input) = job.input.take() {
-            let t0 = std::time::Instant::now();
+            let t0 = Instant::now();
             let out = job.target.respond(input);
-            job.seconds = t0.elapsed().as_secs_f64();
-            let t1 = std::time::Instant::now();
+            job.respond_seconds = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
             job.out = Some(out.map(|mut o| {
                 o.events.extend(job.target.settle());
                 o
@@ -78,12 +95,19 @@ pub(super) fn run_jobs<E: std::error::Error + 'static>(
                 .out
                 .unwrap_or_else(|| Err(NodeError::Input("node was not stepped".into())))
                 .map_err(|source| SimError::Node {
-                    fleet: job.fleet,
-                    node: job.node,
+                    observer: job.observer,
+                    vehicle: job.vehicle,
                     k,
                     source,
                 })?;
-            Ok((job.fleet, job.node, out, job.seconds, job.settle_seconds))
+            Ok(NodeSlotReport::of(
+                job.observer,
+                job.vehicle,
+                job.target,
+                out,
+                job.respond_seconds,
+                job.settle_seconds,
+            ))
         })
         .collect()
 }

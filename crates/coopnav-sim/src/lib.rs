@@ -1,212 +1,110 @@
-//! The fleet harness: the one loop that tests, benchmarks and the `scenarios`
-//! experiments drive. It owns the truth (vehicle dynamics plugged in through
-//! [`Dynamics`]), draws the measurements, carries every frame through a
-//! [`Link`] model per receiver, and steps one [`Node`] per vehicle and
-//! observer fleet.
+//! # coopnav-sim: the simulated world of a coopnav fleet
 //!
-//! # One slot `k`
-//! 1. **Truth.** Every vehicle applies the input its own node of the
-//!    *driving* fleet computed in slot `k − 1` (a vehicle whose node is down
-//!    holds its last input), through its dynamics and the truth generator.
-//! 2. **Measurements**, from the noise generator, for each vehicle in order:
-//!    USBL range–bearing of the broadcaster, relative position of the
-//!    broadcaster, camera range–bearing to the origin, GPS.
-//! 3. **Observers.** In every fleet the broadcaster `s = mod(k − 1, N)` steps
-//!    first; its frame goes through each receiver's link (delivered, lost,
-//!    corrupted, or delivered one slot late), then every receiver steps.
-//!    Shadow fleets (other variants) see the same truth, measurements and
-//!    link outcomes, and are told the driving fleet's applied inputs.
+//! A [`World`] owns everything about a simulated run that is not a node: the
+//! truth (one [`vehicles::Vehicle`] per vehicle; by default the observer's
+//! own model, the [`vehicles::Drone`] single integrator
+//! `p ← p + Δt u + w`, `‖w‖_∞ ≤ w̄` [RS, eqs. (12)–(13)]), the seeded
+//! generators and the order in which they are drawn, the measurements, every
+//! receiver's link verdict ([`Delivery`]), the inputs a vehicle holds while
+//! its node is down, restarts, the late-frame rule and the counters of
+//! delivery and synchronization. It knows nothing of how frames travel or
+//! where nodes run.
+//!
+//! A *driver* runs the nodes and carries their frames. [`SimFleet`] is the
+//! in-memory driver (tests, benchmarks, the `scenarios` experiments): the
+//! world plus one [`coopnav::Node`] per vehicle and observer, in-memory
+//! delivery, and worker threads for the node steps. A multi-process driver
+//! (a world process that only sends verdicts, vehicles that receive each
+//! other's frames directly) uses the same [`World`] unchanged.
+//!
+//! # The contract of one slot `k`
+//! 1. **Between slots** the driver reports what it saw of its nodes:
+//!    [`World::node_down`] for a node it lost, [`World::node_up`] for one
+//!    that came back (the world draws its join prior). Restarts planned in
+//!    [`SimSetup::restarts`] need no report: [`World::begin_slot`] applies
+//!    them.
+//! 2. **[`World::begin_slot`]** returns a [`SlotStart`], drawing in this
+//!    fixed order: planned restarts (the join prior of each node coming up,
+//!    from the link generator); the truth (every vehicle applies the input
+//!    its own node of the *driving* observer reported in slot `k − 1`, or
+//!    holds its last applied input while that node is down or has just
+//!    joined; truth generator); the measurements of every vehicle (noise
+//!    generator, [`draw_measurements`]); every receiver's verdict on the
+//!    broadcaster's frame, in receiver order and also for receivers that
+//!    are down (link generator, [`Link::draw`]).
+//! 3. **The driver steps its nodes.** For each observer, the broadcaster
+//!    `s = mod(k − 1, N)` first, with [`SlotStart::input`]; its frame passes
+//!    [`SlotStart::in_transit`] (injected corruption). Then every other live
+//!    node, with [`SlotStart::input`] and, in its `received`, first the
+//!    driving observer's frames that arrived late from slot `k − 1`, then
+//!    what [`Delivery::apply`] of [`SlotStart::delivery`] makes of the
+//!    frame. The late-frame rule: a frame drawn [`Delivery::Late`] reaches
+//!    its receiver of the driving observer one slot late (where it is
+//!    rejected as stale) and is lost to the shadow observers.
+//! 4. **[`World::end_slot`]** takes one [`NodeSlotReport`] per stepped node
+//!    and counts deliveries, losses, rejections and synchronization
+//!    ([`SimCounters`]); the driving observer's reported inputs drive the
+//!    truth of slot `k + 1`.
 //!
 //! Randomness comes from three generators seeded from [`SimSetup::seed`]:
-//! truth (`seed`), noise (`seed ^ NOISE_SALT`) and links (`seed ^ LINK_SALT`),
-//! so that a lossy run sees the same disturbance and noise draws as its
-//! lossless twin.
+//! truth (`seed`), noise (`seed ^` [`NOISE_SALT`]) and links
+//! (`seed ^` [`LINK_SALT`]), so that a lossy run sees the same disturbance and
+//! noise draws as its lossless twin. Two drivers that follow the contract
+//! give bit for bit the same run.
 //!
-//! The harness's jobs have one file each: `dynamics` (the truth's motion),
-//! `sensors` (noise modes and the measurement model), `link` (loss,
-//! corruption and late delivery), `restart` (nodes that go down and come
-//! back or join late), `jobs` (node steps on worker threads) and `fleet`
-//! (the slot loop of [`SimFleet`]). The setup, the counters and the errors
-//! are here.
+//! Shadow observers ([`SimSetup::shadows`], other variants) see the same
+//! truth, measurements and verdicts, and are told the driving observer's
+//! applied inputs.
+//!
+//! # What this crate does not know
+//! The set algebra beyond what a node reports, plots, files, and any
+//! transport: frames are bytes a driver carries.
+//!
+//! # Files
+//! `setup` (what a run needs), `sensors` (noise modes and the measurement
+//! model), `link` (loss, corruption, late delivery and applying a verdict),
+//! `restart` (nodes that go down and come back or join late), `world` (the
+//! slot in phases), `report` (what a slot reports), `jobs` (node steps on
+//! worker threads) and `fleet` (the in-memory driver [`SimFleet`]). The
+//! counters and the errors are here.
 
-mod dynamics;
 mod fleet;
 mod jobs;
 mod link;
+mod report;
 mod restart;
 mod sensors;
+mod setup;
+mod world;
 
-use ccg_core::measure::RangeBearingNoise;
-use rand::rngs::StdRng;
 use rand::{Rng, RngExt};
 use thiserror::Error;
 
-use coopnav::auth::Credentials;
-use coopnav::{FleetConfig, Variant};
 use coopnav::NodeError;
-use coopnav::{Node, SlotOutput};
 
-pub use dynamics::{DisturbancePattern, Dynamics, SingleIntegrator};
+pub use fleet::SimFleet;
 pub use jobs::par_for_each;
-pub use link::{Delivery, GilbertElliott, Link, Loss};
+pub use link::{Arrival, Delivery, GilbertElliott, Link, Loss};
+pub use report::{NodeSlotReport, SlotReport};
 pub use restart::Restart;
 pub use sensors::{
     FaultInjection, MeasurementModel, NoiseMode, Sensors, draw_measurements, measure_position,
     measure_range_bearing,
 };
+pub use setup::SimSetup;
+pub use vehicles::{DisturbancePattern, Drone, Vehicle, VehicleError};
+pub use world::{SlotStart, World};
+
+/// A vehicle model behind a box, for a truth of mixed or run-time chosen
+/// models (the `scenarios` experiments).
+pub type BoxedVehicle = Box<dyn Vehicle + Send>;
 
 /// Salt of the noise generator's seed.
 pub const NOISE_SALT: u64 = 0x5DEE_CE66_D1CE_4E5B;
 /// Salt of the link generator's seed.
 pub const LINK_SALT: u64 = 0x9E37_79B9_7F4A_7C15;
 
-/// Everything a simulated run needs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimSetup {
-    /// Fleet-wide configuration (identical on every node).
-    pub config: FleetConfig,
-    /// True initial positions.
-    pub truth: Vec<[f64; 2]>,
-    /// Sensors.
-    pub sensors: Sensors,
-    /// True measurement noise bounds (normally the observer's bounds).
-    pub noise: RangeBearingNoise,
-    /// How noise is drawn within its bounds.
-    pub noise_mode: NoiseMode,
-    /// True per-slot disturbance bound of the single integrators.
-    pub disturbance: f64,
-    /// Seed of the generators.
-    pub seed: u64,
-    /// Faults to inject.
-    pub faults: FaultInjection,
-    /// The link of every receiver.
-    pub link: Link,
-    /// Nodes that go down and restart, or join late.
-    pub restarts: Vec<Restart>,
-    /// Variants run as shadow fleets: they see the same truth, the same
-    /// measurements and link outcomes, and the driving fleet's inputs.
-    pub shadows: Vec<Variant>,
-    /// Inputs the vehicles apply over slot `0 → 1` (default: their nodes'
-    /// `u_0`); when set, every node is told them.
-    pub launch: Option<Vec<[f64; 2]>>,
-    /// Worker threads for the node steps (1 = sequential; results do not
-    /// depend on it).
-    pub threads: usize,
-    /// The fleet key and mission every node signs and verifies its frames
-    /// with (default: [`Credentials::for_simulation`] of the seed, which is
-    /// no secret).
-    pub credentials: Credentials,
-}
-
-impl SimSetup {
-    /// The AUV experiment of [RS, Sec. 3.1] with single-integrator vehicles:
-    /// N = 4, vehicle 1 with GPS, offsets (31), `n_max = 100`, `n_transmit = 4`,
-    /// `K_p = 0.1`, `r = ±0.01`, `b = ±10°`, `‖w‖_∞ ≤ 0.1`, `p_u = 0.1`.
-    pub fn auv_paper(variant: Variant, seed: u64) -> SimSetup {
-        let config = FleetConfig::auv_paper(variant);
-        let truth: Vec<[f64; 2]> = config.offsets.iter().map(|d| [-d[0], -d[1]]).collect();
-        SimSetup::with_config(
-            config,
-            truth,
-            Sensors {
-                gps: vec![0],
-                usbl: true,
-                camera: false,
-                relative_position: false,
-            },
-            seed,
-        )
-    }
-
-    /// A setup with the given configuration and sensors, the observer's own
-    /// bounds as the true ones, perfect links and no faults.
-    pub fn with_config(
-        config: FleetConfig,
-        truth: Vec<[f64; 2]>,
-        sensors: Sensors,
-        seed: u64,
-    ) -> SimSetup {
-        SimSetup {
-            noise: config.bounds.range_bearing,
-            disturbance: config.bounds.disturbance,
-            config,
-            truth,
-            sensors,
-            noise_mode: NoiseMode::Uniform,
-            seed,
-            faults: FaultInjection::default(),
-            link: Link::default(),
-            restarts: Vec::new(),
-            shadows: Vec::new(),
-            launch: None,
-            threads: 1,
-            credentials: Credentials::for_simulation(seed),
-        }
-    }
-
-    /// A fleet of `n ≥ 2` AUV-like vehicles on a circle of radius `2n` m around
-    /// the leader (vehicle 0, with GPS), otherwise with the parameters of
-    /// [`SimSetup::auv_paper`]: for scaling studies beyond the paper's N = 4.
-    pub fn circle(n: usize, variant: Variant, seed: u64) -> SimSetup {
-        let mut setup = SimSetup::auv_paper(variant, seed);
-        let radius = 2.0 * n as f64;
-        let offsets: Vec<[f64; 2]> = (0..n)
-            .map(|j| {
-                if j == 0 {
-                    [0.0, 0.0]
-                } else {
-                    let t = std::f64::consts::TAU * (j - 1) as f64 / (n - 1) as f64;
-                    [-radius * t.cos(), -radius * t.sin()]
-                }
-            })
-            .collect();
-        setup.truth = offsets.iter().map(|d| [-d[0], -d[1]]).collect();
-        setup.config.initial_guess = setup
-            .truth
-            .iter()
-            .map(|p| [p[0] + 0.5, p[1] - 0.5])
-            .collect();
-        setup.config.initial_radius = vec![2.0; n];
-        setup.config.offsets = offsets;
-        setup.config.n_vehicles = n;
-        // Keep the formation loop stable: (K_p N) Δt < 2.
-        setup.config.gain = setup.config.gain.min(1.0 / (n as f64 * setup.config.dt));
-        setup
-    }
-
-    /// The drone experiment of [RS, Sec. 3.2] with positions relative to the
-    /// fire at the origin: N = 3, offsets (32), `n_max = 20`, `b = ±30°`,
-    /// relative-position radius 0.1.
-    pub fn drone_paper(variant: Variant, seed: u64) -> SimSetup {
-        let config = FleetConfig::drone_paper(variant);
-        // Fire at the centroid: p^1 = (20/3, 0), p^2 = p^1 − d_12, p^3 = p^1 − d_13.
-        let p1 = [20.0 / 3.0, 0.0];
-        let truth: Vec<[f64; 2]> = config
-            .offsets
-            .iter()
-            .map(|d| [p1[0] - d[0], p1[1] - d[1]])
-            .collect();
-        SimSetup::with_config(
-            config,
-            truth,
-            Sensors {
-                gps: Vec::new(),
-                usbl: false,
-                camera: true,
-                relative_position: true,
-            },
-            seed,
-        )
-    }
-
-    /// This setup with the loss-tolerant mode ([`FleetConfig::loss_tolerant`]).
-    pub fn loss_tolerant(mut self) -> SimSetup {
-        self.config = self.config.loss_tolerant();
-        self
-    }
-}
-
-/// Counters of one simulated run (driving fleet, over all receivers).
+/// Counters of one simulated run (driving observer, over all receivers).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SimCounters {
     /// Frames a receiver rejected (corrupted, late, …).
@@ -218,21 +116,21 @@ pub struct SimCounters {
     /// Slots where two live nodes that both claimed to be synchronized held
     /// different controller states (must stay 0).
     pub unreported_desync: usize,
-    /// Slots where every live node of the driving fleet held the same state.
+    /// Slots where every live node of the driving observer held the same state.
     pub synchronized_slots: usize,
 }
 
-/// Errors of the harness.
+/// Errors of the simulated world and its drivers.
 #[derive(Debug, Error)]
 #[non_exhaustive]
-pub enum SimError<E: std::error::Error + 'static> {
+pub enum SimError {
     /// A node failed (contract violation or set algebra with no fallback).
-    #[error("node {node} of fleet {fleet} in slot {k}: {source}")]
+    #[error("node {vehicle} of observer {observer} in slot {k}: {source}")]
     Node {
-        /// The fleet (0 = driving).
-        fleet: usize,
-        /// The node (0-based).
-        node: usize,
+        /// The observer (0 = driving).
+        observer: usize,
+        /// The node's vehicle (0-based).
+        vehicle: usize,
         /// The slot.
         k: u64,
         /// What failed.
@@ -240,46 +138,32 @@ pub enum SimError<E: std::error::Error + 'static> {
     },
     /// A vehicle model failed.
     #[error("vehicle {vehicle} in slot {k}: {source}")]
-    Dynamics {
+    Vehicle {
         /// The vehicle (0-based).
         vehicle: usize,
         /// The slot.
         k: u64,
         /// What failed.
-        source: E,
+        source: VehicleError,
     },
     /// The setup is inconsistent.
     #[error("invalid setup: {0}")]
     Setup(String),
+    /// A driver called the world out of turn (a report for a slot that
+    /// was not begun, a vehicle that does not exist, …).
+    #[error("out of turn: {0}")]
+    Protocol(String),
 }
 
-impl<E: std::error::Error + 'static> From<NodeError> for SimError<E> {
+impl From<NodeError> for SimError {
     fn from(source: NodeError) -> Self {
         SimError::Node {
-            fleet: 0,
-            node: 0,
+            observer: 0,
+            vehicle: 0,
             k: 0,
             source,
         }
     }
-}
-
-/// What one slot produced: every stepped node's output, per fleet.
-#[derive(Debug, Clone, Default)]
-pub struct SlotReport {
-    /// The slot.
-    pub k: u64,
-    /// `outputs[f]`: `(node, output)` of every live node of fleet `f`.
-    pub outputs: Vec<Vec<(usize, SlotOutput)>>,
-    /// The inputs the vehicles applied over slot `k − 1 → k`.
-    pub applied: Vec<[f64; 2]>,
-    /// `step_seconds[f]`: `(node, wall time of its Node::respond)` of fleet
-    /// `f`: what the slot had to wait for (the broadcast and the inputs), for
-    /// benchmarks (meaningful with `threads = 1`).
-    pub step_seconds: Vec<Vec<(usize, f64)>>,
-    /// `settle_seconds[f]`: `(node, wall time of its Node::settle)`, the
-    /// reduction run after the node answered (in the same order).
-    pub settle_seconds: Vec<Vec<(usize, f64)>>,
 }
 
 /// Draws uniformly from `[lo, hi]` (returns `lo` for a degenerate interval).
@@ -289,21 +173,6 @@ fn uniform(rng: &mut (impl Rng + ?Sized), lo: f64, hi: f64) -> f64 {
     } else {
         lo
     }
-}
-
-/// A fleet of simulated vehicles, each running a [`Node`] per observer fleet.
-pub struct SimFleet<D: Dynamics = SingleIntegrator> {
-    setup: SimSetup,
-    fleets: Vec<Vec<Option<Node>>>,
-    vehicles: Vec<D>,
-    held: Vec<[f64; 2]>,
-    truth_rng: StdRng,
-    noise_rng: StdRng,
-    link_rng: StdRng,
-    bad_state: Vec<bool>,
-    late: Vec<Vec<Vec<u8>>>,
-    k: u64,
-    counters: SimCounters,
 }
 
 /// The code examples of the repository's README, compiled and run as doctests.

@@ -1,6 +1,8 @@
 //! The links from the broadcasters to each receiver: which frames are
 //! lost ([`Loss`], independent or in Gilbert–Elliott bursts), corrupted or
-//! delivered late ([`Link`]), and the draw of one frame's outcome.
+//! delivered late ([`Link`]), the draw of one frame's verdict
+//! ([`Delivery`]) and what a verdict does to a frame's bytes
+//! ([`Delivery::apply`]).
 
 use rand::RngExt;
 use rand::rngs::StdRng;
@@ -71,14 +73,57 @@ pub enum Delivery {
     Late,
 }
 
+/// What reaches a receiver of one frame under a [`Delivery`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Arrival {
+    /// These bytes, in the frame's own slot.
+    Now(Vec<u8>),
+    /// These bytes, in the next slot (before that slot's own frame).
+    NextSlot(Vec<u8>),
+    /// Nothing.
+    Never,
+}
+
+impl Delivery {
+    /// The verdict as it applies to a receiver of observer `observer`: the
+    /// shadow observers (`observer ≥ 1`) run no late-frame queue, so a frame
+    /// drawn [`Delivery::Late`] is lost to them; the driving observer gets the
+    /// verdict as drawn.
+    pub fn for_observer(self, observer: usize) -> Delivery {
+        match self {
+            Delivery::Late if observer > 0 => Delivery::Lost,
+            other => other,
+        }
+    }
+
+    /// What this verdict does to `frame`: the one place where a delivery
+    /// meets a frame's bytes, for every driver (in-memory or a vehicle
+    /// process receiving frames itself). A corrupted frame has byte
+    /// `at % len` XOR-ed with `mask` (an empty frame arrives unchanged).
+    pub fn apply(self, frame: &[u8]) -> Arrival {
+        match self {
+            Delivery::OnTime => Arrival::Now(frame.to_vec()),
+            Delivery::Lost => Arrival::Never,
+            Delivery::Corrupted(at, mask) => {
+                let mut bytes = frame.to_vec();
+                if !bytes.is_empty() {
+                    let idx = at % bytes.len();
+                    bytes[idx] ^= mask;
+                }
+                Arrival::Now(bytes)
+            }
+            Delivery::Late => Arrival::NextSlot(frame.to_vec()),
+        }
+    }
+}
+
 impl Link {
     /// What this link does with one frame to a receiver whose burst state
     /// is `bad` (updated here under [`Loss::Bursts`]), drawn from `rng` in
-    /// a fixed order: loss, then late delivery, then corruption. The fleet
-    /// harness draws every receiver's outcome of a slot with it from the link
-    /// generator (`seed ^` [`LINK_SALT`](super::LINK_SALT)), in receiver
-    /// order; a process that plays the radio channel for real nodes draws the
-    /// same way to reproduce a run.
+    /// a fixed order: loss, then late delivery, then corruption. The
+    /// [`World`](crate::World) draws every receiver's verdict of a slot with
+    /// it from the link generator (`seed ^` [`LINK_SALT`](crate::LINK_SALT)),
+    /// in receiver order.
     pub fn draw(&self, bad: &mut bool, rng: &mut StdRng) -> Delivery {
         let lost = match self.loss {
             Loss::None => false,

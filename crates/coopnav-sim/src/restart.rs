@@ -1,9 +1,12 @@
-//! Nodes that go down and come back, or join late: the [`Restart`]s of a
-//! setup, and the join prior a restarted node gets ([`Node::join`]).
+//! Nodes that go down and come back, or join late: the [`Restart`]s a setup
+//! plans, the same events reported by a driver as they happen
+//! ([`World::node_down`], [`World::node_up`]), and the join prior a
+//! restarted node gets ([`coopnav::Node::join`]).
 
-use super::{Dynamics, SimError, SimFleet, uniform};
-use coopnav::FleetConfig;
-use coopnav::{JoinPrior, Node};
+use coopnav::JoinPrior;
+use vehicles::Vehicle;
+
+use crate::{SimError, World, uniform};
 
 /// A node that is down for a while and then restarts (or joins late).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,9 +24,61 @@ pub struct Restart {
     pub area: ([f64; 2], f64),
 }
 
-impl<D: Dynamics> SimFleet<D> {
-    pub(super) fn restart(&mut self, r: Restart) -> Result<(), SimError<D::Error>> {
-        let n = self.setup.config.n_vehicles;
+impl<V: Vehicle> World<V> {
+    /// A driver saw `vehicle`'s node go down (between slots): from the next
+    /// slot on the vehicle holds its last applied input until its node is
+    /// up again.
+    ///
+    /// # Errors
+    /// A vehicle the fleet does not have.
+    pub fn node_down(&mut self, vehicle: usize) -> Result<(), SimError> {
+        self.check_vehicle(vehicle)?;
+        self.up[vehicle] = false;
+        self.reported[vehicle] = None;
+        Ok(())
+    }
+
+    /// A driver saw `vehicle`'s node come back (between slots, before the
+    /// slot it steps first): the world draws its join prior as for a planned
+    /// [`Restart`] with the given own radius and operating area (link
+    /// generator, two draws), and the node joins with it.
+    ///
+    /// # Errors
+    /// A vehicle the fleet does not have, or a vehicle outside the area.
+    pub fn node_up(
+        &mut self,
+        vehicle: usize,
+        own_radius: f64,
+        area: ([f64; 2], f64),
+    ) -> Result<JoinPrior, SimError> {
+        self.check_vehicle(vehicle)?;
+        self.join_prior(&Restart {
+            vehicle,
+            down_from: self.k + 1,
+            up_at: Some(self.k + 1),
+            own_radius,
+            area,
+        })
+    }
+
+    fn check_vehicle(&self, vehicle: usize) -> Result<(), SimError> {
+        if vehicle < self.up.len() {
+            Ok(())
+        } else {
+            Err(SimError::Protocol(format!(
+                "vehicle {vehicle} of a fleet of {}",
+                self.up.len()
+            )))
+        }
+    }
+
+    /// The join prior of `r.vehicle` after slot `self.k`: its own box of
+    /// radius `r.own_radius` around its true position, off-centre by up to
+    /// half of it (link generator), the operating area for the others, and
+    /// its held input. Marks the node up.
+    pub(crate) fn join_prior(&mut self, r: &Restart) -> Result<JoinPrior, SimError> {
+        self.check_vehicle(r.vehicle)?;
+        let n = self.up.len();
         let truth = self.truth();
         let (area_c, area_r) = r.area;
         for (j, p) in truth.iter().enumerate() {
@@ -47,31 +102,12 @@ impl<D: Dynamics> SimFleet<D> {
                 }
             })
             .collect();
-        let prior = JoinPrior {
+        self.up[r.vehicle] = true;
+        self.reported[r.vehicle] = None;
+        Ok(JoinPrior {
             k: self.k,
             boxes,
             own_input: self.held[r.vehicle],
-        };
-        for f in 0..self.fleets.len() {
-            let variant = if f == 0 {
-                self.setup.config.variant
-            } else {
-                self.setup.shadows[f - 1]
-            };
-            let config = FleetConfig {
-                variant,
-                ..self.setup.config.clone()
-            };
-            let node = Node::join(r.vehicle, config, &self.setup.credentials, &prior).map_err(
-                |source| SimError::Node {
-                    fleet: f,
-                    node: r.vehicle,
-                    k: self.k,
-                    source,
-                },
-            )?;
-            self.fleets[f][r.vehicle] = Some(node);
-        }
-        Ok(())
+        })
     }
 }

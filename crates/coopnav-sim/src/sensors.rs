@@ -7,8 +7,10 @@ use ccg_core::measure::{RangeBearing, RangeBearingNoise};
 use rand::RngExt;
 use rand::rngs::StdRng;
 
-use super::{DisturbancePattern, SimSetup, uniform};
 use coopnav::Measurement;
+use vehicles::DisturbancePattern;
+
+use crate::{SimSetup, uniform};
 
 /// Which sensors the simulated vehicles carry.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,13 +33,13 @@ pub enum NoiseMode {
     #[default]
     Uniform,
     /// At the extremes: every range and bearing error at one end of its
-    /// interval, every position error on the circle, and (for the
-    /// single integrators) every disturbance at a corner of its box: the
-    /// corners that stress the sets most.
+    /// interval, every position error on the circle, and (for the drones)
+    /// every disturbance at a corner of its box: the corners that stress
+    /// the sets most.
     Extremes,
     /// A sign pattern that pushes `vehicle` (0-based) one way: its
     /// disturbance always at the corner `signs` ([`DisturbancePattern::Fixed`],
-    /// single integrators), and every measurement involving it (its own GPS
+    /// drones), and every measurement involving it (its own GPS
     /// and camera, range–bearing and relative positions to or from it) with
     /// the range error at the end `signs[0]`, the bearing error at the end
     /// `signs[1]` and position errors on the circle in the direction `signs`.
@@ -160,7 +162,7 @@ impl MeasurementModel {
 /// range–bearing, GPS). `bad_range` shifts every range by the model's
 /// `fault_shift`, breaking its bound (fault injection). Any process that simulates the
 /// world (the Zenoh world process, say) calls this to draw exactly what
-/// [`SimFleet`](super::SimFleet) draws for the same seed.
+/// [`World`](crate::World) draws for the same seed.
 pub fn draw_measurements(
     now: &[[f64; 2]],
     s: usize,

@@ -8,8 +8,8 @@ use ccg_reduce::message::{self, Precision};
 use ccg_reduce::planar::Polygon;
 use coopnav::auth::{Credentials, FleetKey, FrameAuth, MissionId};
 use coopnav::frame::{self, RejectReason, SelfCheckError, SyncData};
-use coopnav_sim::{Link, SimFleet, SimSetup};
 use coopnav::{FleetConfig, Measurement, Node, NodeEvent, SlotInput, Variant, broadcaster};
+use coopnav_sim::{Link, SimFleet, SimSetup};
 use proptest::prelude::*;
 
 fn creds(mission: u64) -> Credentials {
@@ -513,7 +513,7 @@ fn honest_lossy_runs_reject_no_frame() {
         }
         for _ in 0..slots {
             let report = fleet.step().unwrap();
-            for (i, out) in &report.outputs[0] {
+            for (i, out) in report.observer(0).map(|r| (r.vehicle, &r.output)) {
                 let r = rejected(&out.events);
                 assert!(r.is_empty(), "node {i}: {r:?}");
                 assert!(

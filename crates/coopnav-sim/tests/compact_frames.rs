@@ -8,8 +8,8 @@ use ccg_reduce::message::{self, Precision};
 use ccg_reduce::planar::Polygon;
 use coopnav::auth::{Credentials, FrameAuth};
 use coopnav::frame::{self, ControlGrid, RejectReason, SyncData};
-use coopnav_sim::{Link, Restart, SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeEvent, SlotInput, Variant};
+use coopnav_sim::{Link, Restart, SimFleet, SimSetup};
 use proptest::prelude::*;
 
 fn creds() -> Credentials {
@@ -114,7 +114,7 @@ fn compact_frames_meet_the_acoustic_targets() {
     let mut largest = 0;
     for _ in 0..12 {
         let report = fleet.step().unwrap();
-        for (_, out) in &report.outputs[0] {
+        for out in report.observer(0).map(|r| &r.output) {
             if let Some(b) = &out.broadcast {
                 largest = largest.max(b.len());
             }
@@ -386,7 +386,7 @@ proptest! {
 fn run_checked(mut fleet: SimFleet, steps: u64, label: &str) -> SimFleet {
     for _ in 0..steps {
         let report = fleet.step().unwrap();
-        for (_, out) in &report.outputs[0] {
+        for out in report.observer(0).map(|r| &r.output) {
             assert!(
                 !out.events
                     .iter()
@@ -415,7 +415,7 @@ fn compact_fleets_contain_the_truth_in_the_papers_mode() {
         s.config.precision = Precision::Compact;
         let fleet = run_checked(SimFleet::new(s).unwrap(), steps, "paper mode");
         assert!(fleet.synchronized());
-        assert!(fleet.nodes().iter().all(|n| n.in_sync()));
+        assert!(fleet.live_nodes(0).all(|(_, n)| n.in_sync()));
     }
 }
 

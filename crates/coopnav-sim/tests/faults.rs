@@ -2,8 +2,8 @@
 //! shrink the set in other steps.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeError, SlotInput, Variant};
+use coopnav_sim::{SimFleet, SimSetup};
 
 #[test]
 fn a_measurement_outside_its_bound_is_skipped_and_counted() {
@@ -14,7 +14,10 @@ fn a_measurement_outside_its_bound_is_skipped_and_counted() {
         fleet.step().unwrap();
         assert!(fleet.all_contain_truth().unwrap(), "slot {}", fleet.slot());
     }
-    let faults: usize = fleet.nodes().iter().map(|n| n.faults().range_bearing).sum();
+    let faults: usize = fleet
+        .live_nodes(0)
+        .map(|(_, n)| n.faults().range_bearing)
+        .sum();
     assert!(faults >= 1, "the broken measurement must be detected");
 }
 

@@ -4,8 +4,8 @@
 
 use coopnav::auth::{Credentials, FrameAuth};
 use coopnav::frame::{self, RejectReason};
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{FleetConfig, Node, NodeEvent, SlotInput, Variant};
+use coopnav_sim::{SimFleet, SimSetup};
 use proptest::prelude::*;
 
 /// The credentials every node of these tests holds.
@@ -198,9 +198,9 @@ fn paper_mode_reports_a_broken_assumption_within_one_round() {
     let report = fleet.step().unwrap();
     fleet.set_link(coopnav_sim::Link::default());
     let desync_at = |report: &coopnav_sim::SlotReport, node: usize| {
-        report.outputs[0].iter().any(|(i, out)| {
-            *i == node
-                && out
+        report.observer(0).any(|r| {
+            r.vehicle == node
+                && r.output
                     .events
                     .iter()
                     .any(|e| matches!(e, NodeEvent::Desynchronized { .. }))
@@ -219,7 +219,7 @@ fn paper_mode_reports_a_broken_assumption_within_one_round() {
         desync_at(&report, 0),
         "the digest mismatch is detected within one round"
     );
-    assert!(fleet.nodes().iter().all(|n| !n.in_sync()));
+    assert!(fleet.live_nodes(0).all(|(_, n)| !n.in_sync()));
 }
 
 proptest! {

@@ -4,8 +4,8 @@
 //! again the nodes return to bit-identical controller states.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{GilbertElliott, Link, Loss, NoiseMode, Restart, SimFleet, SimSetup};
 use coopnav::{NodeEvent, Variant};
+use coopnav_sim::{GilbertElliott, Link, Loss, NoiseMode, Restart, SimFleet, SimSetup};
 use proptest::prelude::*;
 
 fn run_checked(mut fleet: SimFleet, steps: u64, label: &str) -> SimFleet {
@@ -95,9 +95,9 @@ fn nodes_resynchronize_and_the_widening_stops_once_frames_arrive_again() {
         for _ in 0..(3 * n + 2) {
             let report = fleet.step().unwrap();
             assert!(fleet.all_contain_truth().unwrap());
-            resync_events += report.outputs[0]
-                .iter()
-                .flat_map(|(_, o)| &o.events)
+            resync_events += report
+                .observer(0)
+                .flat_map(|r| &r.output.events)
                 .filter(|e| matches!(e, NodeEvent::Resynchronized { .. }))
                 .count();
             // The receivers of slot 11's frame adopt its sender's state; a
@@ -110,12 +110,12 @@ fn nodes_resynchronize_and_the_widening_stops_once_frames_arrive_again() {
                     "not synchronized at slot {}",
                     fleet.slot()
                 );
-                assert!(fleet.nodes().iter().all(|node| node.in_sync()));
+                assert!(fleet.live_nodes(0).all(|(_, node)| node.in_sync()));
             }
         }
         // After a lossless stretch every input older than a round is
         // confirmed: the replay window is at most about one round long.
-        for node in fleet.nodes() {
+        for (_, node) in fleet.live_nodes(0) {
             let (checkpoint, logged) = node.replay_window().unwrap();
             assert!(
                 logged as u64 <= n + 1,
@@ -147,7 +147,7 @@ fn restarted_and_late_joining_nodes_are_sound_and_resynchronize() {
     ];
     let fleet = run_checked(SimFleet::new(s).unwrap(), 20, "restart");
     assert!(fleet.synchronized());
-    assert_eq!(fleet.nodes().len(), 4);
+    assert_eq!(fleet.live_nodes(0).count(), 4);
 }
 
 #[test]
@@ -161,7 +161,7 @@ fn a_vehicle_that_never_starts_leaves_the_others_sound() {
         area: ([0.0, 0.0], 40.0),
     }];
     let fleet = run_checked(SimFleet::new(s).unwrap(), 14, "absent vehicle");
-    assert_eq!(fleet.nodes().len(), 3);
+    assert_eq!(fleet.live_nodes(0).count(), 3);
 }
 
 #[test]
@@ -176,7 +176,7 @@ fn without_loss_the_guarantee_costs_little_area() {
             for _ in 0..14 {
                 fleet.step().unwrap();
                 if fleet.slot() >= 6 {
-                    for (i, node) in fleet.nodes().iter().enumerate() {
+                    for (i, node) in fleet.live_nodes(0) {
                         total += node
                             .position_set(i)
                             .unwrap()

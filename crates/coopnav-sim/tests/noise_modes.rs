@@ -17,7 +17,7 @@ fn disturbance_patterns_stay_in_their_box() {
         DisturbancePattern::Fixed([1, -1]),
     ] {
         for _ in 0..200 {
-            let w = pattern.draw(0.25, &mut rng);
+            let w = pattern.draw(&mut rng, 0.25).unwrap();
             assert!(w.iter().all(|v| v.abs() <= 0.25), "{pattern:?}: {w:?}");
             if pattern != DisturbancePattern::Uniform {
                 assert!(w.iter().all(|v| v.abs() > 0.2499), "{pattern:?}: {w:?}");

@@ -119,7 +119,7 @@ fn the_fleet_that_met_it_keeps_its_sets_small() {
     let mut faults = 0;
     for _ in 0..42 {
         let report = fleet.step().unwrap();
-        for (_, out) in &report.outputs[0] {
+        for out in report.observer(0).map(|r| &r.output) {
             faults += out
                 .events
                 .iter()
@@ -129,7 +129,7 @@ fn the_fleet_that_met_it_keeps_its_sets_small() {
         assert!(fleet.all_contain_truth().unwrap());
     }
     assert_eq!(faults, 0, "skipped updates with consistent data");
-    for (i, node) in fleet.nodes().iter().enumerate() {
+    for (i, node) in fleet.live_nodes(0) {
         let area = node
             .position_set(i)
             .unwrap()

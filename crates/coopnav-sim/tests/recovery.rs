@@ -4,8 +4,8 @@
 //! containment once the data respects its bounds again.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{NodeEvent, Recovery, Variant};
+use coopnav_sim::{SimFleet, SimSetup};
 
 /// Drones with a true disturbance of 0.3 against an assumed 0.1 in slots
 /// 1–8, then within the bound. Returns the slots (after the bad stretch) with
@@ -20,13 +20,13 @@ fn run(recovery: Option<Recovery>, seed: u64) -> (Vec<u64>, usize) {
     for k in 1..=24u64 {
         if k == 9 {
             for v in fleet.vehicles_mut() {
-                v.disturbance = 0.1;
+                v.set_w_max(0.1).unwrap();
             }
         }
         let report = fleet.step().unwrap();
-        reacquired += report.outputs[0]
-            .iter()
-            .flat_map(|(_, o)| &o.events)
+        reacquired += report
+            .observer(0)
+            .flat_map(|r| &r.output.events)
             .filter(|e| matches!(e, NodeEvent::Reacquired { .. }))
             .count();
         if k > 8 && !fleet.all_contain_truth().unwrap() {

@@ -7,8 +7,8 @@
 
 use ccg_core::{Block, Ccg, Containment, SupportSolver};
 use ccg_reduce::nd::{NdMethod, NdReduceOptions, reduce_outer, reduce_outer_report};
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{Variant, fleet_directions};
+use coopnav_sim::{SimFleet, SimSetup};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};

@@ -95,7 +95,7 @@ fn ccg_own_sets_stay_within_cz_on_drone_narrow() {
                 means[1][i] / count
             );
         }
-        let faults: usize = fleet.nodes().iter().map(|n| n.faults().total()).sum();
+        let faults: usize = fleet.live_nodes(0).map(|(_, n)| n.faults().total()).sum();
         assert_eq!(faults, 0, "seed {seed}: consistent bounds give no fault");
     }
     eprintln!(

@@ -10,8 +10,8 @@
 //! whose record of a slot depends on whether the slot reduced.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
-use coopnav_sim::{MeasurementModel, SimSetup, draw_measurements};
 use coopnav::{Node, NodeEvent, SlotInput, Variant, broadcaster};
+use coopnav_sim::{MeasurementModel, SimSetup, draw_measurements};
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};

@@ -12,8 +12,8 @@
 use ccg_core::Ccg;
 use ccg_core::measure::RangeBearingNoise;
 use ccg_reduce::nd::{NdReduceOptions, reduce_outer_report};
-use coopnav_sim::{SimFleet, SimSetup};
 use coopnav::{Variant, fleet_directions};
+use coopnav_sim::{SimFleet, SimSetup};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
@@ -42,7 +42,7 @@ fn narrow_set(seed: u64) -> (Ccg, Vec<f64>) {
     for _ in 0..5 {
         fleet.step().unwrap();
     }
-    let set = fleet.nodes()[2].fleet_set().clone();
+    let set = fleet.node(0, 2).unwrap().fleet_set().clone();
     (set, fleet.truth().into_iter().flatten().collect())
 }
 

@@ -25,7 +25,7 @@ fn auv_truth_always_inside() {
                     fleet.slot()
                 );
             }
-            let faults: usize = fleet.nodes().iter().map(|n| n.faults().total()).sum();
+            let faults: usize = fleet.live_nodes(0).map(|(_, n)| n.faults().total()).sum();
             assert_eq!(faults, 0, "no fault expected when every bound holds");
         }
     }
@@ -61,8 +61,8 @@ fn ccg_sets_not_larger_than_cz_on_the_same_run() {
     for _ in 0..12 {
         fleet.step().unwrap();
         for i in 1..4 {
-            let ccg = own_area(&fleet.nodes()[i].position_set(i).unwrap());
-            let cz = own_area(&fleet.shadow(0).unwrap()[i].position_set(i).unwrap());
+            let ccg = own_area(&fleet.node(0, i).unwrap().position_set(i).unwrap());
+            let cz = own_area(&fleet.node(1, i).unwrap().position_set(i).unwrap());
             ratios.push(ccg / cz);
         }
     }

@@ -6,7 +6,8 @@ use coopnav::Variant;
 use coopnav_sim::{SimFleet, SimSetup};
 
 fn assert_synchronized(fleet: &SimFleet, label: &str) {
-    let nodes = fleet.nodes();
+    let nodes: Vec<_> = fleet.live_nodes(0).map(|(_, node)| node).collect();
+    assert_eq!(nodes.len(), fleet.setup().config.n_vehicles);
     let first = &nodes[0];
     for node in &nodes[1..] {
         for (a, b) in first.x_hat().iter().zip(node.x_hat()) {

@@ -9,14 +9,10 @@
 //! ([`scenarios::run::harness_parts`]); each vehicle takes only its fleet
 //! configurations (one per observer) and launch plan from it.
 
-use std::sync::Arc;
-use std::sync::atomic::AtomicU64;
-
-use coopnav_sim::SimSetup;
 use coopnav::{FleetConfig, Variant};
+use coopnav_sim::{BoxedVehicle, SimSetup};
 use scenarios::ScenarioConfig;
 use scenarios::config::{LinkMode, Source, VariantName};
-use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
 use crate::pki::{Member, TlsFiles, TlsIdentity, common_name};
@@ -115,16 +111,9 @@ impl Resolved {
     ///
     /// # Errors
     /// [`Error::Args`] if a vehicle model cannot be built.
-    pub fn world(&self) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
-        let clock = Arc::new(AtomicU64::new(0));
-        scenarios::run::harness_parts(
-            &self.scenario,
-            &self.run,
-            self.fleet.clone(),
-            &self.shadows,
-            &clock,
-        )
-        .map_err(|e| Error::Args(e.to_string()))
+    pub fn world(&self) -> Result<(SimSetup, Vec<BoxedVehicle>)> {
+        scenarios::run::harness_parts(&self.scenario, &self.run, self.fleet.clone(), &self.shadows)
+            .map_err(|e| Error::Args(e.to_string()))
     }
 }
 

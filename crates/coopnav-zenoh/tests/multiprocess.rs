@@ -35,13 +35,14 @@ fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> 
     let resolved = opts.resolve().unwrap();
     let (mut setup, dynamics) = resolved.world().unwrap();
     setup.restarts = restarts;
-    let mut fleet = SimFleet::with_dynamics(setup, dynamics).unwrap();
+    let mut fleet = SimFleet::with_vehicles(setup, dynamics).unwrap();
     (0..resolved.steps())
         .map(|_| {
             let report = fleet.step().unwrap();
-            report.outputs[0]
-                .iter()
-                .map(|(i, _)| {
+            report
+                .observer(0)
+                .map(|r| {
+                    let i = &r.vehicle;
                     let node = fleet.node(0, *i).unwrap();
                     let set = node.fleet_set();
                     NodeState {

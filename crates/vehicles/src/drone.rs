@@ -85,6 +85,18 @@ impl Drone {
         self
     }
 
+    /// Changes the per-step disturbance bound `w_max` (m) from the next step
+    /// on (data that breaks, or keeps again, the observer's bound).
+    ///
+    /// # Errors
+    /// [`VehicleError`] if `w_max` is negative or not finite (the drone is
+    /// unchanged).
+    pub fn set_w_max(&mut self, w_max: f64) -> Result<(), VehicleError> {
+        non_negative("w_max", w_max)?;
+        self.w_max = w_max;
+        Ok(())
+    }
+
     /// The fixed altitude (m).
     pub fn altitude(&self) -> f64 {
         self.altitude

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use coopnav::JoinPrior;
-use coopnav_sim::{Dynamics, Restart};
+use coopnav_sim::{Restart, Vehicle};
 use rand::RngExt;
 
 use super::World;
@@ -269,7 +269,7 @@ impl World {
                 "vehicle {v} and the fleet do not all hear each other: frames may be missed"
             ));
         }
-        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         let (area_c, area_r) = r.area;
         if truth
             .iter()

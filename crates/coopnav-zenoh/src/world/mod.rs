@@ -69,14 +69,14 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
-use coopnav_sim::{
-    Delivery as SimDelivery, Dynamics, LINK_SALT, MeasurementModel, NOISE_SALT, Restart, SimSetup,
-    draw_measurements,
-};
 use coopnav::{Measurement, broadcaster};
+use coopnav_sim::{
+    BoxedVehicle, Delivery as SimDelivery, LINK_SALT, MeasurementModel, NOISE_SALT, Restart,
+    SimSetup, Vehicle, draw_measurements,
+};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use scenarios::run::{RunResult, Timing, VehicleDynamics};
+use scenarios::run::{RunResult, Timing};
 
 pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
@@ -138,7 +138,7 @@ pub struct World {
     opener: Opener,
     rx: mpsc::Receiver<Received>,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
-    vehicles: Vec<VehicleDynamics>,
+    vehicles: Vec<BoxedVehicle>,
     truth_rng: StdRng,
     noise_rng: StdRng,
     link_rng: StdRng,
@@ -234,7 +234,7 @@ impl World {
             .map(|f| resolved.fleet_config(f))
             .collect();
         let fingerprints = crate::vehicle::fingerprints(&configs);
-        let truth0 = vehicles.iter().map(Dynamics::position).collect();
+        let truth0 = vehicles.iter().map(Vehicle::position).collect();
         let scoreboard = Scoreboard::new(&resolved, truth0);
         let n_shadows = resolved.shadows.len();
         let summary = Summary {
@@ -331,7 +331,7 @@ impl World {
     /// checked) the checks of the priors `X_0` of the vehicles that started
     /// (every node builds the same one from the shared configuration).
     fn check_priors(&mut self) -> Result<()> {
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         for f in 0..self.resolved.n_fleets() {
             let mut sets = BTreeMap::new();
             for &i in &self.summary.started {
@@ -425,7 +425,7 @@ impl World {
             v.step(*u, dt, &mut self.truth_rng)
                 .map_err(|e| Error::Protocol(format!("slot {k}: vehicle {i}'s model: {e}")))?;
         }
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         // 2. Measurements and link outcomes, in the harness's order.
         let s = broadcaster(k, n);
         let mut measurements = self.measurements(&now, s);
@@ -638,7 +638,7 @@ impl World {
                 &self
                     .vehicles
                     .iter()
-                    .map(Dynamics::position)
+                    .map(Vehicle::position)
                     .collect::<Vec<_>>(),
             ),
             vehicles: records,

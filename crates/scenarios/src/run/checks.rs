@@ -2,8 +2,7 @@
 //! the certified area bounds of the own-position sets and the polygons of
 //! the set figure.
 
-use ccg_core::Containment;
-use coopnav::Node;
+use ccg_core::{Ccg, Containment};
 use coopnav_sim::par_for_each;
 
 use super::options::RunOptions;
@@ -14,8 +13,9 @@ use crate::error::{Result, ScenarioError};
 /// Relative area gap of the polygons drawn in the set figures.
 const POLYGON_REL_GAP: f64 = 0.01;
 
-/// What is checked and computed in which slot, for one run.
-pub(super) struct Checks {
+/// What is checked and computed in which slot, for one run: a driver hands
+/// it every observer's fleet sets after each slot.
+pub struct Checks {
     /// Target relative gap of the area bounds.
     rel_gap: f64,
     /// Most support directions per area.
@@ -34,7 +34,7 @@ pub(super) struct Checks {
 
 impl Checks {
     /// The checks of `cfg` run with `options`.
-    pub(super) fn new(cfg: &ScenarioConfig, options: &RunOptions) -> Checks {
+    pub fn new(cfg: &ScenarioConfig, options: &RunOptions) -> Checks {
         Checks {
             rel_gap: cfg.area.rel_gap,
             max_directions: cfg.area.max_directions,
@@ -46,13 +46,17 @@ impl Checks {
         }
     }
 
-    /// Checks slot `k` on every node of every fleet (`fleets[f][i]`: node
-    /// `i` of fleet `f`) against the true positions `truth`, and records
-    /// the outcomes, areas and polygons in `records[f]`.
-    pub(super) fn slot(
+    /// Checks slot `k` on every node of every observer
+    /// (`fleet_sets[o][i]`: the fleet set of vehicle `i`'s node of observer
+    /// `o`) against the true positions `truth`, and records the outcomes,
+    /// areas and polygons in `records[o]`.
+    ///
+    /// # Errors
+    /// A containment or area query that fails.
+    pub fn slot(
         &self,
         k: u64,
-        fleets: &[Vec<&Node>],
+        fleet_sets: &[Vec<&Ccg>],
         truth: &[[f64; 2]],
         records: &mut [VariantRun],
     ) -> Result<()> {
@@ -68,12 +72,14 @@ impl Checks {
             polygon_directions: self.polygon_directions,
         };
         let mut jobs: Vec<QueryJob<'_>> = Vec::new();
-        for (f, nodes) in fleets.iter().enumerate() {
-            for (i, &node) in nodes.iter().enumerate() {
+        for (observer, sets) in fleet_sets.iter().enumerate() {
+            let variant = records.get(observer).map_or("?", |r| r.variant.label());
+            for (i, &fleet_set) in sets.iter().enumerate() {
                 jobs.push(QueryJob {
-                    fleet: f,
+                    observer,
                     i,
-                    node,
+                    fleet_set,
+                    variant,
                     area: want_area,
                     polygon: want_polygon,
                     out: None,
@@ -89,21 +95,21 @@ impl Checks {
             let out = job
                 .out
                 .unwrap_or_else(|| Err(ScenarioError::config("threads", "query was not run")))?;
-            let (f, i) = (job.fleet, job.i);
-            let rec = &mut records[f];
+            let (o, i) = (job.observer, job.i);
+            let rec = &mut records[o];
             rec.record_checks(k, i, out.fleet_inside, out.own_inside);
-            areas[f][i] = out.area;
+            areas[o][i] = out.area;
             if let Some(p) = out.polygon {
-                polygons[f][i] = p;
+                polygons[o][i] = p;
             }
         }
-        for (f, rec) in records.iter_mut().enumerate() {
-            let row: Option<Vec<AreaSample>> = areas[f].iter().copied().collect();
+        for (o, rec) in records.iter_mut().enumerate() {
+            let row: Option<Vec<AreaSample>> = areas[o].iter().copied().collect();
             rec.areas.push(row);
             if want_polygon {
                 rec.sets = Some(RecordedSets {
                     k,
-                    polygons: std::mem::take(&mut polygons[f]),
+                    polygons: std::mem::take(&mut polygons[o]),
                 });
             }
         }
@@ -112,9 +118,10 @@ impl Checks {
 }
 
 struct QueryJob<'a> {
-    fleet: usize,
+    observer: usize,
     i: usize,
-    node: &'a Node,
+    fleet_set: &'a Ccg,
+    variant: &'static str,
     area: bool,
     polygon: bool,
     out: Option<Result<QueryOut>>,
@@ -137,24 +144,16 @@ struct QuerySettings<'a> {
 
 fn query(job: &QueryJob<'_>, s: &QuerySettings<'_>) -> Result<QueryOut> {
     let i = job.i;
-    let what = |w: &str| {
-        format!(
-            "{w} of vehicle {} (variant {})",
-            i + 1,
-            job.node.config().variant.label()
-        )
-    };
+    let what = |w: &str| format!("{w} of vehicle {} (variant {})", i + 1, job.variant);
     let fleet_inside = job
-        .node
-        .fleet_set()
+        .fleet_set
         .contains_point(s.state)
         .map_err(|e| ScenarioError::set(what("fleet containment"), e))?;
-    let own = job.node.position_set(i).map_err(|e| ScenarioError::Node {
-        variant: job.node.config().variant.label(),
-        node: i + 1,
-        k: job.node.slot(),
-        source: e,
-    })?;
+    // The own-position set `C^i X` (what `Node::position_set` returns).
+    let own = job
+        .fleet_set
+        .project(&[2 * i, 2 * i + 1])
+        .map_err(|e| ScenarioError::set(what("own-position set"), e))?;
     // `x ∈ X` implies `C^i x ∈ C^i X`: a certified `Inside` of the fleet
     // state settles the own position too; otherwise it is solved separately.
     let own_inside = match fleet_inside {

@@ -1,7 +1,9 @@
 //! What the nodes said: their events (faults, reductions, frames, …), their
 //! synchronization and the size of their sets, tallied into [`VariantRun`].
 
-use coopnav::{FaultSource, Node, NodeEvent, SlotOutput, broadcaster};
+use ccg_core::Ccg;
+use coopnav::{FaultSource, NodeEvent, broadcaster};
+use coopnav_sim::NodeSlotReport;
 
 use super::record::{FaultRecord, VariantRun};
 
@@ -14,14 +16,10 @@ fn fault_source(s: FaultSource) -> &'static str {
     }
 }
 
-/// Records the events of node `node`'s output in slot `k`.
-pub(super) fn record_events(
-    record: &mut VariantRun,
-    node: usize,
-    k: u64,
-    n: usize,
-    out: &SlotOutput,
-) {
+/// Records the events of one node's report of slot `k` (of a fleet of `n`)
+/// in its observer's `record`.
+pub fn record_events(record: &mut VariantRun, report: &NodeSlotReport, k: u64, n: usize) {
+    let (node, out) = (report.vehicle, &report.output);
     let receiver = record.variant.cooperative() && node != broadcaster(k, n);
     let mut missing = false;
     for ev in &out.events {
@@ -65,15 +63,18 @@ pub(super) fn record_events(
     }
 }
 
-/// Records whether the nodes of one fleet hold bit-identical controller
-/// states after slot `k`, and whether a difference went unreported.
-pub(super) fn record_sync(record: &mut VariantRun, k: u64, nodes: &[&Node]) {
-    let reference = nodes.first().map(|n| n.controller_bits());
-    let same = nodes.iter().all(|n| Some(n.controller_bits()) == reference);
+/// Records whether the nodes of one observer (their reports of slot `k`)
+/// hold bit-identical controller states after the slot, and whether a
+/// difference went unreported.
+pub fn record_sync(record: &mut VariantRun, k: u64, reports: &[&NodeSlotReport]) {
+    let reference = reports.first().map(|r| &r.controller_bits);
+    let same = reports
+        .iter()
+        .all(|r| Some(&r.controller_bits) == reference);
     if same {
         record.link.synchronized_slots += 1;
     } else {
-        if nodes.iter().all(|n| n.in_sync()) {
+        if reports.iter().all(|r| r.in_sync) {
             record.link.unreported_desync += 1;
         }
         if record.synchronized {
@@ -83,10 +84,10 @@ pub(super) fn record_sync(record: &mut VariantRun, k: u64, nodes: &[&Node]) {
     }
 }
 
-/// Records the largest fleet set (generators, constraints) of the nodes.
-pub(super) fn record_sizes(record: &mut VariantRun, nodes: &[&Node]) {
-    for node in nodes {
-        let set = node.fleet_set();
+/// Records the largest fleet set (generators, constraints) among one
+/// observer's fleet sets.
+pub fn record_sizes(record: &mut VariantRun, fleet_sets: &[&Ccg]) {
+    for set in fleet_sets {
         record.max_generators = record.max_generators.max(set.n_generators());
         record.max_constraints = record.max_constraints.max(set.n_constraints());
     }

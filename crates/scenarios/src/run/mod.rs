@@ -1,9 +1,9 @@
 //! The scenario loop: real vehicle models driven by the observers' inputs,
-//! through the fleet harness of `coopnav` ([`coopnav_sim::SimFleet`]).
+//! through the simulated world of `coopnav-sim` ([`coopnav_sim::SimFleet`]).
 //!
 //! # What one slot `k` does
-//! The harness ([`SimFleet::step`]) owns the fleet loop, with the vehicle
-//! models plugged in through [`VehicleDynamics`]:
+//! The world and its in-memory driver ([`SimFleet::step`]) own the fleet
+//! loop, with the vehicle models of the scenario file as the truth:
 //! 1. **Truth.** Every vehicle `i` is stepped with `u_{k−1}^i`, the input its
 //!    own node of the **driving** observer (the first variant of the run)
 //!    computed in the previous slot: `step(u, Δt, rng)` of the Medusa (AUVs)
@@ -31,9 +31,11 @@
 //!    inner/outer area bounds of the own-position set, and (once) the
 //!    polygons drawn in Fig. 5 / Fig. 9. The point estimates `x̂` and inputs of
 //!    all nodes of a fleet are compared bit for bit (synchronization), and the
-//!    nodes' link events are counted ([`LinkStats`]).
+//!    nodes' link events are counted ([`LinkStats`]). All of it is the
+//!    [`Recorder`]'s, which takes the nodes' reports
+//!    ([`coopnav_sim::NodeSlotReport`]) and fleet sets from any driver.
 //!
-//! The generators are the harness's: truth `seed`, noise
+//! The generators are the world's: truth `seed`, noise
 //! `seed ^ coopnav_sim::NOISE_SALT`, links `seed ^ coopnav_sim::LINK_SALT`.
 //! Independent node updates and queries run on a small pool of scoped
 //! threads; each computation is deterministic, so results do not depend on
@@ -41,35 +43,37 @@
 //!
 //! # Files
 //! One job per file: `options` (what a run may change, [`RunOptions`]),
-//! `vehicles` (the truth's vehicle models, [`VehicleDynamics`]), `events`
-//! (the nodes' events and synchronization), `checks` (containment, areas,
-//! polygons), `record` (what a run returns), `timing` and `progress`; this
-//! file sets the harness up and runs the slots.
+//! `vehicles` (the truth's vehicle models), `events` (the nodes' events and
+//! synchronization), `checks` (containment, areas, polygons), `recorder`
+//! (the one recorder of a run), `record` (what a run returns), `timing` and
+//! `progress`; this file sets the world up and runs the slots.
 
 mod checks;
 mod events;
 mod options;
 mod progress;
 mod record;
+mod recorder;
 mod timing;
 mod vehicles;
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use ::vehicles::VehicleError;
-use coopnav_sim::{Sensors, SimError, SimFleet, SimSetup};
+use ccg_core::Ccg;
 use coopnav::{FleetConfig, Node, NodeError, Variant};
+use coopnav_sim::{BoxedVehicle, Sensors, SimError, SimFleet, SimSetup};
 
+pub use checks::Checks;
+pub use events::{record_events, record_sizes, record_sync};
 pub use options::{RunOptions, default_threads};
 pub use progress::{Progress, Reporter, Terminal, progress_line};
 pub use record::{
     AreaSample, ContainmentFailure, FaultRecord, HarnessCounters, LinkStats, RecordedSets,
     RunResult, TrackingSummary, VariantRun,
 };
+pub use recorder::Recorder;
 pub use timing::{NodeTime, NodeTimeWindow, NodeTimes, Timing, process_cpu_seconds};
-pub use vehicles::{VehicleDynamics, tracking};
+pub use vehicles::tracking;
 
 use crate::config::{Launch, ScenarioConfig, Valid, map_node_error};
 use crate::error::{Result, ScenarioError};
@@ -120,61 +124,39 @@ pub fn run_valid(
     };
     let fleet_config = cfg.run_fleet_config(driver)?;
     let rate_limit = fleet_config.max_speed_change;
-    let clock = Arc::new(AtomicU64::new(0));
     let to_error = sim_error(&options.variants);
-    let mut sim = harness(cfg, options, fleet_config, shadows, &clock)?;
-    let checks = checks::Checks::new(cfg, options);
-
-    let mut records: Vec<VariantRun> = options
-        .variants
-        .iter()
-        .enumerate()
-        .map(|(f, &variant)| VariantRun::new(variant, f == 0, options.steps))
-        .collect();
-    let mut node_times = NodeTimes::default();
+    let mut sim = harness(cfg, options, fleet_config, shadows)?;
+    let mut recorder = Recorder::new(cfg, options);
     let mut truth: Vec<Vec<[f64; 2]>> = vec![sim.truth()];
     let mut applied: Vec<Vec<[f64; 2]>> = Vec::with_capacity(options.steps as usize);
     for k in 0..=options.steps {
         if k > 0 {
-            // 1.–3. Truth, measurements, links and observers: the harness.
+            // 1.–3. Truth, measurements, links and observers: the world.
             let t1 = Instant::now();
-            let vehicles_before = clock.load(Ordering::Relaxed);
             let report = sim.step().map_err(&to_error)?;
-            let vehicle_ns = clock
-                .load(Ordering::Relaxed)
-                .saturating_sub(vehicles_before);
-            let vehicle_s = vehicle_ns as f64 * 1e-9;
-            timing.vehicles += vehicle_s;
-            timing.observers += (t1.elapsed().as_secs_f64() - vehicle_s).max(0.0);
-            for (rec, outputs) in records.iter_mut().zip(&report.outputs) {
-                for (i, out) in outputs {
-                    events::record_events(rec, *i, k, cfg.fleet.n_vehicles, out);
-                }
-            }
-            node_times
-                .slots
-                .push(node_times_of(&report, k, cfg.fleet.n_vehicles));
-            for (f, rec) in records.iter_mut().enumerate() {
-                events::record_sync(rec, k, &fleet_nodes(&sim, f, cfg.fleet.n_vehicles)?);
-            }
+            timing.vehicles += report.truth_seconds;
+            timing.observers += (t1.elapsed().as_secs_f64() - report.truth_seconds).max(0.0);
+            recorder.node_reports(k, &report.nodes);
             applied.push(report.applied);
             truth.push(sim.truth());
         }
-        let fleets = (0..records.len())
-            .map(|f| fleet_nodes(&sim, f, cfg.fleet.n_vehicles))
+        // 4. Set sizes, containment, areas, polygons.
+        let fleet_sets = (0..sim.n_observers())
+            .map(|o| fleet_sets(&sim, o, cfg.fleet.n_vehicles))
             .collect::<Result<Vec<_>>>()?;
-        for (rec, nodes) in records.iter_mut().zip(&fleets) {
-            events::record_sizes(rec, nodes);
-        }
-
-        // 4. Containment, areas, polygons.
         let t2 = Instant::now();
         let current = truth.last().map(Vec::as_slice).unwrap_or_default();
-        checks.slot(k, &fleets, current, &mut records)?;
+        recorder.sets(k, &fleet_sets, current)?;
         timing.queries += t2.elapsed().as_secs_f64();
 
-        progress(&Progress::of(k, options.steps, start.elapsed(), &records));
+        progress(&Progress::of(
+            k,
+            options.steps,
+            start.elapsed(),
+            recorder.records(),
+        ));
     }
+    let (records, node_times) = recorder.finish();
     let counters = HarnessCounters::from(sim.counters());
     let tracking = vehicles::tracking(&truth, &applied, cfg.fleet.dt)?;
     timing.total = start.elapsed().as_secs_f64();
@@ -203,49 +185,22 @@ pub fn run_valid(
     })
 }
 
-/// The driving fleet's `respond` and `settle` times of one slot.
-fn node_times_of(report: &coopnav_sim::SlotReport, k: u64, n: usize) -> Vec<NodeTime> {
-    let s = coopnav::broadcaster(k, n);
-    let (Some(outputs), Some(respond), Some(settle)) = (
-        report.outputs.first(),
-        report.step_seconds.first(),
-        report.settle_seconds.first(),
-    ) else {
-        return Vec::new();
-    };
-    outputs
-        .iter()
-        .zip(respond.iter().zip(settle))
-        .map(|((node, out), ((_, r), (_, st)))| NodeTime {
-            node: *node,
-            broadcaster: *node == s,
-            respond: *r,
-            settle: *st,
-            reduced: out
-                .events
-                .iter()
-                .any(|e| matches!(e, coopnav::NodeEvent::Reduced { .. })),
-        })
-        .collect()
-}
-
-/// The harness of a run: the driving fleet of `fleet_config`, the shadow
-/// fleets, the vehicle models (timed on `clock`), sensors, noise and link of
-/// `cfg`, seeded by `options.seed`.
+/// The simulated world of a run and its nodes: the driving observer of
+/// `fleet_config`, the shadow observers, the vehicle models, sensors, noise
+/// and link of `cfg`, seeded by `options.seed`.
 fn harness(
     cfg: &ScenarioConfig,
     options: &RunOptions,
     fleet_config: FleetConfig,
     shadows: &[Variant],
-    clock: &Arc<AtomicU64>,
-) -> Result<SimFleet<VehicleDynamics>> {
-    let (setup, dynamics) = harness_parts(cfg, options, fleet_config, shadows, clock)?;
-    SimFleet::with_dynamics(setup, dynamics).map_err(sim_error(&options.variants))
+) -> Result<SimFleet<BoxedVehicle>> {
+    let (setup, vehicles) = harness_parts(cfg, options, fleet_config, shadows)?;
+    SimFleet::with_vehicles(setup, vehicles).map_err(sim_error(&options.variants))
 }
 
-/// What [`run`] hands the harness: its setup (fleet configuration, initial
-/// truth, sensors, noise, link, launch, seed, shadow fleets) and the truth's
-/// vehicle models, timed on `clock`. A process that plays the world of a
+/// What [`run`] builds its world from: the setup (fleet configuration,
+/// initial truth, sensors, noise, link, launch, seed, shadow observers) and
+/// the truth's vehicle models. A process that plays the world of a
 /// multi-process run (`coopnav-zenoh`) steps the same truth with them.
 ///
 /// # Errors
@@ -256,8 +211,7 @@ pub fn harness_parts(
     options: &RunOptions,
     fleet_config: FleetConfig,
     shadows: &[Variant],
-    clock: &Arc<AtomicU64>,
-) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
+) -> Result<(SimSetup, Vec<BoxedVehicle>)> {
     let n = cfg.fleet.n_vehicles;
     let launch: Option<Vec<[f64; 2]>> = match cfg.initial.launch {
         Launch::Controller => None,
@@ -272,11 +226,7 @@ pub fn harness_parts(
             node.inputs().to_vec()
         }
     };
-    let dynamics: Vec<VehicleDynamics> =
-        vehicles::build_vehicles(cfg, &first_inputs, options.noise_mode)?
-            .into_iter()
-            .map(|v| VehicleDynamics::new(v, Arc::clone(clock)))
-            .collect();
+    let vehicles = vehicles::build_vehicles(cfg, &first_inputs, options.noise_mode)?;
     let mut setup = SimSetup::with_config(
         fleet_config,
         cfg.initial.positions.clone(),
@@ -294,42 +244,42 @@ pub fn harness_parts(
     setup.shadows = shadows.to_vec();
     setup.launch = launch;
     setup.threads = options.threads.max(1);
-    Ok((setup, dynamics))
+    Ok((setup, vehicles))
 }
 
-/// The nodes of fleet `f`, in vehicle order.
-fn fleet_nodes(sim: &SimFleet<VehicleDynamics>, f: usize, n: usize) -> Result<Vec<&Node>> {
+/// The fleet sets of observer `observer`'s nodes, in vehicle order.
+fn fleet_sets(sim: &SimFleet<BoxedVehicle>, observer: usize, n: usize) -> Result<Vec<&Ccg>> {
     (0..n)
         .map(|i| {
-            sim.node(f, i).ok_or_else(|| {
+            sim.node(observer, i).map(Node::fleet_set).ok_or_else(|| {
                 ScenarioError::config(
                     "(run)",
-                    format!("node {} of fleet {f} is not running", i + 1),
+                    format!("node {} of observer {observer} is not running", i + 1),
                 )
             })
         })
         .collect()
 }
 
-/// Maps a harness error to a scenario error naming the variant, node
+/// Maps an error of the world to a scenario error naming the variant, node
 /// (1-based) or vehicle.
-fn sim_error(variants: &[Variant]) -> impl Fn(SimError<VehicleError>) -> ScenarioError + '_ {
+fn sim_error(variants: &[Variant]) -> impl Fn(SimError) -> ScenarioError + '_ {
     move |e| match e {
         SimError::Node {
-            fleet,
-            node,
+            observer,
+            vehicle,
             k,
             source,
         } => match source {
             NodeError::Config { .. } => map_node_error(source),
             source => ScenarioError::Node {
-                variant: variants.get(fleet).map_or("?", Variant::label),
-                node: node + 1,
+                variant: variants.get(observer).map_or("?", Variant::label),
+                node: vehicle + 1,
                 k,
                 source,
             },
         },
-        SimError::Dynamics { vehicle, k, source } => ScenarioError::Vehicle {
+        SimError::Vehicle { vehicle, k, source } => ScenarioError::Vehicle {
             vehicle: vehicle + 1,
             k,
             source,

@@ -1,5 +1,6 @@
 //! Wall-clock and CPU time of a run.
 
+use coopnav_sim::NodeSlotReport;
 use serde::Serialize;
 
 /// Wall-clock time of a run, split by stage.
@@ -30,10 +31,10 @@ pub fn process_cpu_seconds() -> Option<f64> {
         .map(|t| t.as_duration().as_secs_f64())
 }
 
-/// The driving fleet's node times per slot (issue 10): for every node, the
-/// wall time of its `Node::respond` (what the slot waits for: the broadcast
-/// and the inputs) and of its `Node::settle` (the reduction run after it),
-/// from the harness's `SlotReport`. With more than one worker thread the
+/// The driving observer's node times per slot: for every node, the wall
+/// time of its `Node::respond` (what the slot waits for: the broadcast and
+/// the inputs) and of its `Node::settle` (the reduction run after it), from
+/// the nodes' reports ([`NodeSlotReport`]). With more than one worker thread the
 /// nodes of a slot share the cores, so the times are comparable only between
 /// runs with the same [`Timing::threads`].
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -56,6 +57,27 @@ pub struct NodeTime {
     pub settle: f64,
     /// Whether the settle reduced the fleet set.
     pub reduced: bool,
+}
+
+impl NodeTimes {
+    /// Records the driving observer's node times of slot `k` (broadcaster
+    /// `broadcaster`) from the reports of every node of the slot (reports of
+    /// the shadow observers are skipped).
+    pub fn record_slot(&mut self, broadcaster: usize, reports: &[NodeSlotReport]) {
+        self.slots.push(
+            reports
+                .iter()
+                .filter(|r| r.observer == 0)
+                .map(|r| NodeTime {
+                    node: r.vehicle,
+                    broadcaster: r.vehicle == broadcaster,
+                    respond: r.respond_seconds,
+                    settle: r.settle_seconds,
+                    reduced: r.reduced(),
+                })
+                .collect(),
+        );
+    }
 }
 
 /// Median and maximum of a window's times (`None` when empty).

@@ -1,59 +1,28 @@
 //! The truth's vehicle models: the Medusa AUV or the drone of `vehicles`,
-//! plugged into the harness as its [`Dynamics`], and their tracking error
-//! against the observer's single-integrator model.
+//! built from the scenario file, and their tracking error against the
+//! observer's single-integrator model.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
-
-use coopnav_sim::{Dynamics, NoiseMode};
-use rand::Rng;
-use vehicles::{Drone, Medusa, MedusaState, Vehicle, VehicleError};
+use coopnav_sim::{BoxedVehicle, NoiseMode};
+use vehicles::{Drone, Medusa, MedusaState};
 
 use super::record::TrackingSummary;
 use crate::config::{ScenarioConfig, VehicleSection};
 use crate::error::{Result, ScenarioError};
 
-/// A `vehicles` model as the harness's truth ([`Dynamics`]). It adds the
-/// time spent in its steps to a shared clock (nanoseconds), for
-/// [`Timing::vehicles`](super::Timing::vehicles).
-pub struct VehicleDynamics {
-    vehicle: Box<dyn Vehicle + Send>,
-    clock: Arc<AtomicU64>,
-}
-
-impl VehicleDynamics {
-    /// Wraps `vehicle`, timing its steps on `clock` (nanoseconds).
-    pub fn new(vehicle: Box<dyn Vehicle + Send>, clock: Arc<AtomicU64>) -> VehicleDynamics {
-        VehicleDynamics { vehicle, clock }
-    }
-}
-
-impl Dynamics for VehicleDynamics {
-    type Error = VehicleError;
-    fn position(&self) -> [f64; 2] {
-        self.vehicle.position()
-    }
-    fn step(&mut self, u: [f64; 2], dt: f64, rng: &mut dyn Rng) -> Result<(), VehicleError> {
-        let t0 = Instant::now();
-        let r = self.vehicle.step(u, dt, rng);
-        let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
-        self.clock.fetch_add(ns, Ordering::Relaxed);
-        r
-    }
-}
-
+/// The vehicles of `cfg` at their initial positions, each Medusa trimmed
+/// and aligned with its first input, each drone's disturbance drawn as
+/// `noise_mode` says.
 pub(super) fn build_vehicles(
     cfg: &ScenarioConfig,
     first_inputs: &[[f64; 2]],
     noise_mode: NoiseMode,
-) -> Result<Vec<Box<dyn Vehicle + Send>>> {
+) -> Result<Vec<BoxedVehicle>> {
     cfg.initial
         .positions
         .iter()
         .zip(first_inputs)
         .enumerate()
-        .map(|(i, (&p, &u0))| -> Result<Box<dyn Vehicle + Send>> {
+        .map(|(i, (&p, &u0))| -> Result<BoxedVehicle> {
             let err = |source| ScenarioError::Vehicle {
                 vehicle: i + 1,
                 k: 0,
@@ -76,19 +45,11 @@ pub(super) fn build_vehicles(
                     .map_err(err)?;
                     Box::new(m)
                 }
-                VehicleSection::Drone { disturbance } => {
-                    use coopnav_sim::DisturbancePattern as Sim;
-                    let pattern = match noise_mode.disturbance_pattern(i) {
-                        Sim::Uniform => vehicles::DisturbancePattern::Uniform,
-                        Sim::Corners => vehicles::DisturbancePattern::Corners,
-                        Sim::Fixed(signs) => vehicles::DisturbancePattern::Fixed(signs),
-                    };
-                    Box::new(
-                        Drone::new(p, disturbance)
-                            .map_err(err)?
-                            .with_disturbance_pattern(pattern),
-                    )
-                }
+                VehicleSection::Drone { disturbance } => Box::new(
+                    Drone::new(p, disturbance)
+                        .map_err(err)?
+                        .with_disturbance_pattern(noise_mode.disturbance_pattern(i)),
+                ),
             })
         })
         .collect()

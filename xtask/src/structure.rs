@@ -82,10 +82,6 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
     // Still to split by step (the simulated world, written twice today, is
     // to become one; the report and summary writers, one function per section).
     (
-        "crates/coopnav-sim/src/fleet.rs::step",
-        "not yet split: the slot loop of the simulated world",
-    ),
-    (
         "crates/coopnav-zenoh/src/world/mod.rs::step",
         "not yet split: the Zenoh world's copy of the slot loop",
     ),

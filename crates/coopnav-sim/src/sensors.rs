@@ -53,34 +53,27 @@ pub enum NoiseMode {
 }
 
 impl NoiseMode {
-    /// The disturbance pattern of vehicle `i` under this mode.
-    pub fn disturbance_pattern(self, i: usize) -> DisturbancePattern {
+    /// How a draw that involves the vehicles `involved` is made under this
+    /// mode: a vehicle's disturbance (`involved = [i]`), its own GPS or
+    /// camera measurement (`[i]`), or a measurement between it and the
+    /// broadcaster (`[i, s]`). [`DisturbancePattern::Corners`] is the
+    /// extremes (every error at one end of its interval or on its circle,
+    /// every disturbance at a corner of its box); a push applies its fixed
+    /// corner to every draw that involves the pushed vehicle.
+    pub fn pattern_for(self, involved: &[usize]) -> DisturbancePattern {
         match self {
             NoiseMode::Uniform => DisturbancePattern::Uniform,
             NoiseMode::Extremes => DisturbancePattern::Corners,
-            NoiseMode::Push { vehicle, signs } if vehicle == i => DisturbancePattern::Fixed(signs),
+            NoiseMode::Push { vehicle, signs } if involved.contains(&vehicle) => {
+                DisturbancePattern::Fixed(signs)
+            }
             NoiseMode::Push { .. } => DisturbancePattern::Uniform,
         }
     }
-}
 
-/// How one measurement's noise is drawn: the mode resolved for the vehicles
-/// it involves.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Draw {
-    Uniform,
-    Extremes,
-    Fixed([i8; 2]),
-}
-
-impl Draw {
-    fn of(mode: NoiseMode, involved: &[usize]) -> Draw {
-        match mode {
-            NoiseMode::Uniform => Draw::Uniform,
-            NoiseMode::Extremes => Draw::Extremes,
-            NoiseMode::Push { vehicle, signs } if involved.contains(&vehicle) => Draw::Fixed(signs),
-            NoiseMode::Push { .. } => Draw::Uniform,
-        }
+    /// The disturbance pattern of vehicle `i` under this mode.
+    pub fn disturbance_pattern(self, i: usize) -> DisturbancePattern {
+        self.pattern_for(&[i])
     }
 }
 
@@ -177,8 +170,8 @@ pub fn draw_measurements(
         .map(|i| {
             let mut measurements = Vec::new();
             let rel = [now[i][0] - now[s][0], now[i][1] - now[s][1]];
-            let pair = Draw::of(model.mode, &[i, s]);
-            let own = Draw::of(model.mode, &[i]);
+            let pair = model.mode.pattern_for(&[i, s]);
+            let own = model.mode.pattern_for(&[i]);
             if i != s && sensors.usbl {
                 let mut y = draw_range_bearing(rel, noise, pair, rng);
                 if bad_range {
@@ -209,17 +202,17 @@ pub fn draw_measurements(
 fn draw_range_bearing(
     p: [f64; 2],
     noise: &RangeBearingNoise,
-    draw: Draw,
+    draw: DisturbancePattern,
     rng: &mut StdRng,
 ) -> RangeBearing {
     let end = |s: i8, (lo, hi): (f64, f64)| if s > 0 { hi } else { lo };
     let (vr, vb) = match draw {
-        Draw::Uniform => return measure_range_bearing(p, noise, rng),
-        Draw::Extremes => (
+        DisturbancePattern::Uniform => return measure_range_bearing(p, noise, rng),
+        DisturbancePattern::Corners => (
             extreme(rng, noise.range.0, noise.range.1),
             extreme(rng, noise.bearing.0, noise.bearing.1),
         ),
-        Draw::Fixed([sr, sb]) => (end(sr, noise.range), end(sb, noise.bearing)),
+        DisturbancePattern::Fixed([sr, sb]) => (end(sr, noise.range), end(sb, noise.bearing)),
     };
     RangeBearing {
         range: (p[0].hypot(p[1]) + vr).max(0.0),
@@ -227,13 +220,13 @@ fn draw_range_bearing(
     }
 }
 
-fn draw_position(p: [f64; 2], radius: f64, draw: Draw, rng: &mut StdRng) -> [f64; 2] {
+fn draw_position(p: [f64; 2], radius: f64, draw: DisturbancePattern, rng: &mut StdRng) -> [f64; 2] {
     // Just inside the circle, so that rounding cannot push it out.
     let r = radius * (1.0 - 1e-9);
     let t = match draw {
-        Draw::Uniform => return measure_position(p, radius, rng),
-        Draw::Extremes => uniform(rng, 0.0, std::f64::consts::TAU),
-        Draw::Fixed([sx, sy]) => f64::from(sy.signum()).atan2(f64::from(sx.signum())),
+        DisturbancePattern::Uniform => return measure_position(p, radius, rng),
+        DisturbancePattern::Corners => uniform(rng, 0.0, std::f64::consts::TAU),
+        DisturbancePattern::Fixed([sx, sy]) => f64::from(sy.signum()).atan2(f64::from(sx.signum())),
     };
     [p[0] + r * t.cos(), p[1] + r * t.sin()]
 }

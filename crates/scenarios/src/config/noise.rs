@@ -3,6 +3,14 @@
 //! sweeps it; a scenario file carries it, so that the file a campaign
 //! writes for a failing run reproduces that run on its own.
 //!
+//! The concept has one type in the library, [`coopnav_sim::NoiseMode`]
+//! (vehicles 0-based), which resolves to one [`vehicles::DisturbancePattern`]
+//! per draw. This file's form differs on purpose: scenario and campaign
+//! files number vehicles from 1, as every other section does. So this type
+//! is the file's form only, checked here ([`NoiseMode::validate`],
+//! [`NoiseMode::supported`]) and turned into the library's by one
+//! conversion, [`NoiseMode::sim_mode`].
+//!
 //! ```toml
 //! [noise]
 //! mode = "push"        # "uniform" (the default), "extremes" or "push"
@@ -14,7 +22,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, ScenarioError};
 
-/// How the measurement noise and the disturbance are drawn inside their bounds.
+/// How the measurement noise and the disturbance are drawn inside their
+/// bounds, as a scenario or campaign file writes it (vehicles 1-based).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
 pub enum NoiseMode {
@@ -103,17 +112,20 @@ impl NoiseMode {
         }
     }
 
-    /// The harness's noise mode ([`coopnav_sim::NoiseMode`]): measurement
-    /// noise at its extremes or pushed, and the drones' disturbance at the
-    /// corners of its box or at one fixed corner. The Medusa's disturbance
-    /// is its own tracking error and is not drawn: under `push` only the
-    /// measurements of the pushed AUV are pushed.
+    /// The library's noise mode ([`coopnav_sim::NoiseMode`], vehicles
+    /// 0-based): the one conversion from the file's form. Measurement noise
+    /// at its extremes or pushed, and the drones' disturbance at the corners
+    /// of its box or at one fixed corner. The Medusa's disturbance is its own
+    /// tracking error and is not drawn: under `push` only the measurements
+    /// of the pushed AUV are pushed. A push of vehicle 0 (invalid in the
+    /// file, see [`NoiseMode::validate`]) saturates to vehicle 0 of the
+    /// library rather than wrapping.
     pub fn sim_mode(self) -> coopnav_sim::NoiseMode {
         match self {
             NoiseMode::Uniform => coopnav_sim::NoiseMode::Uniform,
             NoiseMode::Extremes => coopnav_sim::NoiseMode::Extremes,
             NoiseMode::Push { vehicle, signs } => coopnav_sim::NoiseMode::Push {
-                vehicle: vehicle - 1,
+                vehicle: vehicle.saturating_sub(1),
                 signs,
             },
         }

@@ -12,6 +12,9 @@ use crate::{
     Arrival, Link, NodeSlotReport, SimCounters, SimError, SimSetup, SlotReport, SlotStart, World,
 };
 
+/// The broadcasters' reports of a slot and each observer's frame in transit.
+type Broadcasts = (Vec<NodeSlotReport>, Vec<Option<Vec<u8>>>);
+
 /// A fleet of simulated vehicles, each running a [`Node`] per observer.
 pub struct SimFleet<V: Vehicle = Drone> {
     world: World<V>,
@@ -179,11 +182,7 @@ impl<V: Vehicle> SimFleet<V> {
 
     /// Steps the broadcaster of every observer; returns their reports and
     /// each observer's frame as it leaves its sender (`None`: no frame).
-    #[allow(clippy::type_complexity)]
-    fn step_broadcasters(
-        &mut self,
-        start: &SlotStart,
-    ) -> Result<(Vec<NodeSlotReport>, Vec<Option<Vec<u8>>>), SimError> {
+    fn step_broadcasters(&mut self, start: &SlotStart) -> Result<Broadcasts, SimError> {
         let s = start.broadcaster;
         let mut jobs = Vec::new();
         for (o, nodes) in self.observers.iter_mut().enumerate() {

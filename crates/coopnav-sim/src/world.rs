@@ -15,6 +15,10 @@ use crate::{
     SimSetup, draw_measurements,
 };
 
+/// The vehicles whose nodes go down, and those that (re)join with their
+/// join priors, at the start of a slot.
+type Membership = (Vec<usize>, Vec<(usize, JoinPrior)>);
+
 /// The truth, the generators and the bookkeeping of a simulated run.
 pub struct World<V: Vehicle = Drone> {
     pub(crate) setup: SimSetup,
@@ -263,10 +267,7 @@ impl<V: Vehicle> World<V> {
 
     /// The planned restarts of slot `k`: nodes going down, nodes coming up
     /// (with their join priors), in the order of [`SimSetup::restarts`].
-    fn planned_restarts(
-        &mut self,
-        k: u64,
-    ) -> Result<(Vec<usize>, Vec<(usize, JoinPrior)>), SimError> {
+    fn planned_restarts(&mut self, k: u64) -> Result<Membership, SimError> {
         let mut went_down = Vec::new();
         let mut joining = Vec::new();
         for r in self.setup.restarts.clone() {

@@ -12,25 +12,25 @@
 //!    within the bounds: USBL range–bearing of the broadcaster (AUV
 //!    receivers), the relative position of the broadcaster (drones), the
 //!    camera's range–bearing to the fire (drones), GPS (AUV vehicle 1).
-//! 3. **Observers.** Each fleet runs the TDMA slot: the broadcaster
+//! 3. **Observers.** Each observer runs the TDMA slot: the broadcaster
 //!    `s = mod(k−1, N)` steps first; its frame goes through each receiver's
 //!    link (`[link]`: perfect by default; lost, corrupted or one slot late
-//!    otherwise), then every other node of *the same fleet* steps.
-//!    Shadow fleets (the other variants) get exactly the same measurements,
-//!    link outcomes and the driving fleet's applied inputs
+//!    otherwise), then every other node of *the same observer* steps.
+//!    Shadow observers (the other variants) get exactly the same measurements,
+//!    link outcomes and the driving observer's applied inputs
 //!    (`SlotInput::applied_inputs`), so **the figures compare observers on
 //!    one trajectory**.
 //!
 //! What stays here is scenario-specific:
 //!
-//! 4. **Checks and areas** on every node of every fleet: containment of the
+//! 4. **Checks and areas** on every node of every observer: containment of the
 //!    true fleet state in the node's set and of the node's own true position
 //!    in its own-position set (`contains_point ≠ Outside`; a certified
 //!    `Inside` of the fleet state implies the own position is inside its
 //!    projection, so that second query is only solved when needed), certified
 //!    inner/outer area bounds of the own-position set, and (once) the
 //!    polygons drawn in Fig. 5 / Fig. 9. The point estimates `x̂` and inputs of
-//!    all nodes of a fleet are compared bit for bit (synchronization), and the
+//!    all nodes of an observer are compared bit for bit (synchronization), and the
 //!    nodes' link events are counted ([`LinkStats`]). All of it is the
 //!    [`Recorder`]'s, which takes the nodes' reports
 //!    ([`coopnav_sim::NodeSlotReport`]) and fleet sets from any driver.

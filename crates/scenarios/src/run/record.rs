@@ -44,7 +44,7 @@ pub struct FaultRecord {
     pub certified: bool,
 }
 
-/// What the link did to one fleet's frames, and how its nodes kept (or
+/// What the link did to one observer's frames, and how its nodes kept (or
 /// regained) synchronization; counted from the nodes' events and states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct LinkStats {
@@ -83,7 +83,7 @@ impl LinkStats {
     }
 }
 
-/// The harness's counters of the driving fleet ([`SimCounters`]).
+/// The world's counters of the driving observer ([`SimCounters`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct HarnessCounters {
     /// Frames delivered intact and on time (receiver-slots).
@@ -92,7 +92,7 @@ pub struct HarnessCounters {
     pub lost: usize,
     /// Frames a receiver rejected (corrupted, late, …).
     pub rejected: usize,
-    /// Slots where every node of the driving fleet held the same state.
+    /// Slots where every node of the driving observer held the same state.
     pub synchronized_slots: usize,
     /// Slot-node pairs where the states differed while every node claimed to
     /// be synchronized (must stay 0).
@@ -126,7 +126,7 @@ pub struct VariantRun {
     /// The variant.
     #[serde(serialize_with = "ser_variant")]
     pub variant: Variant,
-    /// Whether this fleet's inputs drove the vehicles.
+    /// Whether this observer's inputs drove the vehicles.
     pub drives: bool,
     /// `areas[k][i]`: own-position set of vehicle `i` on node `i` after slot
     /// `k` (`k = 0` is `X_0`); `None` for slots skipped by `area.stride`.

@@ -38,12 +38,15 @@
 pub mod acl;
 pub mod control;
 pub mod error;
+pub mod exit;
 pub mod keys;
 pub mod launch;
 pub mod options;
+pub mod out;
 pub mod pki;
 pub mod procstat;
 pub mod secrets;
+pub mod stop;
 pub mod tools;
 pub mod transport;
 pub mod vehicle;

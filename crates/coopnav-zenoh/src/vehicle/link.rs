@@ -19,6 +19,9 @@ use crate::transport::{self, Received};
 use crate::wire::{SlotTick, ToVehicle, ToWorld, VehicleReport};
 use crate::{acl, keys, procstat};
 
+/// How long a vehicle waits for its session to close when it leaves.
+pub(crate) const CLOSE_TIMEOUT: Duration = Duration::from_secs(1);
+
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
@@ -43,6 +46,10 @@ pub struct ZenohVehicleLink {
     ping_opener: Arc<Mutex<Opener>>,
     /// Whether a message on the sense key that does not verify was reported.
     warned: bool,
+    /// The first slot, received while waiting to start.
+    pending: Option<crate::wire::SlotMsg>,
+    /// Whether writing the state file failed (reported once).
+    state_failed: bool,
     /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
 }
@@ -52,6 +59,24 @@ fn open_ping(opener: &Mutex<Opener>, from: usize, bytes: &[u8]) -> Option<u32> {
     let mut o = opener.lock().ok()?;
     let body = o.open(Stream::Peer, Member::Vehicle(from), bytes)?;
     Some(u32::from_le_bytes(<[u8; 4]>::try_from(body).ok()?))
+}
+
+/// Pings `key` with `incarnation` every 100 ms until `stop`.
+fn spawn_pinger(
+    stop: Arc<AtomicBool>,
+    out: Arc<ControlOut>,
+    key: String,
+    incarnation: u32,
+) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        while !stop.load(Ordering::Relaxed) {
+            let ping = incarnation.to_le_bytes();
+            if out.send(&key, Stream::Peer, None, &ping).is_err() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    })
 }
 
 impl ZenohVehicleLink {
@@ -149,20 +174,12 @@ impl ZenohVehicleLink {
             subs.push(sub);
         }
         let stop = Arc::new(AtomicBool::new(false));
-        let pinger = {
-            let stop = Arc::clone(&stop);
-            let out = Arc::clone(&out);
-            let key = keys::peer(fleet, vehicle);
-            std::thread::spawn(move || {
-                while !stop.load(Ordering::Relaxed) {
-                    let ping = incarnation.to_le_bytes();
-                    if out.send(&key, Stream::Peer, None, &ping).is_err() {
-                        break;
-                    }
-                    std::thread::sleep(Duration::from_millis(100));
-                }
-            })
-        };
+        let pinger = spawn_pinger(
+            Arc::clone(&stop),
+            Arc::clone(&out),
+            keys::peer(fleet, vehicle),
+            incarnation,
+        );
         Ok(ZenohVehicleLink {
             session,
             vehicle,
@@ -181,6 +198,8 @@ impl ZenohVehicleLink {
             opener: Opener::new(auth, me),
             ping_opener,
             warned: false,
+            pending: None,
+            state_failed: false,
             bytes_out: 0,
         })
     }
@@ -223,17 +242,34 @@ impl ZenohVehicleLink {
         })
     }
 
-    /// Stops pinging and closes the session.
+    /// Stops pinging and closes the session, waiting at most
+    /// [`CLOSE_TIMEOUT`]: when a peer (the world, a vehicle) has left just
+    /// before, zenoh 1.10.2's close waits for the reconnection attempt to
+    /// it to time out (10 s; seen on 127.0.0.1 in about one run of two).
     ///
     /// # Errors
-    /// [`Error::Zenoh`].
+    /// [`Error::Zenoh`] for a close that fails (not one that times out:
+    /// the process is leaving anyway).
     pub fn close(mut self) -> Result<()> {
         self.stop.store(true, Ordering::Relaxed);
         if let Some(p) = self.pinger.take() {
             // A panicked pinger only means no more pings.
             let _ = p.join();
         }
-        self.session.close().wait().map_err(Error::zenoh)
+        // Closed on a thread of its own, so that a close stuck behind a
+        // reconnection attempt holds up nothing.
+        let session = self.session.clone();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            // The receiver may have given up: then nobody needs the result.
+            let _ = tx.send(session.close().wait());
+        });
+        match rx.recv_timeout(CLOSE_TIMEOUT) {
+            Ok(closed) => closed.map_err(Error::zenoh),
+            // A peer left first: the process leaves anyway, its links
+            // close with it.
+            Err(_) => Ok(()),
+        }
     }
 
     /// The next message from the world that verifies. Until the first one,
@@ -245,8 +281,11 @@ impl ZenohVehicleLink {
     /// configuration; a timeout; a transport failure.
     fn next_message(&mut self) -> Result<ToVehicle> {
         let started = Instant::now();
+        let mut hello_at: Option<Instant> = None;
         loop {
-            if !self.greeted {
+            crate::stop::check()?;
+            let hello_due = hello_at.is_none_or(|t| t.elapsed() >= Duration::from_millis(200));
+            if !self.greeted && hello_due {
                 let hello = ToWorld::Hello {
                     vehicle: self.vehicle,
                     fingerprints: self.fingerprints.clone(),
@@ -254,13 +293,10 @@ impl ZenohVehicleLink {
                     heard: self.heard_now(),
                 };
                 self.send(&hello)?;
+                hello_at = Some(Instant::now());
             }
-            let wait = if self.greeted {
-                self.opts.idle_timeout
-            } else {
-                Duration::from_millis(200)
-            };
-            match self.rx.recv_timeout(wait) {
+            // In steps, so that a signal is seen within one.
+            match self.rx.recv_timeout(crate::stop::POLL) {
                 Ok(sample) => {
                     let Some(body) = self
                         .opener
@@ -268,7 +304,7 @@ impl ZenohVehicleLink {
                     else {
                         if !self.warned {
                             self.warned = true;
-                            eprintln!(
+                            crate::err!(
                                 "vehicle {}: dropped a message on its sense key that does not verify \
                                  (forged, replayed, or another fleet key or mission than the world's)",
                                 self.vehicle
@@ -289,14 +325,20 @@ impl ZenohVehicleLink {
                             self.greeted = true;
                             return Ok(msg);
                         }
-                        Err(e) => eprintln!("vehicle {}: ignored: {e}", self.vehicle),
+                        Err(e) => crate::err!("vehicle {}: ignored: {e}", self.vehicle),
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if started.elapsed() >= self.opts.idle_timeout {
                         return Err(Error::Timeout(format!(
-                            "vehicle {}: nothing from the world for {:?}",
-                            self.vehicle, self.opts.idle_timeout
+                            "--idle-timeout {} s elapsed: vehicle {} heard nothing from the world{}",
+                            self.opts.idle_timeout.as_secs_f64(),
+                            self.vehicle,
+                            if self.greeted {
+                                ""
+                            } else {
+                                " (is it up, with the same --fleet-id, authority, fleet key and --mission?)"
+                            }
                         )));
                     }
                 }
@@ -307,22 +349,63 @@ impl ZenohVehicleLink {
         }
     }
 
-    /// For a restarted vehicle: waits for the world's join prior (`None` if
-    /// the run ended first).
+    /// Waits for the world to take this process in: slot 1 of a fleet
+    /// starting ([`Start::Fresh`]), a join prior of a planned restart or of
+    /// a process that came back (or started late) by itself, or the end of
+    /// the run. A slot of a fleet already running (sent to this vehicle's
+    /// predecessor) is skipped, and the hellos go on, until the world takes
+    /// this process in.
     ///
     /// # Errors
-    /// A transport failure, a timeout, a refusal, or a slot before the prior.
-    pub fn wait_join(&mut self) -> Result<Option<JoinPrior>> {
-        match self.next_message()? {
-            ToVehicle::Join(p) => Ok(Some(p)),
-            ToVehicle::End => Ok(None),
-            ToVehicle::Slot(t) => Err(Error::Protocol(format!(
-                "vehicle {}: slot {} before the join prior",
-                self.vehicle, t.k
-            ))),
-            ToVehicle::Refused { .. } => Err(Error::Protocol("refused".into())),
+    /// A transport failure, a timeout, a refusal or a declined join
+    /// ([`Error::Refused`]), [`Error::Stopped`].
+    pub fn wait_start(&mut self) -> Result<Start> {
+        let mut told = false;
+        loop {
+            match self.next_message()? {
+                ToVehicle::Slot(t) if t.k == 1 => {
+                    self.pending = Some(t);
+                    return Ok(Start::Fresh);
+                }
+                ToVehicle::Slot(t) => {
+                    if !told {
+                        told = true;
+                        crate::err!(
+                            "vehicle {}: slot {} of a fleet already running: waiting for the world to take this process in",
+                            self.vehicle,
+                            t.k
+                        );
+                    }
+                    self.greeted = false;
+                }
+                ToVehicle::Join(p) => return Ok(Start::Join(p)),
+                ToVehicle::Rejoin(p) => return Ok(Start::Rejoin(p)),
+                ToVehicle::End => return Ok(Start::End),
+                ToVehicle::Declined { reason } => {
+                    return Err(Error::Refused(format!(
+                        "the world cannot take vehicle {} into the run: {reason}",
+                        self.vehicle
+                    )));
+                }
+                ToVehicle::Refused { .. } => self.greeted = false,
+            }
         }
     }
+}
+
+/// How a vehicle process enters the run ([`ZenohVehicleLink::wait_start`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// With the fleet, at slot 1.
+    Fresh,
+    /// Into the running fleet, with the prior of a planned restart (used as
+    /// it is, as the in-process harness does).
+    Join(JoinPrior),
+    /// Into the running fleet, with the prior the world drew for a process
+    /// that came back without a plan (the state file may tighten it).
+    Rejoin(JoinPrior),
+    /// The run ended first.
+    End,
 }
 
 /// `[0x…, 0x…]`.
@@ -334,7 +417,11 @@ fn hex_list(v: &[u64]) -> String {
 impl SlotSource for ZenohVehicleLink {
     fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
         loop {
-            match self.next_message()? {
+            let next = match self.pending.take() {
+                Some(first) => ToVehicle::Slot(first),
+                None => self.next_message()?,
+            };
+            match next {
                 ToVehicle::Slot(msg) => {
                     let k = msg.k;
                     let timeout = self.opts.frame_timeout;
@@ -364,10 +451,10 @@ impl SlotSource for ZenohVehicleLink {
                     return Ok(Some(ticks));
                 }
                 ToVehicle::End => return Ok(None),
-                ToVehicle::Join(_) => {
-                    eprintln!("vehicle {}: ignored a join prior mid-run", self.vehicle);
+                ToVehicle::Join(_) | ToVehicle::Rejoin(_) => {
+                    crate::err!("vehicle {}: ignored a join prior mid-run", self.vehicle);
                 }
-                ToVehicle::Refused { .. } => {}
+                ToVehicle::Refused { .. } | ToVehicle::Declined { .. } => {}
             }
         }
     }
@@ -400,5 +487,24 @@ impl SlotSink for ZenohVehicleLink {
     fn report(&mut self, mut report: VehicleReport) -> Result<()> {
         report.heard = self.heard_now();
         self.send(&ToWorld::Report(Box::new(report)))
+    }
+    fn settled(&mut self, node: &coopnav::Node, input: [f64; 2]) -> Result<()> {
+        let Some(file) = &self.opts.state else {
+            return Ok(());
+        };
+        let state = file.state_of(node, &self.fingerprints, input);
+        // A state that cannot be written costs a later restart its
+        // tightening, not this run: said once, and the run goes on.
+        if let Err(e) = state.save(&file.path)
+            && !self.state_failed
+        {
+            self.state_failed = true;
+            crate::err!(
+                "vehicle {}: the state file {} cannot be written: {e}",
+                self.vehicle,
+                file.path.display()
+            );
+        }
+        Ok(())
     }
 }

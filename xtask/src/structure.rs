@@ -19,7 +19,7 @@ pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
     ("coopnav", &["ccg-core", "ccg-reduce"]),
     ("vehicles", &[]),
     (
-        "scenarios",
+        "coopnav-sim",
         &["ccg-core", "ccg-reduce", "coopnav", "vehicles"],
     ),
     ("scenarios-plot", &["ccg-core", "coopnav", "scenarios"]),
@@ -37,8 +37,25 @@ pub(crate) const CRATE_LAYERS: &[(&str, &[&str])] = &[
     // The transport may drive the run library, never the figures or the
     // command line (their plotting, font and terminal crates).
     (
+        "scenarios",
+        &[
+            "ccg-core",
+            "ccg-reduce",
+            "coopnav",
+            "coopnav-sim",
+            "vehicles",
+        ],
+    ),
+    (
         "coopnav-zenoh",
-        &["ccg-core", "ccg-reduce", "coopnav", "vehicles", "scenarios"],
+        &[
+            "ccg-core",
+            "ccg-reduce",
+            "coopnav",
+            "coopnav-sim",
+            "vehicles",
+            "scenarios",
+        ],
     ),
     ("ccg-py", &["ccg-core", "ccg-reduce", "coopnav"]),
 ];
@@ -78,10 +95,6 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
     ),
     // Still to split by step (the simulated world, written twice today, is
     // to become one).
-    (
-        "crates/coopnav/src/sim/fleet.rs::step",
-        "not yet split: the slot loop of the simulated world",
-    ),
     (
         "crates/coopnav-zenoh/src/world/mod.rs::step",
         "not yet split: the Zenoh world's copy of the slot loop",

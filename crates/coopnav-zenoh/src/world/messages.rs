@@ -6,7 +6,7 @@ use std::io::Write;
 use std::time::Instant;
 
 use coopnav::JoinPrior;
-use coopnav::sim::{Dynamics, Restart};
+use coopnav_sim::{Restart, Vehicle};
 use rand::RngExt;
 
 use super::World;
@@ -270,7 +270,7 @@ impl World {
 
     /// Brings a restarted vehicle back: `@start I` for `launch`, then its
     /// hello, then every live vehicle hearing it and it hearing them, then
-    /// the join prior, drawn as [`coopnav::sim::SimFleet`] does.
+    /// the join prior, drawn as [`coopnav_sim::SimFleet`] does.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
         crate::out!("@start {v}");
@@ -292,7 +292,7 @@ impl World {
                 "vehicle {v} and the fleet do not all hear each other: frames may be missed"
             ));
         }
-        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         let (area_c, area_r) = r.area;
         if truth
             .iter()

@@ -4,7 +4,7 @@
 //! The truth is that of `scenarios run`: the same configuration file, vehicle
 //! models (the Medusa AUV with its velocity tracker, or the drone), sensors,
 //! noise bounds and link model, built by [`scenarios::run::harness_parts`].
-//! The world reproduces one slot of [`coopnav::sim::SimFleet::step`] with the
+//! The world reproduces one slot of [`coopnav_sim::SimFleet::step`] with the
 //! same generators (truth `seed`, noise `seed ^ NOISE_SALT`, links
 //! `seed ^ LINK_SALT`) and the same order of draws, so that a lock-step run
 //! over Zenoh gives bit for bit the in-process run's `x̂`, inputs and sets.
@@ -47,7 +47,7 @@
 //! every receiver, besides the driving fleet's verdict, one verdict per
 //! shadow fleet on that fleet's broadcaster frame, with the same link draw
 //! (a frame drawn late is lost to a shadow fleet, as in
-//! [`coopnav::sim::SimFleet`]), and every vehicle the driving fleet's
+//! [`coopnav_sim::SimFleet`]), and every vehicle the driving fleet's
 //! applied inputs. The vehicles report each fleet's state; the world checks
 //! and tallies every fleet, so that its [`RunResult`] has every variant.
 //!
@@ -72,14 +72,14 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
-use coopnav::sim::{
-    Delivery as SimDelivery, Dynamics, LINK_SALT, MeasurementModel, NOISE_SALT, Restart, SimSetup,
-    draw_measurements,
-};
 use coopnav::{Measurement, broadcaster};
+use coopnav_sim::{
+    BoxedVehicle, Delivery as SimDelivery, LINK_SALT, MeasurementModel, NOISE_SALT, Restart,
+    SimSetup, Vehicle, draw_measurements,
+};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use scenarios::run::{RunResult, Timing, VehicleDynamics};
+use scenarios::run::{RunResult, Timing};
 
 pub use checks::{Scoreboard, SetCheck, check_set};
 pub use record::{
@@ -125,7 +125,7 @@ pub struct WorldOptions {
     pub result: Option<PathBuf>,
     /// No per-slot progress lines.
     pub quiet: bool,
-    /// Vehicles killed and restarted ([`coopnav::sim::Restart`]: down from
+    /// Vehicles killed and restarted ([`coopnav_sim::Restart`]: down from
     /// slot `down_from`, rejoining with [`coopnav::Node::join`] at `up_at`).
     /// The world prints `@kill I` and `@start I` for `launch` to act on,
     /// waits for the restarted vehicle's hello and sends it the harness's
@@ -144,7 +144,7 @@ pub struct World {
     opener: Opener,
     rx: mpsc::Receiver<Received>,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
-    vehicles: Vec<VehicleDynamics>,
+    vehicles: Vec<BoxedVehicle>,
     truth_rng: StdRng,
     noise_rng: StdRng,
     link_rng: StdRng,
@@ -245,7 +245,7 @@ impl World {
             .map(|f| resolved.fleet_config(f))
             .collect();
         let fingerprints = crate::vehicle::fingerprints(&configs);
-        let truth0 = vehicles.iter().map(Dynamics::position).collect();
+        let truth0 = vehicles.iter().map(Vehicle::position).collect();
         let scoreboard = Scoreboard::new(&resolved, truth0);
         let n_shadows = resolved.shadows.len();
         let summary = Summary {
@@ -344,7 +344,7 @@ impl World {
     /// checked) the checks of the priors `X_0` of the vehicles that started
     /// (every node builds the same one from the shared configuration).
     fn check_priors(&mut self) -> Result<()> {
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         for f in 0..self.resolved.n_fleets() {
             let mut sets = BTreeMap::new();
             for &i in &self.summary.started {
@@ -440,7 +440,7 @@ impl World {
             v.step(*u, dt, &mut self.truth_rng)
                 .map_err(|e| Error::Protocol(format!("slot {k}: vehicle {i}'s model: {e}")))?;
         }
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Dynamics::position).collect();
+        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
         // 2. Measurements and link outcomes, in the harness's order.
         let s = broadcaster(k, n);
         let mut measurements = self.measurements(&now, s);
@@ -653,7 +653,7 @@ impl World {
                 &self
                     .vehicles
                     .iter()
-                    .map(Dynamics::position)
+                    .map(Vehicle::position)
                     .collect::<Vec<_>>(),
             ),
             vehicles: records,

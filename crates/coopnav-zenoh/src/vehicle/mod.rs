@@ -47,8 +47,11 @@ use crate::error::{Error, Result};
 use crate::pki::TlsIdentity;
 use crate::wire::{EventCounts, FaultNote, SlotTick, VehicleReport};
 
+pub mod clock;
+pub mod clocked;
 mod inbox;
 mod link;
+pub mod sensing;
 mod state;
 pub use link::{Start, ZenohVehicleLink};
 pub use state::{STATE_FORMAT, StateFile, VehicleState};
@@ -206,55 +209,66 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
 /// another number of ticks than nodes.
 pub fn drive<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Result<u64> {
     let mut slots = 0;
-    while let Some(ticks) = link.next_slot()? {
-        if ticks.len() != nodes.len() {
-            return Err(Error::Protocol(format!(
-                "{} ticks for {} observers",
-                ticks.len(),
-                nodes.len()
-            )));
-        }
-        let mut answers = Vec::with_capacity(nodes.len());
-        for (f, (node, tick)) in nodes.iter_mut().zip(ticks).enumerate() {
-            let answered = respond(node, tick)?;
-            // The frame first: the world tells the receivers about it once
-            // the broadcaster says it was sent.
-            if let Some(frame) = answered.frame() {
-                link.publish_frame(f, frame.to_vec())?;
-            }
-            answers.push(answered);
-        }
-        let Some(first) = nodes.first() else {
-            return Ok(slots);
-        };
-        let k = answers[0].tick_k;
-        if coopnav::broadcaster(k, first.config().n_vehicles) == first.id() {
-            let crcs = answers
-                .iter()
-                .map(|a| a.frame().and_then(crate::wire::frame_crc))
-                .collect();
-            link.answered(k, crcs)?;
-        }
-        let mut reports = Vec::with_capacity(nodes.len());
-        for (f, (node, answered)) in nodes.iter_mut().zip(answers).enumerate() {
-            let mut report = settle(node, answered)?;
-            report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
-            reports.push(report);
-        }
-        let input = reports.first().map(|r| r.input);
-        // The driving fleet's report last.
-        reports.rotate_left(1);
-        for report in reports {
-            link.report(report)?;
-        }
-        // After the reports: writing the state (a synced file, ≈ 7 ms
-        // measured on this machine) does not hold up the world's slot.
-        if let (Some(node), Some(input)) = (nodes.first(), input) {
-            link.settled(node, input)?;
-        }
+    while step_slot(nodes, link)? {
         slots += 1;
     }
     Ok(slots)
+}
+
+/// One slot of [`drive`]: `false` when the source has ended.
+///
+/// # Errors
+/// As [`drive`].
+pub fn step_slot<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Result<bool> {
+    let Some(ticks) = link.next_slot()? else {
+        return Ok(false);
+    };
+    if ticks.len() != nodes.len() {
+        return Err(Error::Protocol(format!(
+            "{} ticks for {} observers",
+            ticks.len(),
+            nodes.len()
+        )));
+    }
+    let mut answers = Vec::with_capacity(nodes.len());
+    for (f, (node, tick)) in nodes.iter_mut().zip(ticks).enumerate() {
+        let answered = respond(node, tick)?;
+        // The frame first: the world tells the receivers about it once
+        // the broadcaster says it was sent.
+        if let Some(frame) = answered.frame() {
+            link.publish_frame(f, frame.to_vec())?;
+        }
+        answers.push(answered);
+    }
+    let Some(first) = nodes.first() else {
+        return Ok(false);
+    };
+    let k = answers[0].tick_k;
+    if coopnav::broadcaster(k, first.config().n_vehicles) == first.id() {
+        let crcs = answers
+            .iter()
+            .map(|a| a.frame().and_then(crate::wire::frame_crc))
+            .collect();
+        link.answered(k, crcs)?;
+    }
+    let mut reports = Vec::with_capacity(nodes.len());
+    for (f, (node, answered)) in nodes.iter_mut().zip(answers).enumerate() {
+        let mut report = settle(node, answered)?;
+        report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
+        reports.push(report);
+    }
+    let input = reports.first().map(|r| r.input);
+    // The driving fleet's report last.
+    reports.rotate_left(1);
+    for report in reports {
+        link.report(report)?;
+    }
+    // After the reports: writing the state (a synced file, ≈ 7 ms
+    // measured on this machine) does not hold up the world's slot.
+    if let (Some(node), Some(input)) = (nodes.first(), input) {
+        link.settled(node, input)?;
+    }
+    Ok(true)
 }
 
 /// How a vehicle process connects and waits.
@@ -401,6 +415,9 @@ pub fn run_vehicle(id: usize, configs: Vec<FleetConfig>, opts: VehicleOptions) -
     link.close()?;
     driven
 }
+
+#[cfg(test)]
+mod clocked_tests;
 
 #[cfg(test)]
 mod tests {

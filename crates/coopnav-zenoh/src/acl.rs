@@ -14,8 +14,8 @@
 //!
 //! | subject | may publish (`put`, ingress) | may subscribe to (ingress) |
 //! |---|---|---|
-//! | vehicle `j` | its own `frame/j`, `shadow/*/frame/j`, `peer/j`, `input/j` | its own `sense/j`; every `frame/*`, `shadow/*/frame/*`, `peer/*` |
-//! | world | `sense/*` | `input/*`, `frame/*`, `shadow/*/frame/*`, `peer/*` |
+//! | vehicle `j` | its own `frame/j`, `shadow/*/frame/j`, `peer/j`, `input/j`, `command/j` | its own `sense/j`, `sensor/j`; every `frame/*`, `shadow/*/frame/*`, `peer/*` |
+//! | world | `sense/*`, `sensor/*` | `input/*`, `command/*`, `frame/*`, `shadow/*/frame/*`, `peer/*` |
 //!
 //! Egress mirrors it: a process sends vehicle `j` only frames, pings and
 //! `j`'s own slot messages (never another vehicle's measurements or
@@ -45,12 +45,13 @@ fn rule(id: String, flow: &str, message: &str, key_exprs: Vec<String>) -> Value 
 /// role.
 pub fn publishes(fleet: u64, m: Member) -> Vec<String> {
     match m {
-        Member::World => vec![keys::senses(fleet)],
+        Member::World => vec![keys::senses(fleet), keys::sensors(fleet)],
         Member::Vehicle(j) => vec![
             keys::frame(fleet, j),
             keys::shadow_frame_any(fleet, j),
             keys::peer(fleet, j),
             keys::input(fleet, j),
+            keys::command(fleet, j),
         ],
     }
 }
@@ -58,8 +59,8 @@ pub fn publishes(fleet: u64, m: Member) -> Vec<String> {
 /// What the member `m` of fleet `fleet` may subscribe to.
 pub fn subscribes(fleet: u64, m: Member) -> Vec<String> {
     let mut k = match m {
-        Member::World => vec![keys::inputs(fleet)],
-        Member::Vehicle(j) => vec![keys::sense(fleet, j)],
+        Member::World => vec![keys::inputs(fleet), keys::commands(fleet)],
+        Member::Vehicle(j) => vec![keys::sense(fleet, j), keys::sensor(fleet, j)],
     };
     k.extend([
         keys::frames(fleet),
@@ -73,9 +74,10 @@ pub fn subscribes(fleet: u64, m: Member) -> Vec<String> {
 /// (as they are declared: `coopnav/F/frame/*`, not each vehicle's key).
 fn reached(fleet: u64, m: Member) -> Vec<String> {
     match m {
-        Member::World => vec![keys::senses(fleet)],
+        Member::World => vec![keys::senses(fleet), keys::sensors(fleet)],
         Member::Vehicle(_) => vec![
             keys::inputs(fleet),
+            keys::commands(fleet),
             keys::frames(fleet),
             keys::shadow_frames(fleet),
             keys::peers(fleet),
@@ -99,7 +101,7 @@ pub fn fleet_acl(fleet: u64, n: usize) -> Value {
         let receives: Vec<String> = match m {
             Member::World => subscribes(fleet, m),
             Member::Vehicle(j) => {
-                let mut k = vec![keys::sense(fleet, j)];
+                let mut k = vec![keys::sense(fleet, j), keys::sensor(fleet, j)];
                 k.extend([
                     keys::frames(fleet),
                     keys::shadow_frames(fleet),
@@ -165,7 +167,8 @@ mod tests {
                 "coopnav/3/frame/1",
                 "coopnav/3/shadow/*/frame/1",
                 "coopnav/3/peer/1",
-                "coopnav/3/input/1"
+                "coopnav/3/input/1",
+                "coopnav/3/command/1"
             ])
         );
         // Vehicle 1 is sent its own slot messages, never vehicle 0's.
@@ -180,9 +183,20 @@ mod tests {
                 .unwrap()
                 .contains(&json!("coopnav/3/sense/0"))
         );
+        // Nor another vehicle's sensor readings.
+        assert!(
+            out.as_array()
+                .unwrap()
+                .contains(&json!("coopnav/3/sensor/1"))
+        );
+        assert!(
+            !out.as_array()
+                .unwrap()
+                .contains(&json!("coopnav/3/sensor/0"))
+        );
         assert_eq!(
             rule("world.fleet-3.coopnav/put-in"),
-            json!(["coopnav/3/sense/*"])
+            json!(["coopnav/3/sense/*", "coopnav/3/sensor/*"])
         );
         // The configuration is one Zenoh accepts.
         let mut c = zenoh::Config::default();

@@ -7,6 +7,8 @@
 //! | `coopnav/<fleet_id>/peer/<vehicle>` | vehicle → every vehicle | presence ping (its incarnation id), every 100 ms |
 //! | `coopnav/<fleet_id>/sense/<vehicle>` | world → vehicle | [`crate::wire::ToVehicle`]: slot tick, measurements, the link's verdict on the slot's frame |
 //! | `coopnav/<fleet_id>/input/<vehicle>` | vehicle → world | [`crate::wire::ToWorld`]: hello, peers heard, then per slot the applied input and status |
+//! | `coopnav/<fleet_id>/sensor/<vehicle>` | sensors (the simulated world) → vehicle | [`crate::vehicle::sensing::SensorReading`]: a clocked vehicle's measurements of a slot |
+//! | `coopnav/<fleet_id>/command/<vehicle>` | vehicle → actuators (the simulated world) | [`crate::vehicle::sensing::ActuatorCommand`]: the input a clocked vehicle applies |
 //!
 //! A fleet only subscribes below its own `coopnav/<fleet_id>/`, and Zenoh's
 //! access control ([`crate::acl`]) lets each member publish only on the
@@ -85,6 +87,26 @@ pub fn input(fleet: u64, vehicle: usize) -> String {
 /// `coopnav/<fleet>/input/*`: every vehicle's reports.
 pub fn inputs(fleet: u64) -> String {
     format!("coopnav/{fleet}/input/*")
+}
+
+/// `coopnav/<fleet>/sensor/<vehicle>`: a clocked vehicle's readings.
+pub fn sensor(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/sensor/{vehicle}")
+}
+
+/// `coopnav/<fleet>/sensor/*`: every vehicle's readings.
+pub fn sensors(fleet: u64) -> String {
+    format!("coopnav/{fleet}/sensor/*")
+}
+
+/// `coopnav/<fleet>/command/<vehicle>`: a clocked vehicle's inputs.
+pub fn command(fleet: u64, vehicle: usize) -> String {
+    format!("coopnav/{fleet}/command/{vehicle}")
+}
+
+/// `coopnav/<fleet>/command/*`: every vehicle's inputs.
+pub fn commands(fleet: u64) -> String {
+    format!("coopnav/{fleet}/command/*")
 }
 
 /// The vehicle index at the end of a key (`…/<vehicle>`), if there is one.

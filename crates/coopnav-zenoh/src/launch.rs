@@ -89,11 +89,20 @@ pub struct LaunchOptions {
     pub quiet: bool,
     /// Real-time slots instead of lock-step.
     pub realtime: bool,
+    /// Every vehicle on its own clock: `launch` picks the mission start
+    /// [`CLOCKED_LEAD`] ahead and passes it (`--start-at`) to every
+    /// process; the world publishes the sensor readings and applies the
+    /// commands as one participant.
+    pub clocked: bool,
     /// Passed to the world (`--restart I:DOWN:UP`): `launch` kills vehicle
     /// `I` with SIGKILL when the world says `@kill I` and starts it again
     /// with `--join` when it says `@start I`.
     pub restarts: Vec<String>,
 }
+
+/// How far ahead of `launch` a clocked mission starts: time for the world
+/// and the vehicles to start, connect and mesh on 127.0.0.1.
+pub const CLOCKED_LEAD: Duration = Duration::from_secs(4);
 
 fn kill(mut c: Child) {
     // The child may have exited already: both calls then fail harmlessly.
@@ -246,6 +255,18 @@ fn check(opts: &LaunchOptions, resolved: &Resolved) -> Result<()> {
             r.vehicle, r.vehicle
         )));
     }
+    if opts.clocked && resolved.n_fleets() > 1 {
+        return Err(Error::Args(
+            "`--clocked`: a clocked mission runs the driving observer only: give one --variant"
+                .into(),
+        ));
+    }
+    if opts.clocked && !restarts.is_empty() {
+        return Err(Error::Args(
+            "`--clocked` with `--restart`: a clocked vehicle restarted by hand joins by itself; planned restarts are lock-step or `--realtime`"
+                .into(),
+        ));
+    }
     Ok(())
 }
 
@@ -309,6 +330,14 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
     }
     if opts.realtime {
         world_args.push("--realtime".into());
+    }
+    // The mission start every process is given (UNIX ms).
+    let start_at = opts.clocked.then(|| {
+        let lead = u64::try_from(CLOCKED_LEAD.as_millis()).unwrap_or(u64::MAX);
+        u64::try_from(crate::vehicle::clock::unix_now_us() / 1000).unwrap_or(0) + lead
+    });
+    if let Some(t) = start_at {
+        world_args.extend(["--start-at".to_string(), t.to_string()]);
     }
     for r in &opts.restarts {
         world_args.push("--restart".into());
@@ -424,6 +453,9 @@ pub fn launch(opts: &LaunchOptions) -> Result<Exit> {
         }
         if join {
             args.push("--join".into());
+        }
+        if let Some(t) = start_at {
+            args.extend(["--start-at".to_string(), t.to_string()]);
         }
         Command::new(&exe)
             .args(&args)

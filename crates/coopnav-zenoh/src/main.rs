@@ -23,7 +23,7 @@ use coopnav_zenoh::exit::Exit;
 use coopnav_zenoh::launch::{LaunchOptions, launch};
 use coopnav_zenoh::options::parse_restart;
 use coopnav_zenoh::pki::{Member, TlsIdentity, common_name};
-use coopnav_zenoh::vehicle::{StateFile, VehicleState};
+use coopnav_zenoh::vehicle::{ClockOptions, StateFile, VehicleState};
 use coopnav_zenoh::{
     Args, Error, Result, VehicleOptions, World, WorldOptions, out, run_vehicle, secrets, tools,
 };
@@ -34,12 +34,17 @@ const USAGE: &str =
             [--join-timeout S] [--slot-timeout S] [--check-every K]
             [--intruder wrong-key|forged-end|other-fleet:F] [--vehicle-n-max I:N]...
             [--realtime] [--restart I:DOWN:UP]...  (SIGKILL at DOWN, restart with --join at UP)
+            [--clocked]  (every vehicle on its own clock from a start 4 s ahead: --start-at)
             (makes a certificate authority, the certificates, a fleet key and a mission id)
   world     [run options] [security] --listen quic/HOST:PORT [--log FILE] [--summary FILE]
             [--result FILE] [--join-timeout S] [--slot-timeout S] [--check-every K] [--quiet]
             [--realtime] [--restart I:DOWN:UP]...
+            [--start-at MS]  (real time from this UNIX time in ms, as one participant:
+            it publishes the sensor readings and applies the commands)
   vehicle   --id I [run options] [security] [--listen quic/HOST:PORT] --connect EP [--connect EP]...
             [--idle-timeout S] [--frame-timeout S] [--state-file PATH|none]
+            [--start-at MS [--clock-tolerance S]]  (slots by its own clock from this UNIX
+            time in ms; readings on coopnav/F/sensor/I, inputs on coopnav/F/command/I)
             (connect to the world and to the listen endpoints of the lower ids;
             started late or again after a crash, it joins the running fleet by
             itself; --mission and --key-file default to the state file's)
@@ -76,6 +81,7 @@ fn world(mut a: Args) -> Result<Exit> {
         join_timeout: a.seconds("--join-timeout", 30.0)?,
         slot_timeout: a.seconds("--slot-timeout", 60.0)?,
         realtime: a.flag("--realtime"),
+        start_at_ms: a.get("--start-at")?,
         check_every: a.get("--check-every")?.unwrap_or(1),
         log: a.get::<PathBuf>("--log")?,
         summary: a.get::<PathBuf>("--summary")?,
@@ -162,6 +168,15 @@ fn vehicle(mut a: Args) -> Result<Exit> {
         }),
         _ => None,
     };
+    let clock = match a.get::<u64>("--start-at")? {
+        Some(start_at_ms) => Some(ClockOptions {
+            start_at_ms,
+            tolerance_us: i64::try_from(a.seconds("--clock-tolerance", 0.05)?.as_micros())
+                .unwrap_or(i64::MAX),
+            steps: resolved.steps(),
+        }),
+        None => None,
+    };
     let opts = VehicleOptions {
         listen: a.all("--listen"),
         connect,
@@ -171,6 +186,7 @@ fn vehicle(mut a: Args) -> Result<Exit> {
         tls,
         credentials,
         state,
+        clock,
     };
     // Kept for old scripts: a vehicle joins a running fleet by itself.
     let join = a.flag("--join");
@@ -242,6 +258,7 @@ fn do_launch(mut a: Args) -> Result<Exit> {
         misconfigured,
         quiet: a.flag("--quiet"),
         realtime: a.flag("--realtime"),
+        clocked: a.flag("--clocked"),
         restarts: a.all("--restart"),
         run,
     };

@@ -346,6 +346,7 @@ pub struct Args {
 const FLAGS: &[&str] = &[
     "--loss-tolerant",
     "--realtime",
+    "--clocked",
     "--quiet",
     "--join",
     "--blocked",

@@ -206,6 +206,9 @@ pub struct Clocked<C, S, A, F: FrameRx, O> {
     launch: Option<Vec<[f64; 2]>>,
     /// What happened so far.
     pub stats: ClockedStats,
+    /// Whether the outbound side said the mission was ended
+    /// ([`Outbound::ended`]) before the clock's last slot.
+    pub ended: bool,
 }
 
 /// Whether a reading that arrived at `at_us` (the vehicle's clock) with
@@ -248,6 +251,7 @@ impl<C: SlotClock, S: SensorSource, A: ActuatorSink, F: FrameRx, O: Outbound>
             ahead: BTreeMap::new(),
             launch,
             stats: ClockedStats::default(),
+            ended: false,
         }
     }
 
@@ -296,6 +300,7 @@ impl<C: SlotClock, S: SensorSource, A: ActuatorSink, F: FrameRx, O: Outbound> Sl
 {
     fn next_slot(&mut self) -> Result<Option<Vec<SlotTick>>> {
         if self.out.ended()? {
+            self.ended = true;
             return Ok(None);
         }
         let k = self.next_k;

@@ -11,6 +11,7 @@ use coopnav::{FleetConfig, JoinPrior};
 use zenoh::{Session, Wait};
 
 use super::inbox::FrameInbox;
+use super::zenoh_io::{ZenohActuators, ZenohFrameRx, ZenohSensors};
 use super::{SlotSink, SlotSource, VehicleOptions, fingerprints, incarnation};
 use crate::control::{self, ControlOut, Opener, Sealer, Stream};
 use crate::error::{Error, Result};
@@ -52,6 +53,9 @@ pub struct ZenohVehicleLink {
     state_failed: bool,
     /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
+    /// A clocked vehicle's frames of the driving fleet (its inbox gets
+    /// none: the clock's loop takes them, [`super::clocked::SlotFrames`]).
+    clocked_frames: Option<mpsc::Receiver<Received>>,
 }
 
 /// Opens a ping: the sender's incarnation id, if the envelope verifies.
@@ -116,13 +120,19 @@ impl ZenohVehicleLink {
         // Frames before pings: a peer that hears our pings knows our frame
         // subscriptions too.
         let mut inboxes = Vec::with_capacity(configs.len());
+        let mut clocked_frames = None;
         for (f, c) in configs.iter().enumerate() {
-            let (ftx, frames_rx) = mpsc::channel();
+            let (ftx, mut frames_rx) = mpsc::channel();
             subs.push(transport::subscribe(
                 &session,
                 &keys::observer_frames(fleet, f),
                 ftx,
             )?);
+            if f == 0 && opts.clock.is_some() {
+                // The clock's loop takes them; the inbox is never asked.
+                let (_, idle) = mpsc::channel();
+                clocked_frames = Some(std::mem::replace(&mut frames_rx, idle));
+            }
             inboxes.push(FrameInbox::new(
                 c.clone(),
                 &opts.credentials,
@@ -201,7 +211,128 @@ impl ZenohVehicleLink {
             pending: None,
             state_failed: false,
             bytes_out: 0,
+            clocked_frames,
         })
+    }
+
+    /// A clocked vehicle's sensors, actuators and frames
+    /// ([`super::zenoh_io`]).
+    ///
+    /// # Errors
+    /// [`Error::Zenoh`]; [`Error::Protocol`] when the link was not opened
+    /// for a clock, or asked twice.
+    pub fn clocked_io(&mut self) -> Result<(ZenohSensors, ZenohActuators, ZenohFrameRx)> {
+        let frames = self
+            .clocked_frames
+            .take()
+            .ok_or_else(|| Error::Protocol("the link has no clocked frames".into()))?;
+        let auth = control::control_auth(&self.opts.credentials, self.fleet);
+        let opener = Opener::new(auth, Member::Vehicle(self.vehicle));
+        let sensors = ZenohSensors::subscribe(&self.session, self.fleet, self.vehicle, opener)?;
+        let actuators = ZenohActuators::new(Arc::clone(&self.out), self.fleet, self.vehicle);
+        Ok((sensors, actuators, ZenohFrameRx(frames)))
+    }
+
+    /// Says hello every 200 ms until UNIX time `t_us` (a clocked vehicle
+    /// waiting for the mission start): `false` if the world ended the run
+    /// meanwhile.
+    ///
+    /// # Errors
+    /// [`Error::Refused`] if the world refuses or declines the vehicle; a
+    /// transport failure; [`Error::Stopped`].
+    pub fn greet_until(&mut self, t_us: i64) -> Result<bool> {
+        let mut hello_at: Option<Instant> = None;
+        while super::clock::unix_now_us() < t_us {
+            crate::stop::check()?;
+            if hello_at.is_none_or(|t| t.elapsed() >= Duration::from_millis(200)) {
+                let hello = ToWorld::Hello {
+                    vehicle: self.vehicle,
+                    fingerprints: self.fingerprints.clone(),
+                    incarnation: self.incarnation,
+                    heard: self.heard_now(),
+                };
+                self.send(&hello)?;
+                hello_at = Some(Instant::now());
+            }
+            let wait = super::clock::instant_of(t_us)
+                .saturating_duration_since(Instant::now())
+                .min(crate::stop::POLL);
+            match self.rx.recv_timeout(wait) {
+                Ok(sample) => {
+                    if let Some(msg) = self.open_world(&sample) {
+                        match msg {
+                            ToVehicle::End => return Ok(false),
+                            ToVehicle::Refused { fingerprints } => {
+                                return Err(self.refused(&fingerprints));
+                            }
+                            ToVehicle::Declined { reason } => {
+                                return Err(Error::Refused(format!(
+                                    "the world cannot take vehicle {} into the run: {reason}",
+                                    self.vehicle
+                                )));
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Zenoh("subscriber closed".into()));
+                }
+            }
+        }
+        self.greeted = true;
+        Ok(true)
+    }
+
+    /// Whether the world has ended the run (what has arrived, no wait).
+    ///
+    /// # Errors
+    /// [`Error::Stopped`] on a signal.
+    pub fn poll_end(&mut self) -> Result<bool> {
+        crate::stop::check()?;
+        while let Ok(sample) = self.rx.try_recv() {
+            if let Some(ToVehicle::End) = self.open_world(&sample) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Waits for the world's end message, at most `--idle-timeout`.
+    ///
+    /// # Errors
+    /// [`Error::Timeout`] when it does not come; [`Error::Stopped`].
+    pub fn wait_end(&mut self) -> Result<()> {
+        let started = Instant::now();
+        while !self.poll_end()? {
+            if started.elapsed() >= self.opts.idle_timeout {
+                return Err(Error::Timeout(format!(
+                    "--idle-timeout {} s elapsed: vehicle {} ran its last slot and the world sent no end",
+                    self.opts.idle_timeout.as_secs_f64(),
+                    self.vehicle
+                )));
+            }
+            std::thread::sleep(crate::stop::POLL);
+        }
+        Ok(())
+    }
+
+    /// A message from the world, if it verifies and decodes.
+    fn open_world(&mut self, sample: &Received) -> Option<ToVehicle> {
+        let body = self
+            .opener
+            .open(Stream::Sense, Member::World, &sample.bytes)?;
+        ToVehicle::decode(body).ok()
+    }
+
+    fn refused(&self, theirs: &[u64]) -> Error {
+        Error::Refused(format!(
+            "the world refuses vehicle {}: its configuration fingerprints {} are not the world's {}",
+            self.vehicle,
+            hex_list(&self.fingerprints),
+            hex_list(theirs)
+        ))
     }
 
     fn heard_now(&self) -> Vec<(usize, u32)> {

@@ -53,8 +53,10 @@ mod inbox;
 mod link;
 pub mod sensing;
 mod state;
+pub mod zenoh_io;
 pub use link::{Start, ZenohVehicleLink};
 pub use state::{STATE_FORMAT, StateFile, VehicleState};
+pub use zenoh_io::ClockOptions;
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
 /// slot, and the frames delivered in it.
@@ -291,6 +293,10 @@ pub struct VehicleOptions {
     pub credentials: Credentials,
     /// Where the vehicle keeps what a restart needs (none: nothing kept).
     pub state: Option<StateFile>,
+    /// Slots by the vehicle's own clock from this mission start
+    /// ([`clock`], [`clocked`]); none: the world's ticks (lock-step or the
+    /// world's real-time clock).
+    pub clock: Option<ClockOptions>,
 }
 
 /// This process's incarnation id: its process id mixed with the clock, never
@@ -359,6 +365,9 @@ pub fn run_vehicle(id: usize, configs: Vec<FleetConfig>, opts: VehicleOptions) -
         .map(|c| Node::new(id, c.clone(), &credentials))
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let saved = saved_state(id, &configs, &opts);
+    if let Some(clock) = opts.clock {
+        return zenoh_io::run_clocked(id, configs, opts, clock, saved);
+    }
     let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
     let start = match link.wait_start() {
         Ok(s) => s,

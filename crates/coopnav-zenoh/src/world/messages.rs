@@ -58,6 +58,12 @@ impl World {
         }
         self.summary.report_bytes += sample.bytes.len() as u64;
         let n = self.n();
+        if sample.key.contains("/command/") {
+            if let Some(from) = from.filter(|&v| v < n) {
+                self.command_in(from, &sample.bytes);
+            }
+            return Ok(true);
+        }
         // Nothing of a report counts before its envelope verifies: sealed
         // under this fleet's keys and mission, by the vehicle that owns the
         // key, for the world, and newer than the last one from it.
@@ -171,7 +177,11 @@ impl World {
     /// # Errors
     /// A Zenoh failure, or no vehicle at all.
     pub fn handshake(&mut self) -> Result<()> {
-        let deadline = Instant::now() + self.opts.join_timeout;
+        let mut deadline = Instant::now() + self.opts.join_timeout;
+        // A clocked mission starts at t0 whoever is up.
+        if let Some(t0) = self.t0.filter(|_| self.participant.is_some()) {
+            deadline = deadline.min(t0);
+        }
         let n = self.n();
         // Every vehicle up or refused, and those up hear each other.
         let meshed = |w: &World| {
@@ -185,7 +195,10 @@ impl World {
         let up: Vec<usize> = (0..n).filter(|&i| self.incarnation[i] != 0).collect();
         // Vehicles that came up late may still be meshing: give them the
         // rest of a short grace period.
-        let grace = Instant::now() + std::time::Duration::from_secs(2);
+        let mut grace = Instant::now() + std::time::Duration::from_secs(2);
+        if let Some(t0) = self.t0.filter(|_| self.participant.is_some()) {
+            grace = grace.min(t0);
+        }
         while !up.iter().all(|&i| self.hears(i, &up)) && self.pump(grace)? {}
         for &i in &up {
             self.live[i] = true;

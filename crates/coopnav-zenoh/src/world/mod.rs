@@ -61,6 +61,7 @@
 
 mod checks;
 mod messages;
+mod participant;
 mod record;
 mod rejoin;
 mod shadows;
@@ -111,6 +112,10 @@ pub struct WorldOptions {
     /// time: how long a vehicle may be late in every slot before it is
     /// declared lost.
     pub slot_timeout: Duration,
+    /// A clocked mission starting at this UNIX time `[ms]`: real time from
+    /// it, the world one participant that publishes the sensor readings and
+    /// applies the commands (see `participant`); implies `realtime`.
+    pub start_at_ms: Option<u64>,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.
     pub realtime: bool,
@@ -186,6 +191,8 @@ pub struct World {
     ending: bool,
     /// Real time: the first slot of each vehicle's run of late slots.
     late_since: Vec<Option<u64>>,
+    /// A clocked mission: the world as one participant.
+    participant: Option<participant::Participant>,
 }
 
 /// A slot's sets (JSON, per fleet and by vehicle) and truth, to be checked
@@ -211,7 +218,8 @@ impl World {
     ///
     /// # Errors
     /// Invalid options or a Zenoh failure.
-    pub fn new(opts: WorldOptions) -> Result<World> {
+    pub fn new(mut opts: WorldOptions) -> Result<World> {
+        opts.realtime |= opts.start_at_ms.is_some();
         let resolved = opts.run.resolve()?;
         resolved.check_restarts(&opts.restarts)?;
         let (mut setup, vehicles) = resolved.world()?;
@@ -231,8 +239,29 @@ impl World {
             transport::subscribe(&session, &keys::inputs(fleet), tx.clone())?,
             transport::subscribe(&session, &keys::frames(fleet), tx.clone())?,
             transport::subscribe(&session, &keys::shadow_frames(fleet), tx.clone())?,
-            transport::subscribe(&session, &keys::peers(fleet), tx)?,
+            transport::subscribe(&session, &keys::peers(fleet), tx.clone())?,
         ];
+        let mut subs = subs;
+        let participant = match opts.start_at_ms {
+            Some(_) if resolved.n_fleets() > 1 => {
+                return Err(Error::Args(
+                    "`--start-at`: a clocked mission runs the driving observer only (no shadow variants)"
+                        .into(),
+                ));
+            }
+            Some(_) => {
+                subs.push(transport::subscribe(&session, &keys::commands(fleet), tx)?);
+                Some(participant::Participant::new(n))
+            }
+            None => None,
+        };
+        let t0 = opts.start_at_ms.map(|ms| {
+            crate::vehicle::clock::instant_of(
+                i64::try_from(ms)
+                    .unwrap_or(i64::MAX / 1000)
+                    .saturating_mul(1000),
+            )
+        });
         let seed = setup.seed;
         // As the harness: the launch inputs, or every node's u_0, over slot 0 → 1.
         let held = match &setup.launch {
@@ -276,7 +305,7 @@ impl World {
             report_at: BTreeMap::new(),
             answered: BTreeMap::new(),
             k: 0,
-            t0: None,
+            t0,
             late_now: Vec::new(),
             rejoin_hello: vec![false; n],
             fingerprints,
@@ -289,6 +318,7 @@ impl World {
             deferred: Vec::new(),
             ending: false,
             late_since: vec![None; n],
+            participant,
             setup,
         })
     }
@@ -432,9 +462,13 @@ impl World {
         self.shadow_crcs.clear();
         self.report_at.clear();
         self.answered.clear();
-        let applied: Vec<[f64; 2]> = (0..n)
-            .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
-            .collect();
+        let applied: Vec<[f64; 2]> = match self.commanded(k, &self.held) {
+            // A clocked mission: the commands, not the reports.
+            Some(commanded) => commanded,
+            None => (0..n)
+                .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
+                .collect(),
+        };
         self.held.clone_from(&applied);
         for (i, (v, u)) in self.vehicles.iter_mut().zip(&applied).enumerate() {
             v.step(*u, dt, &mut self.truth_rng)
@@ -474,7 +508,10 @@ impl World {
         } else {
             applied.clone()
         };
-        if self.live[s] {
+        if self.participant.is_some() {
+            // Nobody waits for the world: every reading out at once.
+            self.publish_readings(k, s, &mut measurements, &deliveries, want_set)?;
+        } else if self.live[s] {
             let msg = SlotMsg {
                 k,
                 measurements: std::mem::take(&mut measurements[s]),
@@ -494,7 +531,12 @@ impl World {
             .flatten();
         // 4. Every receiver, with its link's verdict on the frame.
         let receivers: Vec<usize> = (0..n).filter(|&i| i != s && self.live[i]).collect();
-        for &i in &receivers {
+        let told: &[usize] = if self.participant.is_some() {
+            &[]
+        } else {
+            &receivers
+        };
+        for &i in told {
             let frame = crc.map(|crc| FrameVerdict {
                 sender: s,
                 crc,
@@ -523,10 +565,13 @@ impl World {
             Instant::now() + self.opts.slot_timeout
         };
         let mut everyone = receivers.clone();
-        if answer.is_some() || self.reports.contains_key(&s) {
+        let clocked_broadcaster = self.participant.is_some() && self.live[s];
+        if answer.is_some() || self.reports.contains_key(&s) || clocked_broadcaster {
             everyone.push(s);
         }
         self.collect(&everyone, false, slot_end)?;
+        // A clocked broadcaster's frame is known from its report.
+        let crc = crc.or_else(|| self.reports.get(&s).and_then(|r| r.frame_crc));
         let latency = started.elapsed();
         let last_receiver = receivers
             .iter()

@@ -11,12 +11,14 @@
 //!   `ccg-reduce` whose name says it approximates (supports, hulls, areas,
 //!   polygons, reductions, emptiness and membership, outward encodings) has a
 //!   `# Soundness` section in its doc comment.
-//! * **One list of figures.** `crates/scenarios/figures.txt` is the list; the
+//! * **One list of figures.** `crates/scenarios-cli/figures.txt` is the list; the
 //!   figure test and xtask read it, and xtask names no figure itself.
 //! * **Layering.** `ccg-reduce` names no vehicle, fleet or slot
 //!   ([`FLEET_WORDS`]).
 //! * **Crate layers.** Each crate depends only on the repository crates its
 //!   layer allows (`structure::CRATE_LAYERS`).
+//! * **No module circles.** Within a crate, no two sibling modules import
+//!   each other, directly or around a circle (`modules`).
 //! * **No tracker numbers.** No document or comment cites an issue by its
 //!   number (`tracker_refs`): it says what was measured or found, and when.
 //! * **Function length.** No library function is over 120 lines, except
@@ -33,6 +35,8 @@
 //! fails on the same findings as CI.
 
 use std::path::{Path, PathBuf};
+
+use crate::walk::files;
 
 /// Longest library source file, in lines, unless listed in [`LONG_FILES`].
 pub(crate) const MAX_LINES: usize = 800;
@@ -60,34 +64,6 @@ const APPROXIMATING: &[&str] = &[
 
 /// Keys cited without an author–year form.
 const PLAIN_KEYS: &[&str] = &["RS", "DSOR", "Clarabel"];
-
-/// Every source and document file the checks read, relative to `root`.
-pub(crate) fn files(root: &Path, dirs: &[&str], exts: &[&str]) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack: Vec<PathBuf> = dirs.iter().map(|d| root.join(d)).collect();
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            if dir.is_file() {
-                out.push(dir);
-            }
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name();
-            let name = name.to_string_lossy();
-            if path.is_dir() {
-                if name != "target" && !name.starts_with('.') {
-                    stack.push(path);
-                }
-            } else if exts.iter().any(|e| name.ends_with(e)) {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
@@ -263,9 +239,9 @@ pub(crate) fn check_soundness_sections(root: &Path) -> Vec<String> {
 /// One list of figures.
 pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
     let mut findings = Vec::new();
-    let list = root.join("crates/scenarios/figures.txt");
+    let list = root.join("crates/scenarios-cli/figures.txt");
     let Ok(text) = std::fs::read_to_string(&list) else {
-        return vec!["crates/scenarios/figures.txt is missing".into()];
+        return vec!["crates/scenarios-cli/figures.txt is missing".into()];
     };
     let stems: Vec<&str> = text
         .lines()
@@ -275,7 +251,7 @@ pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
     // The figure test checks every stem of the list (and may look into a
     // few of them by name); xtask names none.
     for (reader, may_name) in [
-        ("crates/scenarios/tests/figures.rs", true),
+        ("crates/scenarios-cli/tests/figures.rs", true),
         ("xtask/src/main.rs", false),
     ] {
         let Ok(src) = std::fs::read_to_string(root.join(reader)) else {
@@ -284,7 +260,7 @@ pub(crate) fn check_figure_list(root: &Path) -> Vec<String> {
         };
         if !src.contains("figures.txt") && !src.contains("expected_figures(") {
             findings.push(format!(
-                "{reader} does not read crates/scenarios/figures.txt"
+                "{reader} does not read crates/scenarios-cli/figures.txt"
             ));
         }
         for stem in stems.iter().filter(|_| !may_name) {
@@ -394,6 +370,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(check_file_lengths(root));
     all.extend(check_layering(root));
     all.extend(crate::structure::check_crate_layers(root));
+    all.extend(crate::modules::check_module_circles(root));
     all.extend(crate::structure::check_zenoh_policy(root));
     all.extend(crate::tracker_refs::check_tracker_refs(root));
     all.extend(crate::structure::check_function_lengths(

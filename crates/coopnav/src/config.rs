@@ -34,12 +34,49 @@ impl Variant {
     pub fn cooperative(&self) -> bool {
         !matches!(self, Variant::NonCooperative)
     }
-    /// A short label (`ccg`, `cz`, `noncoop`) for files and tables.
+    /// A short label (`ccg`, `cz`, `noncoop`) for files and tables: the
+    /// name [`Display`](std::fmt::Display) writes, serde uses and
+    /// [`FromStr`](std::str::FromStr) reads.
     pub fn label(&self) -> &'static str {
         match self {
             Variant::Ccg => "ccg",
             Variant::ConstrainedZonotope => "cz",
             Variant::NonCooperative => "noncoop",
+        }
+    }
+
+    /// Every variant, in the paper's order.
+    pub const ALL: [Variant; 3] = [
+        Variant::Ccg,
+        Variant::ConstrainedZonotope,
+        Variant::NonCooperative,
+    ];
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// A name that is no observer variant (see [`Variant`]'s `FromStr`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown observer variant `{0}` (expected ccg, cz or noncoop)")]
+pub struct UnknownVariant(pub String);
+
+impl std::str::FromStr for Variant {
+    type Err = UnknownVariant;
+
+    /// `ccg`, `cz` or `noncoop` (the [`Variant::label`]s), or the long
+    /// names `constrained_zonotope` and `non_cooperative` (with `-` or
+    /// nothing for `_`), in any case, around spaces.
+    fn from_str(text: &str) -> std::result::Result<Variant, UnknownVariant> {
+        let name = text.trim().to_ascii_lowercase().replace(['-', '_'], "");
+        match name.as_str() {
+            "ccg" => Ok(Variant::Ccg),
+            "cz" | "constrainedzonotope" => Ok(Variant::ConstrainedZonotope),
+            "noncoop" | "noncooperative" => Ok(Variant::NonCooperative),
+            _ => Err(UnknownVariant(text.trim().to_string())),
         }
     }
 }
@@ -308,20 +345,29 @@ impl Default for FleetConfig {
     }
 }
 
-/// [`Precision`] as `"f64"`, `"f32"` or `"compact"` (serde's `with` module).
+/// [`Precision`] as `"f64"`, `"f32"` or `"compact"` (serde's `with` module):
+/// how [`FleetConfig`] writes it, for files that embed the same field.
 #[cfg(feature = "serde")]
-mod precision_name {
+pub mod precision_name {
     use ccg_reduce::message::Precision;
     use serde::de::Error as _;
     use serde::{Deserialize, Deserializer, Serializer};
 
     const NAMES: [Precision; 3] = [Precision::F64, Precision::F32, Precision::Compact];
 
-    pub(super) fn serialize<S: Serializer>(p: &Precision, s: S) -> Result<S::Ok, S::Error> {
+    /// Writes the name.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<S: Serializer>(p: &Precision, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(p.name())
     }
 
-    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
+    /// Reads a name.
+    ///
+    /// # Errors
+    /// An unknown name, or the deserializer's.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
         let name = String::deserialize(d)?;
         NAMES
             .into_iter()
@@ -516,85 +562,6 @@ impl FleetConfig {
             self.max_speed_change = DEFAULT_RATE_LIMIT;
         }
         self
-    }
-
-    /// Every field as 64-bit words, in a fixed order: what the frame
-    /// fingerprint digests.
-    pub fn canonical_words(&self) -> Vec<u64> {
-        let mut w: Vec<u64> = vec![
-            self.n_vehicles as u64,
-            self.dt.to_bits(),
-            self.n_max as u64,
-            self.n_transmit as u64,
-            self.gain.to_bits(),
-            self.centroid_gain.to_bits(),
-            self.max_speed.to_bits(),
-            self.max_speed_change.to_bits(),
-        ];
-        w.extend(self.offsets.iter().flatten().map(|v| v.to_bits()));
-        match self.reference {
-            ReferenceVelocity::Zero => w.push(0),
-            ReferenceVelocity::Constant { velocity } => {
-                w.push(1);
-                w.extend(velocity.iter().map(|v| v.to_bits()));
-            }
-            ReferenceVelocity::Turning {
-                speed,
-                course,
-                turn_rate,
-            } => {
-                w.push(2);
-                w.extend([speed, course, turn_rate].iter().map(|v| v.to_bits()));
-            }
-        }
-        let b = &self.bounds;
-        w.extend(
-            [
-                b.disturbance,
-                b.range_bearing.range.0,
-                b.range_bearing.range.1,
-                b.range_bearing.bearing.0,
-                b.range_bearing.bearing.1,
-                b.gps_radius,
-                b.relative_radius,
-            ]
-            .iter()
-            .map(|v| v.to_bits()),
-        );
-        w.push(match self.variant {
-            Variant::Ccg => 0,
-            Variant::ConstrainedZonotope => 1,
-            Variant::NonCooperative => 2,
-        });
-        w.push(self.precision.bytes() as u64);
-        w.extend(self.initial_guess.iter().flatten().map(|v| v.to_bits()));
-        w.extend(self.initial_radius.iter().map(|v| v.to_bits()));
-        match self.recovery {
-            None => w.push(0),
-            Some(r) => {
-                w.push(1);
-                w.push(r.after_faults as u64);
-                w.push(u64::from(r.whole_fleet));
-                w.extend(
-                    [r.area.0[0], r.area.0[1], r.area.1]
-                        .iter()
-                        .map(|v| v.to_bits()),
-                );
-            }
-        }
-        w.push(self.reduction.working_order.map_or(0, |o| o as u64));
-        w.push(self.reduction.template_fraction.to_bits());
-        w.push(self.polygon.initial_directions as u64);
-        w.push(self.polygon.max_directions as u64);
-        w.push(self.polygon.refine_tolerance.to_bits());
-        match self.sync {
-            SyncMode::Lossless => w.push(0),
-            SyncMode::LossTolerant { input_history } => {
-                w.push(1);
-                w.push(input_history as u64);
-            }
-        }
-        w
     }
 
     /// Dimension `2N` of the fleet state.

@@ -4,10 +4,12 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use scenarios::config::{AUV_TOML, DRONE_TOML, LinkMode, Source, VariantName};
+use coopnav::Variant;
+use scenarios::config::{AUV_TOML, DRONE_TOML, Source};
 use scenarios::error::ScenarioError;
-use scenarios::run::{Reporter, RunOptions, Terminal, run_valid};
+use scenarios::run::{Reporter, RunOptions, run_valid};
 use scenarios::summary::{RunContext, run_section};
+use scenarios_cli::terminal::Terminal;
 
 use super::{BoxError, parse_count, parse_variant};
 
@@ -30,7 +32,7 @@ pub(super) struct RunArgs {
         value_delimiter = ',',
         value_parser = parse_variant
     )]
-    pub(super) variants: Vec<VariantName>,
+    pub(super) variants: Vec<Variant>,
     /// Run length in slots (default: the file's `steps`)
     #[arg(long, value_name = "K", conflicts_with = "quick",
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -106,11 +108,7 @@ pub(super) fn run(args: RunArgs) -> Result<(), BoxError> {
         cfg.fleet.real_time = true;
     }
     if let Some(p) = args.loss {
-        cfg.link.loss = p;
-        cfg.link.bursts = None;
-        if p > 0.0 {
-            cfg.link.mode = Some(LinkMode::Tolerant);
-        }
+        cfg.link.set_loss(p)?;
     }
     if let Some(steps) = args.steps {
         cfg.steps = steps;
@@ -127,8 +125,8 @@ pub(super) fn run(args: RunArgs) -> Result<(), BoxError> {
     let result = result?;
     if let Some(dir) = args.out {
         std::fs::create_dir_all(&dir).map_err(|e| ScenarioError::io(&dir, e))?;
-        let mut files = scenarios::figures::experiment_figures(&dir, &result)?;
-        files.push(scenarios::figures::run_csv(
+        let mut files = scenarios_plot::figures::experiment_figures(&dir, &result)?;
+        files.push(scenarios_plot::figures::run_csv(
             &dir,
             &format!("{tag}_run"),
             &result,
@@ -153,12 +151,16 @@ pub(super) fn check(args: CheckArgs) -> Result<(), BoxError> {
     let source = Source::parse(&args.config);
     let cfg = source.load()?;
     println!(
-        "{}: ok ({}, {} vehicles, {} slots, observers {:?})",
+        "{}: ok ({}, {} vehicles, {} slots, observers {})",
         source.describe(),
         cfg.name,
         cfg.fleet.n_vehicles,
         cfg.steps,
         cfg.variants
+            .iter()
+            .map(Variant::label)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }
@@ -168,7 +170,7 @@ pub(super) fn print_config(args: PrintConfigArgs) -> Result<(), BoxError> {
     match args.which {
         Builtin::Auv => print!("{AUV_TOML}"),
         Builtin::Drone => print!("{DRONE_TOML}"),
-        Builtin::Measurement => print!("{}", scenarios::figures::MEASUREMENT_TOML),
+        Builtin::Measurement => print!("{}", scenarios_plot::figures::MEASUREMENT_TOML),
     }
     Ok(())
 }

@@ -19,8 +19,8 @@
 //!
 //! ```no_run
 //! use std::path::Path;
-//! use scenarios::plot::{style, AreaFigure, MarkerShape, SetFigure};
-//! # fn main() -> Result<(), scenarios::plot::PlotError> {
+//! use scenarios_plot::plot::{style, AreaFigure, MarkerShape, SetFigure};
+//! # fn main() -> Result<(), scenarios_plot::plot::PlotError> {
 //! let mut sets = SetFigure::new("Results of the observer at iteration k = 40");
 //! sets.polygon(vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], style::CZ, Some("CZ"))
 //!     .polygon(vec![[0.2, 0.1], [1.8, 0.1], [1.0, 0.9]], style::CCG, Some("CCG"))
@@ -38,6 +38,7 @@
 mod area_figure;
 mod csv;
 mod legend;
+mod marker;
 mod set_figure;
 pub mod style;
 
@@ -50,7 +51,8 @@ use plotters::style::FontStyle;
 pub use area_figure::{AreaFigure, YScale};
 pub use csv::write_csv;
 pub use legend::LegendPosition;
-pub use set_figure::{MarkerShape, SetFigure};
+pub use marker::MarkerShape;
+pub use set_figure::SetFigure;
 
 /// An opaque 8-bit sRGB colour, e.g. `Rgb(214, 39, 40)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -7,6 +7,16 @@
 //! here, a sensor driver and a radio later); what the vehicle sends goes to
 //! a [`SlotSink`].
 //!
+//! # Its own clock
+//! Given a mission start (`--start-at`, [`ClockOptions`]) the vehicle runs
+//! its slots by its own clock instead ([`clock::WallClock`], `k = ⌊(t −
+//! t₀)/Δt⌋ + 1`), takes its readings from a [`sensing::SensorSource`] and
+//! gives its input to a [`sensing::ActuatorSink`] ([`clocked::Clocked`],
+//! driven by the same [`drive`] loop); over Zenoh those are the keys
+//! `coopnav/<fleet>/sensor/<vehicle>` and `coopnav/<fleet>/command/<vehicle>`
+//! ([`zenoh_io`]), where the simulated world is one participant. A
+//! published tick is the other clock ([`clock::LockStepClock`]).
+//!
 //! # Frames, directly between vehicles
 //! Every vehicle subscribes to `coopnav/<fleet>/frame/*` itself and receives
 //! the other vehicles' frames directly. The world still plays the radio

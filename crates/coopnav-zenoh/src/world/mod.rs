@@ -112,9 +112,8 @@ pub struct WorldOptions {
     /// time: how long a vehicle may be late in every slot before it is
     /// declared lost.
     pub slot_timeout: Duration,
-    /// A clocked mission starting at this UNIX time `[ms]`: real time from
-    /// it, the world one participant that publishes the sensor readings and
-    /// applies the commands (see `participant`); implies `realtime`.
+    /// A clocked mission from this UNIX time `[ms]`, the world one
+    /// participant (see `participant`); implies `realtime`.
     pub start_at_ms: Option<u64>,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.
@@ -219,7 +218,6 @@ impl World {
     /// # Errors
     /// Invalid options or a Zenoh failure.
     pub fn new(mut opts: WorldOptions) -> Result<World> {
-        opts.realtime |= opts.start_at_ms.is_some();
         let resolved = opts.run.resolve()?;
         resolved.check_restarts(&opts.restarts)?;
         let (mut setup, vehicles) = resolved.world()?;
@@ -241,27 +239,8 @@ impl World {
             transport::subscribe(&session, &keys::shadow_frames(fleet), tx.clone())?,
             transport::subscribe(&session, &keys::peers(fleet), tx.clone())?,
         ];
-        let mut subs = subs;
-        let participant = match opts.start_at_ms {
-            Some(_) if resolved.n_fleets() > 1 => {
-                return Err(Error::Args(
-                    "`--start-at`: a clocked mission runs the driving observer only (no shadow variants)"
-                        .into(),
-                ));
-            }
-            Some(_) => {
-                subs.push(transport::subscribe(&session, &keys::commands(fleet), tx)?);
-                Some(participant::Participant::new(n))
-            }
-            None => None,
-        };
-        let t0 = opts.start_at_ms.map(|ms| {
-            crate::vehicle::clock::instant_of(
-                i64::try_from(ms)
-                    .unwrap_or(i64::MAX / 1000)
-                    .saturating_mul(1000),
-            )
-        });
+        let (participant, t0, subs) =
+            participant::Participant::setup(&mut opts, &resolved, &session, tx, subs)?;
         let seed = setup.seed;
         // As the harness: the launch inputs, or every node's u_0, over slot 0 → 1.
         let held = match &setup.launch {
@@ -462,13 +441,12 @@ impl World {
         self.shadow_crcs.clear();
         self.report_at.clear();
         self.answered.clear();
-        let applied: Vec<[f64; 2]> = match self.commanded(k, &self.held) {
-            // A clocked mission: the commands, not the reports.
-            Some(commanded) => commanded,
-            None => (0..n)
+        // A clocked mission: the commands, not the reports.
+        let applied: Vec<[f64; 2]> = self.commanded(k, &self.held).unwrap_or_else(|| {
+            (0..n)
                 .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
-                .collect(),
-        };
+                .collect()
+        });
         self.held.clone_from(&applied);
         for (i, (v, u)) in self.vehicles.iter_mut().zip(&applied).enumerate() {
             v.step(*u, dt, &mut self.truth_rng)
@@ -531,12 +509,8 @@ impl World {
             .flatten();
         // 4. Every receiver, with its link's verdict on the frame.
         let receivers: Vec<usize> = (0..n).filter(|&i| i != s && self.live[i]).collect();
-        let told: &[usize] = if self.participant.is_some() {
-            &[]
-        } else {
-            &receivers
-        };
-        for &i in told {
+        let clocked = self.participant.is_some();
+        for &i in receivers.iter().filter(|_| !clocked) {
             let frame = crc.map(|crc| FrameVerdict {
                 sender: s,
                 crc,
@@ -565,8 +539,7 @@ impl World {
             Instant::now() + self.opts.slot_timeout
         };
         let mut everyone = receivers.clone();
-        let clocked_broadcaster = self.participant.is_some() && self.live[s];
-        if answer.is_some() || self.reports.contains_key(&s) || clocked_broadcaster {
+        if answer.is_some() || self.reports.contains_key(&s) || (clocked && self.live[s]) {
             everyone.push(s);
         }
         self.collect(&everyone, false, slot_end)?;

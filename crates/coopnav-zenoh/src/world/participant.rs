@@ -21,13 +21,19 @@
 //! flipped), so the simulated radio stays reproducible from the seed while
 //! the arrival times are the network's.
 
+use std::sync::mpsc;
+use std::time::Instant;
+
 use coopnav::Measurement;
 
-use super::World;
+use super::{World, WorldOptions};
 use crate::control::Stream;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::keys;
+use crate::options::Resolved;
 use crate::pki::Member;
+use crate::transport::{self, Received};
+use crate::vehicle::clock::instant_of;
 use crate::vehicle::sensing::{ActuatorCommand, LinkDraw, SensorReading};
 use crate::wire::Delivery;
 
@@ -40,12 +46,49 @@ pub(super) struct Participant {
     pub(super) received: u64,
 }
 
+/// What [`Participant::setup`] gives the world: its state as a
+/// participant, the start of slot 1, and its subscriptions.
+type Setup = (
+    Option<Participant>,
+    Option<Instant>,
+    Vec<zenoh::pubsub::Subscriber<()>>,
+);
+
 impl Participant {
-    pub(super) fn new(n: usize) -> Participant {
-        Participant {
-            commands: vec![None; n],
-            received: 0,
+    /// The world's participant state for `opts.start_at_ms` (none without
+    /// it; with it, `opts.realtime` is set), the start `t₀` as an
+    /// `Instant`, and `subs` with the commands' subscription added.
+    ///
+    /// # Errors
+    /// [`Error::Args`] for shadow observers; a Zenoh failure.
+    pub(super) fn setup(
+        opts: &mut WorldOptions,
+        resolved: &Resolved,
+        session: &zenoh::Session,
+        tx: mpsc::Sender<Received>,
+        mut subs: Vec<zenoh::pubsub::Subscriber<()>>,
+    ) -> Result<Setup> {
+        let Some(ms) = opts.start_at_ms else {
+            return Ok((None, None, subs));
+        };
+        opts.realtime = true;
+        if resolved.n_fleets() > 1 {
+            return Err(Error::Args(
+                "`--start-at`: a clocked mission runs the driving observer only (no shadow variants)"
+                    .into(),
+            ));
         }
+        let fleet = resolved.fleet.fleet_id;
+        subs.push(transport::subscribe(session, &keys::commands(fleet), tx)?);
+        let t0_us = i64::try_from(ms)
+            .ok()
+            .and_then(|ms| ms.checked_mul(1000))
+            .ok_or_else(|| Error::Args(format!("`--start-at {ms}`: out of range")))?;
+        let p = Participant {
+            commands: vec![None; resolved.fleet.n_vehicles],
+            received: 0,
+        };
+        Ok((Some(p), Some(instant_of(t0_us)), subs))
     }
 }
 

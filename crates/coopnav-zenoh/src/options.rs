@@ -9,15 +9,12 @@
 //! ([`scenarios::run::harness_parts`]); each vehicle takes only its fleet
 //! configurations (one per observer) and launch plan from it.
 
-use std::sync::Arc;
-use std::sync::atomic::AtomicU64;
 use std::time::Duration;
 
-use coopnav::sim::{Restart, SimSetup};
 use coopnav::{FleetConfig, SyncMode, Variant};
+use coopnav_sim::{BoxedVehicle, Restart, SimSetup};
 use scenarios::ScenarioConfig;
 use scenarios::config::{LinkMode, Source};
-use scenarios::run::VehicleDynamics;
 
 use crate::error::{Error, Result};
 use crate::pki::{Member, TlsFiles, TlsIdentity, common_name};
@@ -38,7 +35,7 @@ pub struct RunOptions {
     pub variants: Vec<Variant>,
     /// Seed of the world's generators (default: the file's): truth `seed`,
     /// noise `seed ^ NOISE_SALT`, links `seed ^ LINK_SALT`, as in
-    /// [`coopnav::sim`].
+    /// [`coopnav_sim`].
     pub seed: Option<u64>,
     /// Slots to run (default: the file's `steps`).
     pub steps: Option<u64>,
@@ -99,7 +96,7 @@ impl Resolved {
 
     /// The configuration of fleet `f` (0: driving, `f ≥ 1`: shadow `f`):
     /// the driving one with the observer changed, as
-    /// [`coopnav::sim::SimFleet`] builds its shadow fleets.
+    /// [`coopnav_sim::SimFleet`] builds its shadow fleets.
     pub fn fleet_config(&self, f: usize) -> FleetConfig {
         let variant = match f {
             0 => self.fleet.variant,
@@ -116,16 +113,9 @@ impl Resolved {
     ///
     /// # Errors
     /// [`Error::Args`] if a vehicle model cannot be built.
-    pub fn world(&self) -> Result<(SimSetup, Vec<VehicleDynamics>)> {
-        let clock = Arc::new(AtomicU64::new(0));
-        scenarios::run::harness_parts(
-            &self.scenario,
-            &self.run,
-            self.fleet.clone(),
-            &self.shadows,
-            &clock,
-        )
-        .map_err(|e| Error::Args(e.to_string()))
+    pub fn world(&self) -> Result<(SimSetup, Vec<BoxedVehicle>)> {
+        scenarios::run::harness_parts(&self.scenario, &self.run, self.fleet.clone(), &self.shadows)
+            .map_err(|e| Error::Args(e.to_string()))
     }
 }
 

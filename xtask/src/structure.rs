@@ -93,12 +93,7 @@ pub(crate) const LONG_FUNCTIONS: &[(&str, &str)] = &[
         "crates/coopnav-zenoh/src/wire/tests.rs::messages_round_trip_bit_for_bit",
         "a test: one round trip per message kind",
     ),
-    // Still to split by step (the simulated world, written twice today, is
-    // to become one).
-    (
-        "crates/coopnav-zenoh/src/world/mod.rs::step",
-        "not yet split: the Zenoh world's copy of the slot loop",
-    ),
+    // Still to split by step.
     (
         "crates/coopnav-zenoh/src/launch.rs::launch",
         "not yet split: start, wait and collect of a local fleet",

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use coopnav::FleetConfig;
 use coopnav::auth::{Credentials, FrameAuth};
 use coopnav::frame::RejectReason;
+use coopnav_sim::Arrival;
 
 use crate::error::{Error, Result};
 use crate::keys;
@@ -126,18 +127,12 @@ impl FrameInbox {
                         && of_this_fleet(auth, config, k, b)
                 });
                 if let Some(pos) = found {
-                    let (_, mut bytes) = self.pending.remove(pos);
-                    match v.delivery {
-                        Delivery::OnTime => received.push(bytes),
-                        Delivery::Late => self.late.push(bytes),
-                        Delivery::Corrupted { at, mask } => {
-                            if !bytes.is_empty() {
-                                let idx = usize::try_from(at % bytes.len() as u64).unwrap_or(0);
-                                bytes[idx] ^= mask;
-                            }
-                            received.push(bytes);
-                        }
-                        Delivery::Lost => {}
+                    let (_, bytes) = self.pending.remove(pos);
+                    // The one rule of what a verdict does to a frame.
+                    match v.delivery.apply(&bytes) {
+                        Arrival::Now(bytes) => received.push(bytes),
+                        Arrival::NextSlot(bytes) => self.late.push(bytes),
+                        Arrival::Never => {}
                     }
                     break;
                 }

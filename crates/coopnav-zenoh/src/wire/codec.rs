@@ -245,9 +245,9 @@ fn put_verdict(w: &mut W, v: Option<&FrameVerdict>) {
                 Delivery::OnTime => w.u8(0),
                 Delivery::Lost => w.u8(1),
                 Delivery::Late => w.u8(2),
-                Delivery::Corrupted { at, mask } => {
+                Delivery::Corrupted(at, mask) => {
                     w.u8(3);
-                    w.u64(at);
+                    w.u64(at as u64);
                     w.u8(mask);
                 }
             }
@@ -265,10 +265,11 @@ fn get_verdict(r: &mut R<'_>) -> Result<Option<FrameVerdict>> {
         0 => Delivery::OnTime,
         1 => Delivery::Lost,
         2 => Delivery::Late,
-        3 => Delivery::Corrupted {
-            at: r.u64()?,
-            mask: r.u8()?,
-        },
+        3 => {
+            let at = r.u64()?;
+            let at = usize::try_from(at).map_err(|_| r.err(format!("byte index {at}")))?;
+            Delivery::Corrupted(at, r.u8()?)
+        }
         t => return Err(r.err(format!("delivery tag {t}"))),
     };
     Ok(Some(FrameVerdict {

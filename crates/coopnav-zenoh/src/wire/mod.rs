@@ -49,24 +49,12 @@ pub struct SlotTick {
     pub applied_inputs: Option<Vec<[f64; 2]>>,
 }
 
-/// What the simulated radio did to the slot's frame on one receiver's link,
-/// drawn as [`coopnav_sim::SimFleet`] draws it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Delivery {
-    /// Delivered intact in this slot.
-    OnTime,
-    /// Lost.
-    Lost,
-    /// Delivered in the next slot.
-    Late,
-    /// Delivered with byte `at % len` XOR-ed with `mask`.
-    Corrupted {
-        /// Byte index (taken modulo the frame length).
-        at: u64,
-        /// Non-zero XOR mask.
-        mask: u8,
-    },
-}
+/// What the simulated radio did to the slot's frame on one receiver's link:
+/// the world's own verdict type, drawn by [`coopnav_sim::World::begin_slot`]
+/// and applied to the frame's bytes by [`Delivery::apply`] at the receiver.
+/// On the wire: a tag byte (0 on time, 1 lost, 2 late, 3 corrupted), and for
+/// a corrupted frame the byte index as a `u64` and the non-zero mask.
+pub use coopnav_sim::Delivery;
 
 /// The radio's verdict on the broadcaster's frame for one receiver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -34,10 +34,7 @@ fn messages_round_trip_bit_for_bit() {
         frame: Some(FrameVerdict {
             sender: 2,
             crc: 0xFEED_F00D,
-            delivery: Delivery::Corrupted {
-                at: u64::MAX,
-                mask: 0x81,
-            },
+            delivery: Delivery::Corrupted(usize::MAX, 0x81),
         }),
         want_set: true,
         shadows: vec![

@@ -5,9 +5,7 @@
 use std::io::Write;
 use std::time::Instant;
 
-use coopnav::JoinPrior;
-use coopnav_sim::{Restart, Vehicle};
-use rand::RngExt;
+use coopnav_sim::Restart;
 
 use super::World;
 use super::record::ProcessUse;
@@ -250,7 +248,7 @@ impl World {
             }
             // Real time: late in every slot for `--slot-timeout` is lost.
             let since = *self.late_since[i].get_or_insert(self.k);
-            let late_for = (self.k - since + 1) as f64 * self.setup.config.dt;
+            let late_for = (self.k - since + 1) as f64 * self.setup().config.dt;
             if self.opts.realtime && late_for < self.opts.slot_timeout.as_secs_f64() {
                 self.summary.late_reports += 1;
                 self.late_now.push(i);
@@ -283,7 +281,7 @@ impl World {
 
     /// Brings a restarted vehicle back: `@start I` for `launch`, then its
     /// hello, then every live vehicle hearing it and it hearing them, then
-    /// the join prior, drawn as [`coopnav_sim::SimFleet`] does.
+    /// the join prior, drawn by the simulated world.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
         crate::out!("@start {v}");
@@ -305,41 +303,7 @@ impl World {
                 "vehicle {v} and the fleet do not all hear each other: frames may be missed"
             ));
         }
-        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
-        let (area_c, area_r) = r.area;
-        if truth
-            .iter()
-            .any(|p| (0..2).any(|a| (p[a] - area_c[a]).abs() > area_r))
-        {
-            return Err(Error::Args(
-                "a vehicle is outside the operating area of the join prior".into(),
-            ));
-        }
-        // The own prior: a box of the stated radius, off-centre by up to half of it.
-        let mut centre = truth[v];
-        for c in &mut centre {
-            let (lo, hi) = (-0.5 * r.own_radius, 0.5 * r.own_radius);
-            *c += if hi > lo {
-                self.link_rng.random_range(lo..=hi)
-            } else {
-                lo
-            };
-        }
-        let boxes = (0..self.n())
-            .map(|j| {
-                if j == v {
-                    (centre, r.own_radius)
-                } else {
-                    (area_c, area_r)
-                }
-            })
-            .collect();
-        let prior = JoinPrior {
-            k: self.k - 1,
-            boxes,
-            own_input: self.held[v],
-        };
-        self.send(v, &ToVehicle::Join(prior))?;
+        self.join_planned(&r)?;
         self.live[v] = true;
         self.late_since[v] = None;
         self.summary.rejoined.push(v);

@@ -4,10 +4,22 @@
 //! The truth is that of `scenarios run`: the same configuration file, vehicle
 //! models (the Medusa AUV with its velocity tracker, or the drone), sensors,
 //! noise bounds and link model, built by [`scenarios::run::harness_parts`].
-//! The world reproduces one slot of [`coopnav_sim::SimFleet::step`] with the
-//! same generators (truth `seed`, noise `seed ^ NOISE_SALT`, links
-//! `seed ^ LINK_SALT`) and the same order of draws, so that a lock-step run
-//! over Zenoh gives bit for bit the in-process run's `x̂`, inputs and sets.
+//! The world process is [`coopnav_sim::World`] plus publishing: the simulated
+//! world owns the truth, the generators and their draw order, the verdicts,
+//! the held inputs, restarts and the counters, and this process is one more
+//! driver of it, as [`coopnav_sim::SimFleet`] is the in-memory one. Per slot
+//! it reports the vehicles that went down or came back
+//! ([`coopnav_sim::World::node_down`], [`coopnav_sim::World::node_up`]),
+//! calls [`coopnav_sim::World::begin_slot`], sends every vehicle its
+//! measurements and verdicts, gathers the reports and hands them to
+//! [`coopnav_sim::World::end_slot`] as [`coopnav_sim::NodeSlotReport`]s
+//! (`slot`), so that a lock-step run over Zenoh gives bit for bit the
+//! in-process run's `x̂`, inputs and sets.
+//!
+//! A vehicle that is down (never started, killed, lost, restarted by hand)
+//! holds the input it *applied* in its last slot, whether or not its node's
+//! report of that slot arrived: the simulated world's rule, and the one of
+//! the in-process run's restarts.
 //! Supported: the whole link model of the harness (independent or bursty
 //! loss, corruption, one-slot-late frames), vehicles that never start and
 //! vehicles killed and restarted ([`WorldOptions::restarts`]); not the
@@ -52,19 +64,23 @@
 //! and tallies every fleet, so that its [`RunResult`] has every variant.
 //!
 //! # Files
-//! `messages` (incoming samples, handshake, reports, planned restarts, the
-//! slot loop and the end), `rejoin` (hellos and byes mid-run, vehicles that
-//! come back without a plan), `checks`
+//! `slot` (one slot in the simulated world's phases), `reports` (a vehicle's
+//! report as the simulated world takes it), `messages` (incoming samples,
+//! handshake, reports, planned restarts, the slot loop and the end),
+//! `rejoin` (hellos and byes mid-run, vehicles that come back without a
+//! plan), `participant` (the world in a clocked mission), `checks`
 //! (the checks and tallies of `scenarios run`), `record` (the slot log and
 //! the transport summary), `shadows` (the shadow fleets' verdicts, checks
-//! and tallies); this file owns the truth and runs the slots.
+//! and tallies); this file builds the world and runs it.
 
 mod checks;
 mod messages;
 mod participant;
 mod record;
 mod rejoin;
+mod reports;
 mod shadows;
+mod slot;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -73,13 +89,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use ccg_core::{Ccg, Containment};
-use coopnav::{Measurement, broadcaster};
-use coopnav_sim::{
-    BoxedVehicle, Delivery as SimDelivery, LINK_SALT, MeasurementModel, NOISE_SALT, Restart,
-    SimSetup, Vehicle, draw_measurements,
-};
-use rand::SeedableRng;
-use rand::rngs::StdRng;
+use coopnav_sim::{BoxedVehicle, Restart, SimSetup};
 use scenarios::run::{RunResult, Timing};
 
 pub use checks::{Scoreboard, SetCheck, check_set};
@@ -94,7 +104,7 @@ use crate::options::{Resolved, RunOptions};
 use crate::pki::Member;
 use crate::secrets::Security;
 use crate::transport::{self, Received};
-use crate::wire::{Delivery, FrameVerdict, SlotMsg, ToVehicle, VehicleReport};
+use crate::wire::{ToVehicle, VehicleReport};
 use crate::{acl, keys, procstat};
 
 /// How the world runs.
@@ -141,20 +151,18 @@ pub struct WorldOptions {
 pub struct World {
     opts: WorldOptions,
     resolved: Resolved,
-    setup: SimSetup,
     /// Sealed control messages out (slot messages, join priors, refusals, end).
     out: ControlOut,
     /// The vehicles' control messages in.
     opener: Opener,
     rx: mpsc::Receiver<Received>,
     _subs: Vec<zenoh::pubsub::Subscriber<()>>,
-    vehicles: Vec<BoxedVehicle>,
-    truth_rng: StdRng,
-    noise_rng: StdRng,
-    link_rng: StdRng,
-    /// Gilbert–Elliott state of every receiver's link.
-    bad_state: Vec<bool>,
-    held: Vec<[f64; 2]>,
+    /// The simulated world: the truth, the generators and their draw order,
+    /// the verdicts, the held inputs and the counters, as in the in-process
+    /// run.
+    sim: coopnav_sim::World<BoxedVehicle>,
+    /// Whether each vehicle's process is in the run (the world reports each
+    /// change to `sim` between slots).
     live: Vec<bool>,
     /// Incarnation of every vehicle's current process (0: none yet).
     incarnation: Vec<u32>,
@@ -221,7 +229,6 @@ impl World {
         let resolved = opts.run.resolve()?;
         resolved.check_restarts(&opts.restarts)?;
         let (mut setup, vehicles) = resolved.world()?;
-        setup.restarts.clone_from(&opts.restarts);
         if !setup.faults.bad_range_at.is_empty() || !setup.faults.corrupt_message_at.is_empty() {
             return Err(Error::Args("fault injection is not supported".into()));
         }
@@ -241,19 +248,14 @@ impl World {
         ];
         let (participant, t0, subs) =
             participant::Participant::setup(&mut opts, &resolved, &session, tx, subs)?;
-        let seed = setup.seed;
-        // As the harness: the launch inputs, or every node's u_0, over slot 0 → 1.
-        let held = match &setup.launch {
-            Some(u) => u.clone(),
-            None => coopnav::Node::new(0, setup.config.clone(), &opts.security.credentials)?
-                .inputs()
-                .to_vec(),
-        };
         let configs: Vec<_> = (0..resolved.n_fleets())
             .map(|f| resolved.fleet_config(f))
             .collect();
         let fingerprints = crate::vehicle::fingerprints(&configs);
-        let truth0 = vehicles.iter().map(Vehicle::position).collect();
+        // Restarts are reported to the world as they happen (`membership`).
+        setup.restarts.clear();
+        let sim = coopnav_sim::World::with_vehicles(setup, vehicles).map_err(slot::sim_error)?;
+        let truth0 = sim.truth();
         let scoreboard = Scoreboard::new(&resolved, truth0);
         let n_shadows = resolved.shadows.len();
         let summary = Summary {
@@ -269,12 +271,7 @@ impl World {
             opener,
             rx,
             _subs: subs,
-            vehicles,
-            truth_rng: StdRng::seed_from_u64(seed),
-            noise_rng: StdRng::seed_from_u64(seed ^ NOISE_SALT),
-            link_rng: StdRng::seed_from_u64(seed ^ LINK_SALT),
-            bad_state: vec![false; n],
-            held,
+            sim,
             live: vec![false; n],
             incarnation: vec![0; n],
             heard: vec![BTreeMap::new(); n],
@@ -298,12 +295,15 @@ impl World {
             ending: false,
             late_since: vec![None; n],
             participant,
-            setup,
         })
     }
 
     fn n(&self) -> usize {
-        self.setup.config.n_vehicles
+        self.setup().config.n_vehicles
+    }
+
+    fn setup(&self) -> &SimSetup {
+        self.sim.setup()
     }
 
     fn steps(&self) -> u64 {
@@ -317,43 +317,17 @@ impl World {
     }
 
     fn send(&mut self, vehicle: usize, msg: &ToVehicle) -> Result<()> {
-        let key = keys::sense(self.setup.config.fleet_id, vehicle);
+        let key = keys::sense(self.setup().config.fleet_id, vehicle);
         let to = Some(Member::Vehicle(vehicle));
         self.summary.sense_bytes += self.out.send(&key, Stream::Sense, to, &msg.encode())? as u64;
         Ok(())
-    }
-
-    /// The measurements of every vehicle in slot `k`, drawn by the harness's
-    /// own [`draw_measurements`] (so noise modes and the draw order are
-    /// those of `SimFleet`).
-    fn measurements(&mut self, now: &[[f64; 2]], s: usize) -> Vec<Vec<Measurement>> {
-        let model = MeasurementModel::of(&self.setup);
-        draw_measurements(now, s, &model, false, &mut self.noise_rng)
-    }
-
-    /// Receiver `i`'s link outcome in this slot: the harness's draws, in
-    /// its order (loss, then late, then corruption).
-    fn draw_delivery(&mut self, i: usize) -> Delivery {
-        match self
-            .setup
-            .link
-            .draw(&mut self.bad_state[i], &mut self.link_rng)
-        {
-            SimDelivery::OnTime => Delivery::OnTime,
-            SimDelivery::Lost => Delivery::Lost,
-            SimDelivery::Late => Delivery::Late,
-            SimDelivery::Corrupted(at, mask) => Delivery::Corrupted {
-                at: at as u64,
-                mask,
-            },
-        }
     }
 
     /// Slot 0, as `scenarios run` records it: the sizes and (when sets are
     /// checked) the checks of the priors `X_0` of the vehicles that started
     /// (every node builds the same one from the shared configuration).
     fn check_priors(&mut self) -> Result<()> {
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
+        let now = self.sim.truth();
         for f in 0..self.resolved.n_fleets() {
             let mut sets = BTreeMap::new();
             for &i in &self.summary.started {
@@ -406,282 +380,6 @@ impl World {
             }
         }
         Ok(verdicts)
-    }
-
-    /// Runs one slot (lock-step, or on the real-time clock).
-    ///
-    /// # Errors
-    /// A Zenoh failure, a failed vehicle model or set query.
-    pub fn step(&mut self) -> Result<SlotRecord> {
-        let n = self.n();
-        let dt = self.setup.config.dt;
-        let k = self.k + 1;
-        self.k = k;
-        // Restarts, as in the harness: nodes going down, nodes coming up.
-        for r in self.opts.restarts.clone() {
-            if r.down_from == k && r.down_from > 1 && r.vehicle < n {
-                self.live[r.vehicle] = false;
-                // As the harness: the vehicle holds the input it applied in
-                // the last slot, not the one its node computed there.
-                self.reports.remove(&r.vehicle);
-                crate::out!("@kill {}", r.vehicle);
-            }
-            if r.up_at == Some(k) && r.vehicle < n {
-                self.bring_up(r)?;
-            }
-        }
-        // Vehicles that came back (or started late) without a plan.
-        self.accept_rejoins(k)?;
-        // 1. Truth: each vehicle applies the input it reported for k − 1
-        //    (its node's own input); one that did not report holds its last.
-        let previous = std::mem::take(&mut self.reports);
-        for r in &mut self.shadow_reports {
-            r.clear();
-        }
-        self.shadow_crcs.clear();
-        self.report_at.clear();
-        self.answered.clear();
-        // A clocked mission: the commands, not the reports.
-        let applied: Vec<[f64; 2]> = self.commanded(k, &self.held).unwrap_or_else(|| {
-            (0..n)
-                .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
-                .collect()
-        });
-        self.held.clone_from(&applied);
-        for (i, (v, u)) in self.vehicles.iter_mut().zip(&applied).enumerate() {
-            v.step(*u, dt, &mut self.truth_rng)
-                .map_err(|e| Error::Protocol(format!("slot {k}: vehicle {i}'s model: {e}")))?;
-        }
-        let now: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
-        // 2. Measurements and link outcomes, in the harness's order.
-        let s = broadcaster(k, n);
-        let mut measurements = self.measurements(&now, s);
-        let deliveries: Vec<Delivery> = (0..n)
-            .map(|i| {
-                if i == s {
-                    Delivery::OnTime
-                } else {
-                    self.draw_delivery(i)
-                }
-            })
-            .collect();
-        let want_set = self.opts.check_every > 0
-            && (k.is_multiple_of(self.opts.check_every) || k == self.steps());
-        // 3. The broadcaster first.
-        self.late_now.clear();
-        let (broadcast_by, slot_end) = if self.opts.realtime {
-            let period = Duration::from_secs_f64(dt);
-            let t0 = *self.t0.get_or_insert_with(Instant::now);
-            let start = t0 + period.saturating_mul(u32::try_from(k - 1).unwrap_or(u32::MAX));
-            std::thread::sleep(start.saturating_duration_since(Instant::now()));
-            (start + period / 2, start + period)
-        } else {
-            let t = Instant::now() + self.opts.slot_timeout;
-            (t, t)
-        };
-        let started = Instant::now();
-        // The shadow fleets are told the driving fleet's applied inputs.
-        let applied_msg = if self.shadow_reports.is_empty() {
-            Vec::new()
-        } else {
-            applied.clone()
-        };
-        if self.participant.is_some() {
-            // Nobody waits for the world: every reading out at once.
-            self.publish_readings(k, s, &mut measurements, &deliveries, want_set)?;
-        } else if self.live[s] {
-            let msg = SlotMsg {
-                k,
-                measurements: std::mem::take(&mut measurements[s]),
-                frame: None,
-                want_set,
-                shadows: Vec::new(),
-                applied: applied_msg.clone(),
-            };
-            self.send(s, &ToVehicle::Slot(msg))?;
-            // Its answer (the frame is out), not its reduction.
-            self.collect(&[s], true, broadcast_by)?;
-        }
-        let answer = self.answered.get(&s).copied();
-        let crc = answer
-            .map(|a| a.0)
-            .or_else(|| self.reports.get(&s).map(|r| r.frame_crc))
-            .flatten();
-        // 4. Every receiver, with its link's verdict on the frame.
-        let receivers: Vec<usize> = (0..n).filter(|&i| i != s && self.live[i]).collect();
-        let clocked = self.participant.is_some();
-        for &i in receivers.iter().filter(|_| !clocked) {
-            let frame = crc.map(|crc| FrameVerdict {
-                sender: s,
-                crc,
-                delivery: deliveries[i],
-            });
-            if frame.is_some() {
-                if deliveries[i] == Delivery::Lost {
-                    self.summary.frames_lost += 1;
-                } else {
-                    self.summary.frames_delivered += 1;
-                }
-            }
-            let msg = SlotMsg {
-                k,
-                measurements: std::mem::take(&mut measurements[i]),
-                frame,
-                want_set,
-                shadows: self.shadow_verdicts(s, deliveries[i]),
-                applied: applied_msg.clone(),
-            };
-            self.send(i, &ToVehicle::Slot(msg))?;
-        }
-        let slot_end = if self.opts.realtime {
-            slot_end
-        } else {
-            Instant::now() + self.opts.slot_timeout
-        };
-        let mut everyone = receivers.clone();
-        if answer.is_some() || self.reports.contains_key(&s) || (clocked && self.live[s]) {
-            everyone.push(s);
-        }
-        self.collect(&everyone, false, slot_end)?;
-        // A clocked broadcaster's frame is known from its report.
-        let crc = crc.or_else(|| self.reports.get(&s).and_then(|r| r.frame_crc));
-        let latency = started.elapsed();
-        let last_receiver = receivers
-            .iter()
-            .filter_map(|i| self.report_at.get(i).copied())
-            .max();
-        let frame_to_receivers = match (answer, last_receiver) {
-            (Some((_, a)), Some(r)) => Some(r.saturating_duration_since(a)),
-            _ => None,
-        };
-        let frame_bytes = self
-            .reports
-            .get(&s)
-            .map_or(0, |r| r.events.broadcast_bytes as usize);
-        // 5. Checks, tallies and the record.
-        let t_checks = Instant::now();
-        let sets: BTreeMap<usize, Vec<u8>> = self
-            .reports
-            .values_mut()
-            .filter_map(|r| Some((r.vehicle, r.set_json.take()?)))
-            .collect();
-        let mut all_sets = vec![sets];
-        all_sets.extend(self.shadow_sets());
-        let verdicts = if self.opts.realtime {
-            // The checks must not hold up the slot clock: after the run.
-            self.deferred.push((k, all_sets, now.clone()));
-            BTreeMap::new()
-        } else {
-            let mut driving = BTreeMap::new();
-            for (f, sets) in all_sets.iter().enumerate() {
-                let v = self.check_slot(k, f, sets, &now)?;
-                if f == 0 {
-                    driving = v;
-                }
-            }
-            driving
-        };
-        let crc_known: Vec<Option<Delivery>> = (0..n).map(|i| crc.map(|_| deliveries[i])).collect();
-        self.scoreboard.tally(k, 0, &self.reports, &crc_known);
-        self.tally_shadows(k);
-        self.scoreboard
-            .advance(k, &self.reports, applied, now.clone());
-        self.query_s += t_checks.elapsed().as_secs_f64();
-        let mut records = Vec::new();
-        for rep in self.reports.values() {
-            let i = rep.vehicle;
-            let check = verdicts.get(&i);
-            let contains = check.map(|c| {
-                let (a, b) = (verdict_name(&c.fleet_inside), verdict_name(&c.own_inside));
-                if a == "outside" || b == "outside" {
-                    "outside".to_string()
-                } else if a == "inside" && b == "inside" {
-                    "inside".to_string()
-                } else {
-                    "undecided".to_string()
-                }
-            });
-            let own_area = check.and_then(|c| c.area).map(|a| [a.inner, a.outer]);
-            self.step_sum += (rep.step_micros + rep.settle_micros) as f64 / 1000.0;
-            self.step_count += 1;
-            let events = EventCountsRecord::from(rep.events);
-            let e = &mut self.summary.events;
-            e.faults += events.faults;
-            e.rejected_authentication += events.rejected_authentication;
-            e.rejected_other += events.rejected_other;
-            e.missing += events.missing;
-            e.desynchronized += events.desynchronized;
-            e.resynchronized += events.resynchronized;
-            e.fallbacks += events.fallbacks;
-            records.push(VehicleRecord {
-                vehicle: rep.vehicle,
-                x_hat_bits: bits(&rep.x_hat),
-                inputs_bits: bits(&rep.inputs),
-                order: rep.order,
-                n_generators: rep.n_generators,
-                n_constraints: rep.n_constraints,
-                in_sync: rep.in_sync,
-                contains,
-                own_area,
-                events,
-                step_micros: rep.step_micros,
-                settle_micros: rep.settle_micros,
-            });
-        }
-        let synchronized = records
-            .windows(2)
-            .all(|w| w[0].x_hat_bits == w[1].x_hat_bits && w[0].inputs_bits == w[1].inputs_bits);
-        if synchronized {
-            self.summary.synchronized_slots += 1;
-        } else if records.iter().all(|r| r.in_sync) {
-            self.summary.unreported_desync += 1;
-        }
-        let ms = latency.as_secs_f64() * 1000.0;
-        self.latency_sum += ms;
-        self.summary.max_slot_ms = self.summary.max_slot_ms.max(ms);
-        self.summary.slots = k;
-        let delivered = receivers
-            .iter()
-            .filter(|&&i| deliveries[i] != Delivery::Lost)
-            .count();
-        let verdict_list: Vec<&str> = records
-            .iter()
-            .filter_map(|r| r.contains.as_deref())
-            .collect();
-        let containment = if verdict_list.is_empty() {
-            "-"
-        } else if verdict_list.contains(&"outside") {
-            "OUTSIDE"
-        } else if verdict_list.iter().all(|v| *v == "inside") {
-            "ok"
-        } else {
-            "undecided"
-        };
-        self.say(&format!(
-            "slot {k:>3}/{}  broadcaster {s}  frame {frame_bytes} B  delivered {delivered}/{}  sync {}  containment {}  {ms:.1} ms",
-            self.steps(),
-            receivers.len(),
-            if synchronized { "yes" } else { "NO" },
-            containment,
-        ));
-        Ok(SlotRecord {
-            k,
-            broadcaster: s,
-            truth_bits: bits(
-                &self
-                    .vehicles
-                    .iter()
-                    .map(Vehicle::position)
-                    .collect::<Vec<_>>(),
-            ),
-            vehicles: records,
-            synchronized,
-            latency_micros: u64::try_from(latency.as_micros()).unwrap_or(u64::MAX),
-            frame_to_receivers_micros: frame_to_receivers
-                .map(|d| u64::try_from(d.as_micros()).unwrap_or(u64::MAX)),
-            frame_bytes,
-            late: std::mem::take(&mut self.late_now),
-        })
     }
 
     /// Runs the handshake, every slot and the shutdown; writes the log, the
@@ -754,6 +452,9 @@ impl World {
         self.summary.mean_slot_ms = self.latency_sum / slots;
         self.summary.mean_step_ms = self.step_sum / (self.step_count.max(1) as f64);
         self.summary.control_rejected = self.opener.rejected.total();
+        let counters = self.sim.counters();
+        self.summary.synchronized_slots = counters.synchronized_slots as u64;
+        self.summary.unreported_desync = counters.unreported_desync as u64;
         let rec = self.scoreboard.record();
         self.summary.containment_checks = rec.checks as u64;
         self.summary.containment_outside = rec.failures.len() as u64;

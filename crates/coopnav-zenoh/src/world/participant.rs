@@ -97,7 +97,10 @@ fn draw_of(d: Delivery) -> LinkDraw {
         Delivery::OnTime => LinkDraw::OnTime,
         Delivery::Lost => LinkDraw::Lost,
         Delivery::Late => LinkDraw::Late,
-        Delivery::Corrupted { at, mask } => LinkDraw::Corrupted { at, mask },
+        Delivery::Corrupted(at, mask) => LinkDraw::Corrupted {
+            at: at as u64,
+            mask,
+        },
     }
 }
 
@@ -149,7 +152,7 @@ impl World {
         deliveries: &[Delivery],
         want_set: bool,
     ) -> Result<()> {
-        let fleet = self.setup.config.fleet_id;
+        let fleet = self.setup().config.fleet_id;
         for i in (0..self.n()).filter(|&i| self.live[i]) {
             let link = (i != s && self.live[s]).then(|| draw_of(deliveries[i]));
             if link.is_some() {

@@ -7,20 +7,18 @@
 //! # The join prior
 //! The world plays the vehicle's position fix when it comes back (a GNSS
 //! fix at the surface, say): a box of [`REJOIN_OWN_RADIUS`] around its
-//! true position, off-centre by up to half of it, drawn from a generator of
-//! its own (so the link draws of the run are those of a run in which the
-//! vehicle stayed down); every other vehicle is somewhere in the operating
-//! area [`REJOIN_AREA`]. Both contain the truth (the world checks the area,
+//! true position, off-centre by up to half of it; every other vehicle is
+//! somewhere in the operating area [`REJOIN_AREA`]. The simulated world
+//! draws it ([`coopnav_sim::World::node_up`], from the link generator, as
+//! for a planned restart), so that a run with a rejoin is the in-process
+//! run with the same restart reported as it happened; its own input is the
+//! one the vehicle applied in its last slot, the simulated world's rule for
+//! every vehicle that is down. Both contain the truth (the world checks the area,
 //! and declines the rejoin if some vehicle is outside it, rather than send
 //! a prior that is not sound). The vehicle may tighten the prior with its
 //! state file before it joins ([`crate::vehicle::VehicleState::refine`]).
 //! Only the loss-tolerant mode can take a vehicle in ([`coopnav::Node::join`]);
 //! in the paper mode the world declines, and says why.
-
-use coopnav::JoinPrior;
-use coopnav_sim::Vehicle;
-use rand::rngs::StdRng;
-use rand::{RngExt, SeedableRng};
 
 use super::World;
 use crate::error::Result;
@@ -30,9 +28,6 @@ use crate::wire::ToVehicle;
 pub const REJOIN_OWN_RADIUS: f64 = 1.0;
 /// The operating area every vehicle is in: centre and half-width `[m]`.
 pub const REJOIN_AREA: ([f64; 2], f64) = ([0.0, 0.0], 100.0);
-/// Salt of the generator of the fixes (with the seed, the slot and the
-/// vehicle).
-const REJOIN_SALT: u64 = 0x7265_6a6f_696e_2121;
 
 impl World {
     /// An authentic hello of `vehicle`: refused if its configuration is not
@@ -121,7 +116,10 @@ impl World {
                 // Not yet: the links to the new process are still coming up.
                 continue;
             }
-            let prior = self.rejoin_prior(k, v);
+            let prior = self
+                .sim
+                .node_up(v, REJOIN_OWN_RADIUS, REJOIN_AREA)
+                .map_err(super::slot::sim_error)?;
             self.send(v, &ToVehicle::Rejoin(prior))?;
             self.live[v] = true;
             self.late_since[v] = None;
@@ -145,9 +143,9 @@ impl World {
         }
         let (c, r) = REJOIN_AREA;
         let outside = self
-            .vehicles
-            .iter()
-            .map(Vehicle::position)
+            .sim
+            .truth()
+            .into_iter()
             .position(|p| (0..2).any(|a| (p[a] - c[a]).abs() > r));
         outside.map(|j| {
             format!(
@@ -155,34 +153,5 @@ impl World {
                 c[0], c[1]
             )
         })
-    }
-
-    /// The prior of vehicle `v` taken in at the start of slot `k` (the
-    /// truth is still that of slot `k − 1`).
-    fn rejoin_prior(&self, k: u64, v: usize) -> JoinPrior {
-        let mut rng = StdRng::seed_from_u64(self.setup.seed ^ REJOIN_SALT ^ (k << 8) ^ v as u64);
-        let mut centre = self.vehicles[v].position();
-        let half = 0.5 * REJOIN_OWN_RADIUS;
-        for c in &mut centre {
-            *c += rng.random_range(-half..=half);
-        }
-        let boxes = (0..self.n())
-            .map(|j| {
-                if j == v {
-                    (centre, REJOIN_OWN_RADIUS)
-                } else {
-                    REJOIN_AREA
-                }
-            })
-            .collect();
-        // The input the vehicle applies over slot k − 1 → k: the one it
-        // reported for k − 1 (a report that made it before the crash), else
-        // the one it holds.
-        let own_input = self.reports.get(&v).map_or(self.held[v], |r| r.input);
-        JoinPrior {
-            k: k - 1,
-            boxes,
-            own_input,
-        }
     }
 }

@@ -16,10 +16,7 @@ impl World {
         s: usize,
         delivery: Delivery,
     ) -> Vec<Option<FrameVerdict>> {
-        let delivery = match delivery {
-            Delivery::Late => Delivery::Lost,
-            d => d,
-        };
+        let delivery = delivery.for_observer(1);
         (0..self.shadow_reports.len())
             .map(|f| {
                 let crc = self

@@ -4,8 +4,8 @@
 //! offsets within and beyond the tolerance. Every set must contain the
 //! truth in every slot.
 
-use coopnav::sim::{Dynamics, MeasurementModel, NOISE_SALT, draw_measurements};
 use coopnav::{Node, broadcaster};
+use coopnav_sim::{MeasurementModel, NOISE_SALT, Vehicle, draw_measurements};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 
@@ -37,7 +37,7 @@ impl SlotSink for Kept {
 }
 impl Outbound for Kept {}
 
-type Vehicle = Clocked<WallClock<ManualTime>, QueuedSensors, RecordedActuators, QueuedFrames, Kept>;
+type Clock = Clocked<WallClock<ManualTime>, QueuedSensors, RecordedActuators, QueuedFrames, Kept>;
 
 const T0_MS: u64 = 1_000_000;
 const MS: i64 = 1000;
@@ -92,7 +92,7 @@ fn run(
     let mut truth_rng = StdRng::seed_from_u64(setup.seed);
     let mut noise_rng = StdRng::seed_from_u64(setup.seed ^ NOISE_SALT);
     let t0_us = T0_MS as i64 * MS;
-    let mut vehicles: Vec<Vehicle> = (0..n)
+    let mut vehicles: Vec<Clock> = (0..n)
         .map(|i| {
             let time = ManualTime::at(t0_us - 2_000 * MS + offsets_ms[i] * MS);
             let clock = WallClock::new(T0_MS, dt, steps, 50 * MS, time.clone()).unwrap();
@@ -121,7 +121,7 @@ fn run(
         for (v, u) in truth.iter_mut().zip(&held) {
             v.step(*u, dt, &mut truth_rng).unwrap();
         }
-        let now: Vec<[f64; 2]> = truth.iter().map(Dynamics::position).collect();
+        let now: Vec<[f64; 2]> = truth.iter().map(Vehicle::position).collect();
         let s = broadcaster(k, n);
         let measurements = draw_measurements(&now, s, &model, false, &mut noise_rng);
         for (i, v) in vehicles.iter().enumerate() {

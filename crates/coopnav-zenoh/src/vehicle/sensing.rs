@@ -62,7 +62,7 @@ pub const COMMAND_MAGIC: u8 = 0xC6;
 pub const SENSING_VERSION: u8 = 1;
 
 /// The simulated radio's verdict on a slot's broadcast frame for one
-/// receiver (what [`coopnav::sim::SimFleet`] draws).
+/// receiver (what [`coopnav_sim::SimFleet`] draws).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LinkDraw {
     /// Delivered in its slot.

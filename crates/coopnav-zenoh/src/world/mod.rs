@@ -112,8 +112,7 @@ pub struct WorldOptions {
     /// time: how long a vehicle may be late in every slot before it is
     /// declared lost.
     pub slot_timeout: Duration,
-    /// A clocked mission from this UNIX time `[ms]`, the world one
-    /// participant (see `participant`); implies `realtime`.
+    /// A clocked mission from this UNIX time `[ms]` (`participant`).
     pub start_at_ms: Option<u64>,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.
@@ -441,7 +440,6 @@ impl World {
         self.shadow_crcs.clear();
         self.report_at.clear();
         self.answered.clear();
-        // A clocked mission: the commands, not the reports.
         let applied: Vec<[f64; 2]> = self.commanded(k, &self.held).unwrap_or_else(|| {
             (0..n)
                 .map(|i| previous.get(&i).map_or(self.held[i], |r| r.input))
@@ -487,7 +485,6 @@ impl World {
             applied.clone()
         };
         if self.participant.is_some() {
-            // Nobody waits for the world: every reading out at once.
             self.publish_readings(k, s, &mut measurements, &deliveries, want_set)?;
         } else if self.live[s] {
             let msg = SlotMsg {
@@ -543,7 +540,6 @@ impl World {
             everyone.push(s);
         }
         self.collect(&everyone, false, slot_end)?;
-        // A clocked broadcaster's frame is known from its report.
         let crc = crc.or_else(|| self.reports.get(&s).and_then(|r| r.frame_crc));
         let latency = started.elapsed();
         let last_receiver = receivers

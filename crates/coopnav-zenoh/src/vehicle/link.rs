@@ -11,7 +11,6 @@ use coopnav::{FleetConfig, JoinPrior};
 use zenoh::{Session, Wait};
 
 use super::inbox::FrameInbox;
-use super::zenoh_io::{ZenohActuators, ZenohFrameRx, ZenohSensors};
 use super::{SlotSink, SlotSource, VehicleOptions, fingerprints, incarnation};
 use crate::control::{self, ControlOut, Opener, Sealer, Stream};
 use crate::error::{Error, Result};
@@ -26,9 +25,9 @@ pub(crate) const CLOSE_TIMEOUT: Duration = Duration::from_secs(1);
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
-    session: Session,
-    vehicle: usize,
-    fleet: u64,
+    pub(super) session: Session,
+    pub(super) vehicle: usize,
+    pub(super) fleet: u64,
     fingerprints: Vec<u64>,
     rx: mpsc::Receiver<Received>,
     /// Per observer fleet (`[0]` the driving one), its frames.
@@ -39,8 +38,8 @@ pub struct ZenohVehicleLink {
     pinger: Option<std::thread::JoinHandle<()>>,
     greeted: bool,
     incarnation: u32,
-    opts: VehicleOptions,
-    out: Arc<ControlOut>,
+    pub(super) opts: VehicleOptions,
+    pub(super) out: Arc<ControlOut>,
     /// The world's messages in.
     opener: Opener,
     /// The other vehicles' pings in (opened on Zenoh's callback thread).
@@ -55,7 +54,7 @@ pub struct ZenohVehicleLink {
     pub bytes_out: u64,
     /// A clocked vehicle's frames of the driving fleet (its inbox gets
     /// none: the clock's loop takes them, [`super::clocked::SlotFrames`]).
-    clocked_frames: Option<mpsc::Receiver<Received>>,
+    pub(super) clocked_frames: Option<mpsc::Receiver<Received>>,
 }
 
 /// Opens a ping: the sender's incarnation id, if the envelope verifies.
@@ -63,6 +62,20 @@ fn open_ping(opener: &Mutex<Opener>, from: usize, bytes: &[u8]) -> Option<u32> {
     let mut o = opener.lock().ok()?;
     let body = o.open(Stream::Peer, Member::Vehicle(from), bytes)?;
     Some(u32::from_le_bytes(<[u8; 4]>::try_from(body).ok()?))
+}
+
+/// A clocked vehicle's driving-fleet frames go to the clock's loop
+/// (`clocked`), its inbox gets an idle channel and is never asked.
+fn take_clocked(
+    clocked: bool,
+    rx: mpsc::Receiver<Received>,
+    kept: &mut Option<mpsc::Receiver<Received>>,
+) -> mpsc::Receiver<Received> {
+    if !clocked {
+        return rx;
+    }
+    *kept = Some(rx);
+    mpsc::channel().1
 }
 
 /// Pings `key` with `incarnation` every 100 ms until `stop`.
@@ -120,25 +133,16 @@ impl ZenohVehicleLink {
         // Frames before pings: a peer that hears our pings knows our frame
         // subscriptions too.
         let mut inboxes = Vec::with_capacity(configs.len());
-        let mut clocked_frames = None;
+        let mut clocked = None;
         for (f, c) in configs.iter().enumerate() {
-            let (ftx, mut frames_rx) = mpsc::channel();
+            let (ftx, frames_rx) = mpsc::channel();
             subs.push(transport::subscribe(
                 &session,
                 &keys::observer_frames(fleet, f),
                 ftx,
             )?);
-            if f == 0 && opts.clock.is_some() {
-                // The clock's loop takes them; the inbox is never asked.
-                let (_, idle) = mpsc::channel();
-                clocked_frames = Some(std::mem::replace(&mut frames_rx, idle));
-            }
-            inboxes.push(FrameInbox::new(
-                c.clone(),
-                &opts.credentials,
-                vehicle,
-                frames_rx,
-            ));
+            let rx = take_clocked(f == 0 && opts.clock.is_some(), frames_rx, &mut clocked);
+            inboxes.push(FrameInbox::new(c.clone(), &opts.credentials, vehicle, rx));
         }
         let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
         let incarnation = incarnation();
@@ -211,26 +215,8 @@ impl ZenohVehicleLink {
             pending: None,
             state_failed: false,
             bytes_out: 0,
-            clocked_frames,
+            clocked_frames: clocked,
         })
-    }
-
-    /// A clocked vehicle's sensors, actuators and frames
-    /// ([`super::zenoh_io`]).
-    ///
-    /// # Errors
-    /// [`Error::Zenoh`]; [`Error::Protocol`] when the link was not opened
-    /// for a clock, or asked twice.
-    pub fn clocked_io(&mut self) -> Result<(ZenohSensors, ZenohActuators, ZenohFrameRx)> {
-        let frames = self
-            .clocked_frames
-            .take()
-            .ok_or_else(|| Error::Protocol("the link has no clocked frames".into()))?;
-        let auth = control::control_auth(&self.opts.credentials, self.fleet);
-        let opener = Opener::new(auth, Member::Vehicle(self.vehicle));
-        let sensors = ZenohSensors::subscribe(&self.session, self.fleet, self.vehicle, opener)?;
-        let actuators = ZenohActuators::new(Arc::clone(&self.out), self.fleet, self.vehicle);
-        Ok((sensors, actuators, ZenohFrameRx(frames)))
     }
 
     /// Says hello every 200 ms until UNIX time `t_us` (a clocked vehicle

@@ -14,7 +14,7 @@ use super::clocked::{Clocked, FrameRx, Outbound, SlotFrames};
 use super::link::{Start, ZenohVehicleLink};
 use super::sensing::{ActuatorCommand, ActuatorSink, SensorReading, SensorSource};
 use super::{VehicleOptions, drive};
-use crate::control::{ControlOut, Opener, Stream};
+use crate::control::{self, ControlOut, Opener, Stream};
 use crate::error::{Error, Result};
 use crate::keys;
 use crate::pki::Member;
@@ -167,6 +167,23 @@ impl FrameRx for ZenohFrameRx {
     }
 }
 
+/// A clocked vehicle's sensors, actuators and frames on `link`.
+///
+/// # Errors
+/// [`Error::Zenoh`]; [`Error::Protocol`] when the link was not opened for a
+/// clock, or asked twice.
+fn clocked_io(link: &mut ZenohVehicleLink) -> Result<(ZenohSensors, ZenohActuators, ZenohFrameRx)> {
+    let frames = link
+        .clocked_frames
+        .take()
+        .ok_or_else(|| Error::Protocol("the link has no clocked frames".into()))?;
+    let auth = control::control_auth(&link.opts.credentials, link.fleet);
+    let opener = Opener::new(auth, Member::Vehicle(link.vehicle));
+    let sensors = ZenohSensors::subscribe(&link.session, link.fleet, link.vehicle, opener)?;
+    let actuators = ZenohActuators::new(Arc::clone(&link.out), link.fleet, link.vehicle);
+    Ok((sensors, actuators, ZenohFrameRx(frames)))
+}
+
 impl Outbound for ZenohVehicleLink {
     fn ended(&mut self) -> Result<bool> {
         self.poll_end()
@@ -207,7 +224,7 @@ pub(super) fn run_clocked(
     let launch = opts.launch.clone();
     let mut node = Node::new(id, config.clone(), &credentials)?;
     let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
-    let io = link.clocked_io();
+    let io = clocked_io(&mut link);
     let (sensors, actuators, frames_rx) = match io {
         Ok(io) => io,
         Err(e) => {

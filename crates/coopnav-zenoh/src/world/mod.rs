@@ -122,8 +122,7 @@ pub struct WorldOptions {
     /// time: how long a vehicle may be late in every slot before it is
     /// declared lost.
     pub slot_timeout: Duration,
-    /// A clocked mission from this UNIX time `[ms]`, the world one
-    /// participant (see `participant`); implies `realtime`.
+    /// A clocked mission from this UNIX time `[ms]` (`participant`).
     pub start_at_ms: Option<u64>,
     /// Real time: slots of `Δt` seconds on the world's clock (see the module
     /// docs) instead of lock-step.

@@ -20,6 +20,7 @@
 //!
 //! This crate is std-only on purpose: keep it free of dependencies.
 
+mod boundaries;
 mod modules;
 mod structure;
 mod tidy;

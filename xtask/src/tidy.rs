@@ -19,6 +19,9 @@
 //!   layer allows (`structure::CRATE_LAYERS`).
 //! * **No module circles.** Within a crate, no two sibling modules import
 //!   each other, directly or around a circle (`modules`).
+//! * **Boundaries.** `coopnav` names no clock, thread, random source or
+//!   I/O, and the Zenoh transport's lock file holds no figure or terminal
+//!   crate (`boundaries`).
 //! * **No tracker numbers.** No document or comment cites an issue by its
 //!   number (`tracker_refs`): it says what was measured or found, and when.
 //! * **Function length.** No library function is over 120 lines, except
@@ -373,6 +376,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(crate::modules::check_module_circles(root));
     all.extend(crate::structure::check_zenoh_policy(root));
     all.extend(crate::tracker_refs::check_tracker_refs(root));
+    all.extend(crate::boundaries::check_boundaries(root));
     all.extend(crate::structure::check_function_lengths(
         root,
         &files(root, &["crates"], &[".rs"]),

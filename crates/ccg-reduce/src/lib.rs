@@ -10,8 +10,9 @@
 //!
 //! Every reduction here returns an **outer** bound of its input.
 //!
-//! Layering: depends on `ccg-core` only. What the coordinates mean is the
-//! caller's business: it passes the template directions
+//! Layering: depends on `ccg-core` only, and deliberately knows no vehicle,
+//! fleet, slot or transport (`cargo xtask tidy` keeps even those words out
+//! of its sources). What the coordinates mean is the caller's business: it passes the template directions
 //! ([`NdReduceOptions::template_directions`]) and the message period
 //! ([`message::bits_per_second`]).
 

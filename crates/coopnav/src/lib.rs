@@ -18,7 +18,9 @@
 //! A real-time transport calls [`Node::respond`] (everything the slot's
 //! output needs) and then [`Node::settle`] (the order reduction, which only
 //! the next slot needs) once the output is sent.
-//! The simulated world that drives a fleet of nodes (truth, seeded
+//! The crate deliberately knows no clock, thread, random source, socket,
+//! file or vehicle model (`cargo xtask tidy` checks its code and manifest):
+//! the simulated world that drives a fleet of nodes (truth, seeded
 //! measurement noise, links, restarts, worker threads) is the `coopnav-sim`
 //! crate; the `scenarios` crate runs the paper's experiments on it.
 //!

@@ -49,24 +49,13 @@ pub(crate) fn check_boundaries(root: &Path) -> Vec<String> {
 
 fn check_sans_io(root: &Path) -> Vec<String> {
     let mut findings = Vec::new();
-    for path in crate::walk::files(root, &["crates/coopnav/src"], &[".rs"]) {
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            continue;
-        };
-        let rel = path
-            .strip_prefix(root)
-            .unwrap_or(&path)
-            .display()
-            .to_string();
-        for (i, line) in text.lines().enumerate() {
-            if let Some(name) = forbidden_in_code(line) {
-                findings.push(format!(
-                    "{rel}:{}: `coopnav` is sans-IO, but this line names `{name}`: time, randomness and I/O belong to the driver",
-                    i + 1
-                ));
-            }
+    crate::walk::for_each_line(root, &["crates/coopnav/src"], &[".rs"], |file, n, line| {
+        if let Some(name) = forbidden_in_code(line) {
+            findings.push(format!(
+                "{file}:{n}: `coopnav` is sans-IO, but this line names `{name}`: time, randomness and I/O belong to the driver"
+            ));
         }
-    }
+    });
     let manifest = root.join("crates/coopnav/Cargo.toml");
     if let Ok(text) = std::fs::read_to_string(&manifest) {
         for dep in normal_dependencies(&text) {

@@ -18,27 +18,16 @@ const EXTENSIONS: &[&str] = &[".rs", ".md", ".toml", ".py", ".sh", ".txt", ".pyi
 /// scanned files, one line each with file and line.
 pub(crate) fn check_tracker_refs(root: &Path) -> Vec<String> {
     let mut findings = Vec::new();
-    for path in crate::walk::files(root, SCANNED, EXTENSIONS) {
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            continue;
-        };
-        let rel = path
-            .strip_prefix(root)
-            .unwrap_or(&path)
-            .display()
-            .to_string();
-        if rel == "xtask/src/tracker_refs.rs" {
-            continue;
+    crate::walk::for_each_line(root, SCANNED, EXTENSIONS, |file, n, line| {
+        if file == "xtask/src/tracker_refs.rs" {
+            return;
         }
-        for (i, line) in text.lines().enumerate() {
-            if let Some(cited) = tracker_ref(line) {
-                findings.push(format!(
-                    "{rel}:{}: cites the issue tracker (`{cited}`): say what was measured or found, and when",
-                    i + 1
-                ));
-            }
+        if let Some(cited) = tracker_ref(line) {
+            findings.push(format!(
+                "{file}:{n}: cites the issue tracker (`{cited}`): say what was measured or found, and when"
+            ));
         }
-    }
+    });
     findings
 }
 

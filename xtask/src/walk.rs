@@ -30,3 +30,27 @@ pub(crate) fn files(root: &Path, dirs: &[&str], exts: &[&str]) -> Vec<PathBuf> {
     out.sort();
     out
 }
+
+/// Calls `visit(file, line_number, line)` for every line of the files of
+/// [`files`] (1-based line numbers, `file` relative to `root`); unreadable
+/// files are skipped.
+pub(crate) fn for_each_line(
+    root: &Path,
+    dirs: &[&str],
+    exts: &[&str],
+    mut visit: impl FnMut(&str, usize, &str),
+) {
+    for path in files(root, dirs, exts) {
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        let rel = path
+            .strip_prefix(root)
+            .unwrap_or(&path)
+            .display()
+            .to_string();
+        for (i, line) in text.lines().enumerate() {
+            visit(&rel, i + 1, line);
+        }
+    }
+}

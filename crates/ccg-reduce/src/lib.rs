@@ -10,9 +10,10 @@
 //!
 //! Every reduction here returns an **outer** bound of its input.
 //!
-//! Layering: depends on `ccg-core` only, and deliberately knows no vehicle,
-//! fleet, slot or transport (`cargo xtask tidy` keeps even those words out
-//! of its sources). What the coordinates mean is the caller's business: it passes the template directions
+//! Layering: depends on `ccg-core` only, and deliberately knows nothing of
+//! the observer that uses it (`cargo xtask tidy` keeps the observer's
+//! vocabulary out of its sources). What the coordinates mean is the
+//! caller's business: it passes the template directions
 //! ([`NdReduceOptions::template_directions`]) and the message period
 //! ([`message::bits_per_second`]).
 

@@ -1,22 +1,17 @@
-//! CPU time and peak memory of the current process, from `/proc/self`
-//! (Linux; zeros elsewhere).
+//! CPU time and peak memory of the current process, for the run summary.
+//!
+//! The CPU time is `scenarios`' own measure
+//! ([`scenarios::run::process_cpu_seconds`]: `CLOCK_PROCESS_CPUTIME_ID`
+//! through the `cpu-time` crate, every thread, no assumption on the kernel's
+//! tick rate), so that a `launch` summary and a `scenarios run` summary
+//! count CPU time alike. The peak resident memory has no portable call in
+//! the dependency tree: it is Linux's `VmHWM` of `/proc/self/status`, and 0
+//! elsewhere.
 
-/// Clock ticks per second of `/proc/<pid>/stat` (`USER_HZ`, 100 on Linux).
-const USER_HZ: u64 = 100;
-
-/// CPU time (user + system) of this process `[ms]`, 0 if unknown.
+/// CPU time (user + system, all threads) of this process `[ms]`, 0 if
+/// unknown.
 pub fn cpu_ms() -> u64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return 0;
-    };
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
-        return 0;
-    };
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    // utime and stime are fields 14 and 15 of the line: indices 11 and 12 after `)`.
-    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<u64>().ok()).unwrap_or(0);
-    (tick(11) + tick(12)) * 1000 / USER_HZ
+    scenarios::run::process_cpu_seconds().map_or(0, |s| (s * 1000.0) as u64)
 }
 
 /// Peak resident set size of this process (`VmHWM`) `[KiB]`, 0 if unknown.
@@ -39,5 +34,12 @@ mod tests {
         if cfg!(target_os = "linux") {
             assert!(super::max_rss_kib() > 0);
         }
+        // CPU time only grows.
+        let a = super::cpu_ms();
+        let mut x = 0u64;
+        for i in 0..2_000_000u64 {
+            x = x.wrapping_mul(31).wrapping_add(i);
+        }
+        assert!(super::cpu_ms() >= a, "{x}");
     }
 }

@@ -1,22 +1,27 @@
-//! The checks and tallies of `scenarios run`, on the sets the vehicles send:
-//! containment of the true fleet state in every node's set and of each
-//! vehicle's true position in its own-position set, the certified area
-//! bounds of that set, events, synchronization and set sizes. They fill a
-//! [`scenarios::run::RunResult`], so that `launch` ends with the summary of
-//! `scenarios run` ([`scenarios::summary::run_section`]) and a test can
-//! compare the two runs field by field.
+//! The run's record, kept by `scenarios run`'s own recorder
+//! ([`scenarios::run::Recorder`]) from the same reports
+//! ([`coopnav_sim::NodeSlotReport`]) and, in every slot in which each
+//! vehicle sent its set, its own checks ([`scenarios::run::Checks`], with
+//! the options of the `scenarios run` command: the set figure's slot gets
+//! its refined areas and polygons there too). So `launch` ends with the
+//! summary of `scenarios run` ([`scenarios::summary::run_section`]) by
+//! construction, and a test compares the two runs field by field.
+//!
+//! Only a slot in which some vehicle is down (never started, killed, lost)
+//! has no `scenarios run` counterpart; its sets are checked here, node by
+//! node, with the same queries ([`check_set`]) and the file's area settings.
 
 use std::collections::BTreeMap;
 
 use ccg_core::{Ccg, CcgError, Containment};
-use coopnav::broadcaster;
+use coopnav_sim::NodeSlotReport;
+use scenarios::RunOptions;
 use scenarios::run::{
-    AreaSample, FaultRecord, HarnessCounters, NodeTime, NodeTimes, RunResult, Timing, VariantRun,
+    AreaSample, Checks, HarnessCounters, Recorder, RunResult, Timing, VariantRun,
 };
 
 use crate::error::{Error, Result};
 use crate::options::Resolved;
-use crate::wire::{Delivery, VehicleReport};
 
 /// What one node's set says about the truth.
 #[derive(Debug, Clone, Copy)]
@@ -75,11 +80,15 @@ pub fn check_set(
 /// The run as `scenarios run` records it, filled slot by slot: one record
 /// per observer fleet (`[0]` the driving one, then the shadows).
 pub struct Scoreboard {
-    records: Vec<VariantRun>,
-    counters: HarnessCounters,
+    /// `scenarios run`'s recorder: the events, synchronization and node
+    /// times of the nodes' reports, and the records every check fills.
+    recorder: Recorder,
     truth: Vec<Vec<[f64; 2]>>,
     inputs: Vec<Vec<[f64; 2]>>,
-    node_times: NodeTimes,
+    /// `scenarios run`'s own checks, with its options (the set figure's
+    /// slot too, whose areas it refines): a slot in which every vehicle
+    /// sent its set is checked by them.
+    shared: Checks,
     rel_gap: f64,
     max_directions: usize,
     stride: u64,
@@ -91,13 +100,16 @@ impl Scoreboard {
     /// An empty record of the run `r`, starting from the truth `truth0`.
     pub fn new(r: &Resolved, truth0: Vec<[f64; 2]>) -> Scoreboard {
         let steps = r.steps();
-        let record = |f: usize| VariantRun::new(r.fleet_config(f).variant, f == 0, steps);
+        // As `scenarios run` sets them: the figure's slot is part of the run.
+        let options = RunOptions {
+            set_step: RunOptions::from_config(&r.scenario, false).set_step,
+            ..r.run.clone()
+        };
         Scoreboard {
-            records: (0..r.n_fleets()).map(record).collect(),
-            counters: HarnessCounters::default(),
+            recorder: Recorder::new(&r.scenario, &options),
             truth: vec![truth0],
             inputs: Vec::new(),
-            node_times: NodeTimes::default(),
+            shared: Checks::new(&r.scenario, &options),
             rel_gap: r.scenario.area.rel_gap,
             max_directions: r.scenario.area.max_directions,
             stride: r.scenario.area.stride,
@@ -108,7 +120,7 @@ impl Scoreboard {
 
     /// The driving fleet's record so far.
     pub fn record(&self) -> &VariantRun {
-        &self.records[0]
+        &self.recorder.records()[0]
     }
 
     /// Whether slot `k` has areas (every `area.stride` slots and the last).
@@ -129,11 +141,14 @@ impl Scoreboard {
         sets: &BTreeMap<usize, Ccg>,
         now: &[[f64; 2]],
     ) -> Result<BTreeMap<usize, SetCheck>> {
+        if sets.len() == self.n {
+            return self.check_shared(k, f, sets, now);
+        }
         let state: Vec<f64> = now.iter().flatten().copied().collect();
         let area = self
             .wants_area(k)
             .then_some((self.rel_gap, self.max_directions));
-        let rec = &mut self.records[f];
+        let rec = &mut self.recorder.records_mut()[f];
         let mut out = BTreeMap::new();
         for (&i, set) in sets {
             let c = check_set(set, i, &state, now[i], area)
@@ -149,129 +164,89 @@ impl Scoreboard {
         Ok(out)
     }
 
+    /// [`Scoreboard::check`] of a slot in which every vehicle sent its set:
+    /// `scenarios run`'s own checks record it ([`Checks::slot`]). The
+    /// verdicts for the slot log are read back from the record: `Outside`
+    /// where a failure was recorded, `Undecided` for the others if any check
+    /// of the slot was undecided, `Inside` otherwise; the areas are the
+    /// record's. (The margins of these verdicts are not known here and read
+    /// as 0; only the verdicts are used.)
+    fn check_shared(
+        &mut self,
+        k: u64,
+        f: usize,
+        sets: &BTreeMap<usize, Ccg>,
+        now: &[[f64; 2]],
+    ) -> Result<BTreeMap<usize, SetCheck>> {
+        let rec = &mut self.recorder.records_mut()[f];
+        let (failures0, undecided0) = (rec.failures.len(), rec.undecided);
+        let refs: Vec<&Ccg> = sets.values().collect();
+        self.shared
+            .slot(k, &[refs], now, std::slice::from_mut(rec))
+            .map_err(|e| Error::Protocol(format!("slot {k}: {e}")))?;
+        let undecided = rec.undecided > undecided0;
+        let row = rec.areas.last().cloned().flatten();
+        let verdict = |failed: bool| {
+            if failed {
+                Containment::Outside
+            } else if undecided {
+                Containment::Undecided { margin: 0.0 }
+            } else {
+                Containment::Inside { margin: 0.0 }
+            }
+        };
+        Ok(sets
+            .keys()
+            .map(|&i| {
+                let failed = |own: bool| {
+                    rec.failures[failures0..]
+                        .iter()
+                        .any(|x| x.node == i + 1 && x.own_position == own)
+                };
+                let check = SetCheck {
+                    fleet_inside: verdict(failed(false)),
+                    own_inside: verdict(failed(true)),
+                    area: row.as_ref().and_then(|r| r.get(i).copied()),
+                };
+                (i, check)
+            })
+            .collect())
+    }
+
     /// Slot 0: the priors' sizes of fleet `f` (their checks go through
     /// [`Scoreboard::check`]).
     pub fn sizes(&mut self, f: usize, sizes: impl IntoIterator<Item = (usize, usize)>) {
-        let rec = &mut self.records[f];
+        let rec = &mut self.recorder.records_mut()[f];
         for (g, c) in sizes {
             rec.max_generators = rec.max_generators.max(g);
             rec.max_constraints = rec.max_constraints.max(c);
         }
     }
 
-    /// Records the slot's applied inputs (over `k − 1 → k`), the truth
-    /// `now` after them and the driving fleet's node times.
-    pub fn advance(
-        &mut self,
-        k: u64,
-        reports: &BTreeMap<usize, VehicleReport>,
-        applied: Vec<[f64; 2]>,
-        now: Vec<[f64; 2]>,
-    ) {
-        let s = broadcaster(k, self.n);
-        self.node_times.slots.push(
-            reports
-                .iter()
-                .map(|(&i, r)| NodeTime {
-                    node: i,
-                    broadcaster: i == s,
-                    respond: r.step_micros as f64 * 1e-6,
-                    settle: r.settle_micros as f64 * 1e-6,
-                    reduced: r.events.reductions > 0,
-                })
-                .collect(),
-        );
+    /// Records the slot's applied inputs (over `k − 1 → k`) and the truth
+    /// `now` after them.
+    pub fn advance(&mut self, applied: Vec<[f64; 2]>, now: Vec<[f64; 2]>) {
         self.inputs.push(applied);
         self.truth.push(now);
     }
 
-    /// Tallies the reports of fleet `f` in slot `k` (events,
-    /// synchronization, sizes; for the driving fleet the harness's frame
-    /// counters); `delivery[i]` is receiver `i`'s verdict (`None`: the
-    /// broadcaster sent nothing).
-    pub fn tally(
+    /// Records slot `k` from every node's report (`scenarios run`'s
+    /// [`Recorder::node_reports`]: events, synchronization, node times) and
+    /// the sizes `(observer, generators, constraints)` of the sets the
+    /// vehicles reported.
+    pub fn node_reports(
         &mut self,
         k: u64,
-        f: usize,
-        reports: &BTreeMap<usize, VehicleReport>,
-        delivery: &[Option<Delivery>],
+        reports: &[NodeSlotReport],
+        sizes: &[(usize, usize, usize)],
     ) {
-        let s = broadcaster(k, self.n);
-        let rec = &mut self.records[f];
-        for (&i, rep) in reports {
-            let e = &rep.events;
-            for f in &rep.faults {
-                rec.faults.push(FaultRecord {
-                    k: f.k,
-                    node: i + 1,
-                    source: f.source_name(),
-                    certified: f.certified,
-                });
+        self.recorder.node_reports(k, reports);
+        let records = self.recorder.records_mut();
+        for &(f, g, c) in sizes {
+            if let Some(rec) = records.get_mut(f) {
+                rec.max_generators = rec.max_generators.max(g);
+                rec.max_constraints = rec.max_constraints.max(c);
             }
-            rec.reductions += e.reductions as usize;
-            rec.fallbacks += e.fallbacks as usize;
-            rec.reacquisitions += e.reacquisitions as usize;
-            if e.broadcasts > 0 {
-                rec.message_bytes = Some(
-                    rec.message_bytes
-                        .unwrap_or(0)
-                        .max(e.broadcast_bytes as usize),
-                );
-            }
-            rec.link.frames_sent += e.broadcasts as usize;
-            rec.link.bytes_sent += e.broadcast_bytes as usize;
-            let rejected = (e.rejected_other + e.rejected_authentication) as usize;
-            rec.link.rejected += rejected;
-            rec.link.desync_events += e.desynchronized as usize;
-            rec.link.resync_events += e.resynchronized as usize;
-            rec.link.replays += e.replays as usize;
-            rec.link.replayed_slots += e.replayed_slots as usize;
-            if rec.variant.cooperative() && i != s {
-                if e.missing > 0 {
-                    rec.link.missing += 1;
-                } else {
-                    rec.link.delivered += 1;
-                }
-            }
-            rec.max_generators = rec.max_generators.max(rep.n_generators as usize);
-            rec.max_constraints = rec.max_constraints.max(rep.n_constraints as usize);
-            if f == 0 && i != s {
-                let c = &mut self.counters;
-                c.rejected += rejected;
-                if e.missing == 0 {
-                    c.delivered += 1;
-                } else if matches!(delivery.get(i), Some(None | Some(Delivery::Lost))) {
-                    c.lost += 1;
-                }
-            }
-        }
-        let bits = |r: &VehicleReport| -> Vec<u64> {
-            r.x_hat
-                .iter()
-                .chain(&r.inputs)
-                .flatten()
-                .map(|v| v.to_bits())
-                .collect()
-        };
-        let all: Vec<Vec<u64>> = reports.values().map(bits).collect();
-        let same = all.windows(2).all(|w| w[0] == w[1]);
-        if same {
-            rec.link.synchronized_slots += 1;
-            if f == 0 {
-                self.counters.synchronized_slots += 1;
-            }
-        } else {
-            if reports.values().all(|r| r.in_sync) {
-                rec.link.unreported_desync += 1;
-            }
-            if rec.synchronized {
-                rec.synchronized = false;
-                rec.first_desync = Some(k);
-            }
-        }
-        let claiming: Vec<Vec<u64>> = reports.values().filter(|r| r.in_sync).map(bits).collect();
-        if f == 0 && claiming.windows(2).any(|w| w[0] != w[1]) {
-            self.counters.unreported_desync += 1;
         }
     }
 
@@ -279,7 +254,13 @@ impl Scoreboard {
     ///
     /// # Errors
     /// A tracking error that cannot be computed.
-    pub fn result(self, r: &Resolved, timing: Timing) -> Result<RunResult> {
+    pub fn result(
+        self,
+        r: &Resolved,
+        timing: Timing,
+        counters: HarnessCounters,
+    ) -> Result<RunResult> {
+        let (variants, node_times) = self.recorder.finish();
         let tracking = scenarios::run::tracking(&self.truth, &self.inputs, r.fleet.dt)
             .map_err(|e| Error::Protocol(format!("tracking error: {e}")))?;
         let cfg = &r.scenario;
@@ -293,14 +274,14 @@ impl Scoreboard {
             w_max: cfg.w_max(),
             truth: self.truth,
             inputs: self.inputs,
-            variants: self.records,
+            variants,
             tracking,
             link: cfg.link.clone(),
             loss_tolerant: cfg.link.tolerant(),
             rate_limit: r.fleet.max_speed_change,
-            counters: self.counters,
+            counters,
             timing,
-            node_times: self.node_times,
+            node_times,
         })
     }
 }

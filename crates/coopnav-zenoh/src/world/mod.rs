@@ -60,8 +60,9 @@
 //! shadow fleet on that fleet's broadcaster frame, with the same link draw
 //! (a frame drawn late is lost to a shadow fleet, as in
 //! [`coopnav_sim::SimFleet`]), and every vehicle the driving fleet's
-//! applied inputs. The vehicles report each fleet's state; the world checks
-//! and tallies every fleet, so that its [`RunResult`] has every variant.
+//! applied inputs. The vehicles report each fleet's state; the world records
+//! every fleet with `scenarios run`'s recorder, so that its [`RunResult`]
+//! has every variant.
 //!
 //! # Files
 //! `slot` (one slot in the simulated world's phases), `reports` (a vehicle's
@@ -69,9 +70,9 @@
 //! handshake, reports, planned restarts, the slot loop and the end),
 //! `rejoin` (hellos and byes mid-run, vehicles that come back without a
 //! plan), `participant` (the world in a clocked mission), `checks`
-//! (the checks and tallies of `scenarios run`), `record` (the slot log and
-//! the transport summary), `shadows` (the shadow fleets' verdicts, checks
-//! and tallies); this file builds the world and runs it.
+//! (the run's record, by `scenarios run`'s recorder), `record` (the slot log
+//! and the transport summary), `shadows` (the shadow fleets' verdicts and
+//! sets); this file builds the world and runs it.
 
 mod checks;
 mod messages;
@@ -400,7 +401,7 @@ impl World {
             None => None,
         };
         let started = Instant::now();
-        let cpu0 = procstat::cpu_ms();
+        let cpu0 = scenarios::run::process_cpu_seconds();
         let slots = self.run_slots(&mut log);
         self.ending = true;
         match slots {
@@ -464,7 +465,9 @@ impl World {
             queries: self.query_s,
             vehicles: 0.0,
             threads: 1,
-            cpu: Some(procstat::cpu_ms().saturating_sub(cpu0) as f64 / 1000.0),
+            cpu: cpu0
+                .zip(scenarios::run::process_cpu_seconds())
+                .map(|(a, b)| b - a),
         };
         let World {
             scoreboard,
@@ -473,7 +476,7 @@ impl World {
             opts,
             ..
         } = self;
-        let result = scoreboard.result(&resolved, timing)?;
+        let result = scoreboard.result(&resolved, timing, counters.into())?;
         if let Some(p) = &opts.summary {
             let json = serde_json::to_vec_pretty(&summary)
                 .map_err(|e| Error::Io(std::io::Error::other(e)))?;

@@ -1,5 +1,5 @@
 //! The shadow fleets at the world: the verdicts on their broadcasters'
-//! frames, their sets and their tallies.
+//! frames and their sets.
 
 use std::collections::BTreeMap;
 
@@ -46,19 +46,5 @@ impl World {
                     .collect()
             })
             .collect()
-    }
-
-    /// Tallies the shadow fleets' reports of slot `k` (only the vehicles
-    /// whose driving report arrived: a vehicle declared lost is lost to
-    /// every fleet).
-    pub(super) fn tally_shadows(&mut self, k: u64) {
-        for f in 0..self.shadow_reports.len() {
-            let reports: BTreeMap<_, _> = std::mem::take(&mut self.shadow_reports[f])
-                .into_iter()
-                .filter(|(i, _)| self.reports.contains_key(i))
-                .collect();
-            self.scoreboard.tally(k, f + 1, &reports, &[]);
-            self.shadow_reports[f] = reports;
-        }
     }
 }

@@ -21,8 +21,6 @@ use crate::wire::{Delivery, FrameVerdict, SlotMsg, ToVehicle};
 pub(super) struct Exchange {
     /// The live receivers of the slot.
     pub(super) receivers: Vec<usize>,
-    /// CRC of the broadcaster's frame, once known.
-    pub(super) crc: Option<u32>,
     /// From the first tick to the last report.
     pub(super) latency: Duration,
     /// From the broadcaster's answer to the last receiver's report.
@@ -57,7 +55,7 @@ impl World {
         let exchange = self.exchange(&start)?;
         let reports = self.node_reports(&start);
         self.sim.end_slot(&reports).map_err(sim_error)?;
-        self.conclude(&start, &exchange)
+        self.conclude(&start, &exchange, &reports)
     }
 
     /// Reports to the simulated world, before slot `k` begins, the vehicles
@@ -194,8 +192,6 @@ impl World {
             everyone.push(s);
         }
         self.collect(&everyone, false, slot_end)?;
-        // A clocked broadcaster's frame is known from its report.
-        let crc = crc.or_else(|| self.reports.get(&s).and_then(|r| r.frame_crc));
         let last_receiver = receivers
             .iter()
             .filter_map(|i| self.report_at.get(i).copied())
@@ -206,7 +202,6 @@ impl World {
         };
         Ok(Exchange {
             receivers,
-            crc,
             latency: started.elapsed(),
             frame_to_receivers,
         })
@@ -242,14 +237,19 @@ impl World {
     }
 
     /// Checks and tallies the slot's sets and reports and makes its record.
-    fn conclude(&mut self, start: &SlotStart, ex: &Exchange) -> Result<SlotRecord> {
+    fn conclude(
+        &mut self,
+        start: &SlotStart,
+        ex: &Exchange,
+        reports: &[NodeSlotReport],
+    ) -> Result<SlotRecord> {
         let (k, s) = (start.k, start.broadcaster);
         let now = self.sim.truth();
         let frame_bytes = self
             .reports
             .get(&s)
             .map_or(0, |r| r.events.broadcast_bytes as usize);
-        let verdicts = self.check_and_tally(start, ex.crc, &now)?;
+        let verdicts = self.check_and_tally(start, reports, &now)?;
         let records = self.vehicle_records(&verdicts);
         let synchronized = records
             .windows(2)
@@ -302,7 +302,7 @@ impl World {
     fn check_and_tally(
         &mut self,
         start: &SlotStart,
-        crc: Option<u32>,
+        reports: &[NodeSlotReport],
         now: &[[f64; 2]],
     ) -> Result<BTreeMap<usize, SetCheck>> {
         let k = start.k;
@@ -328,13 +328,21 @@ impl World {
             }
             driving
         };
-        let n = self.n();
-        let crc_known: Vec<Option<Delivery>> =
-            (0..n).map(|i| crc.map(|_| start.deliveries[i])).collect();
-        self.scoreboard.tally(k, 0, &self.reports, &crc_known);
-        self.tally_shadows(k);
-        self.scoreboard
-            .advance(k, &self.reports, start.applied.clone(), now.to_vec());
+        let sizes: Vec<(usize, usize, usize)> = self
+            .reports
+            .values()
+            .chain(self.shadow_reports.iter().flat_map(|r| r.values()))
+            .map(|r| {
+                let size = |v: u32| v as usize;
+                (
+                    usize::from(r.fleet),
+                    size(r.n_generators),
+                    size(r.n_constraints),
+                )
+            })
+            .collect();
+        self.scoreboard.node_reports(k, reports, &sizes);
+        self.scoreboard.advance(start.applied.clone(), now.to_vec());
         self.query_s += t_checks.elapsed().as_secs_f64();
         Ok(verdicts)
     }

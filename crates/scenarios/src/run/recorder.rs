@@ -78,6 +78,13 @@ impl Recorder {
         &self.records
     }
 
+    /// The records so far, per observer, for a driver that checks some
+    /// slots itself (a multi-process world whose fleet is missing a
+    /// vehicle, which [`Recorder::sets`] cannot take).
+    pub fn records_mut(&mut self) -> &mut [VariantRun] {
+        &mut self.records
+    }
+
     /// The records per observer and the driving observer's node times.
     pub fn finish(self) -> (Vec<VariantRun>, NodeTimes) {
         (self.records, self.node_times)

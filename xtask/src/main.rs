@@ -21,6 +21,7 @@
 //! This crate is std-only on purpose: keep it free of dependencies.
 
 mod boundaries;
+mod locks;
 mod modules;
 mod structure;
 mod tidy;

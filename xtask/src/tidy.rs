@@ -24,6 +24,9 @@
 //!   crate (`boundaries`).
 //! * **No tracker numbers.** No document or comment cites an issue by its
 //!   number (`tracker_refs`): it says what was measured or found, and when.
+//! * **One resolution.** The packages the root's crates pull into the
+//!   Zenoh transport's build (`crates/coopnav-zenoh/Cargo.lock`) are at
+//!   versions the root `Cargo.lock` resolves (`locks`).
 //! * **Function length.** No library function is over 120 lines, except
 //!   those of `structure::LONG_FUNCTIONS`, each with its reason.
 //! * **File length.** No library source file is over [`MAX_LINES`] lines,
@@ -375,6 +378,7 @@ pub(crate) fn static_checks(root: &Path) -> Vec<String> {
     all.extend(crate::structure::check_crate_layers(root));
     all.extend(crate::modules::check_module_circles(root));
     all.extend(crate::structure::check_zenoh_policy(root));
+    all.extend(crate::locks::check_zenoh_lock(root));
     all.extend(crate::tracker_refs::check_tracker_refs(root));
     all.extend(crate::boundaries::check_boundaries(root));
     all.extend(crate::structure::check_function_lengths(

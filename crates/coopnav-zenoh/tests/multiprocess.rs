@@ -60,11 +60,15 @@ fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> 
         .collect()
 }
 
-/// `scenarios run` of the same experiment, as JSON (without its timing).
+/// `scenarios run` of the same experiment, as JSON (without its timing),
+/// with the options the `scenarios run` command takes from the file (the
+/// set figure's slot among them, whose areas are refined).
 fn scenarios_run(opts: &RunOptions) -> Value {
     let resolved = opts.resolve().unwrap();
     let valid = resolved.scenario.validated().unwrap();
-    let result = scenarios::run::run_valid(valid, &resolved.run, &mut |_| {}).unwrap();
+    let mut run = scenarios::RunOptions::from_config(&valid, false);
+    run.threads = 1;
+    let result = scenarios::run::run_valid(valid, &run, &mut |_| {}).unwrap();
     let mut v = serde_json::to_value(&result).unwrap();
     v.as_object_mut().unwrap().remove("timing");
     v
@@ -509,7 +513,30 @@ fn full_paper_experiments_match_scenarios_run() {
         };
         let run = launch(config, &opts, &["--quiet"]);
         assert_same(&over_zenoh(&run.records), &in_process(&opts, Vec::new()));
-        assert_same_run(&run.result, &scenarios_run(&opts), &[]);
+        let scenarios = scenarios_run(&opts);
+        assert_same_run(&run.result, &scenarios, &[]);
         assert_eq!(run.summary.containment_outside, 0, "{config}");
+        // The summary's final areas are those of `scenarios run`, bit for bit
+        // (the last slot is the set figure's in both files: refined areas).
+        let last = scenarios["variants"][0]["areas"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .clone();
+        assert_eq!(run.summary.final_areas.len(), opts_vehicles(&opts));
+        for (i, [inner, outer]) in &run.summary.final_areas {
+            let want = |f: &str| last[*i][f].as_f64().unwrap().to_bits();
+            assert_eq!(
+                (inner.to_bits(), outer.to_bits()),
+                (want("inner"), want("outer")),
+                "{config}: final area of vehicle {i}"
+            );
+        }
     }
+}
+
+/// The number of vehicles of `opts`' experiment.
+fn opts_vehicles(opts: &RunOptions) -> usize {
+    opts.resolve().unwrap().fleet.n_vehicles
 }

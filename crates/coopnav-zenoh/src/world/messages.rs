@@ -211,9 +211,15 @@ impl World {
         self.summary.started = up.clone();
         self.summary.never_started = (0..n).filter(|i| !up.contains(i)).collect();
         if self.summary.started.is_empty() {
+            let by = match self.opts.start_at_ms {
+                Some(ms) => format!("the mission start (--start-at {ms}) came"),
+                None => format!(
+                    "--join-timeout {} s elapsed",
+                    self.opts.join_timeout.as_secs_f64()
+                ),
+            };
             return Err(Error::Timeout(format!(
-                "--join-timeout {} s elapsed: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)",
-                self.opts.join_timeout.as_secs_f64()
+                "{by}: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)"
             )));
         }
         for i in &self.summary.never_started {

@@ -10,7 +10,9 @@
 //!
 //! Every reduction here returns an **outer** bound of its input.
 //!
-//! Layering: depends on `ccg-core` only. What the coordinates mean is the
+//! Layering: depends on `ccg-core` only, and deliberately knows nothing of
+//! the observer that uses it (`cargo xtask tidy` keeps the observer's
+//! vocabulary out of its sources). What the coordinates mean is the
 //! caller's business: it passes the template directions
 //! ([`NdReduceOptions::template_directions`]) and the message period
 //! ([`message::bits_per_second`]).

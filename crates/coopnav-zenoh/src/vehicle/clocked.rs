@@ -19,7 +19,7 @@
 //!    kept for their slot; anything on the frame keys that is not this
 //!    fleet's goes to the node, which rejects it;
 //! 4. the node answers; the frame goes out; the node settles; the input
-//!    goes to the actuators and the report out.
+//!    goes to the actuators, then the report out.
 //!
 //! # Soundness
 //! Every item dropped (a missing, late, early, mis-stamped or wrong-slot
@@ -199,7 +199,6 @@ pub struct Clocked<C, S, A, F: FrameRx, O> {
     pub out: O,
     vehicle: usize,
     next_k: u64,
-    timing: Option<SlotTiming>,
     /// Readings of later slots, kept for their slot.
     ahead: BTreeMap<u64, SensorReading>,
     /// Everyone's inputs over slot 0 → 1 (a launch at the reference velocity).
@@ -247,7 +246,6 @@ impl<C: SlotClock, S: SensorSource, A: ActuatorSink, F: FrameRx, O: Outbound>
             out,
             vehicle,
             next_k: first_k.max(1),
-            timing: None,
             ahead: BTreeMap::new(),
             launch,
             stats: ClockedStats::default(),
@@ -314,7 +312,6 @@ impl<C: SlotClock, S: SensorSource, A: ActuatorSink, F: FrameRx, O: Outbound> Sl
             )));
         }
         self.next_k += 1;
-        self.timing = Some(t);
         self.stats.slots += 1;
         let reading = self.reading(&t)?;
         let (measurements, want_set, draw) = match reading {
@@ -352,17 +349,21 @@ impl<C: SlotClock, S: SensorSource, A: ActuatorSink, F: FrameRx, O: Outbound> Sl
     fn answered(&mut self, k: u64, frame_crcs: Vec<Option<u32>>) -> Result<()> {
         self.out.answered(k, frame_crcs)
     }
+    /// The input goes to the actuators first, then the report out: a
+    /// world that takes the report as the end of the vehicle's slot has
+    /// the command by then (both travel in order on one link).
     fn report(&mut self, report: VehicleReport) -> Result<()> {
+        if report.fleet == 0 {
+            self.actuators.apply(ActuatorCommand {
+                vehicle: self.vehicle,
+                k: report.k,
+                stamp_us: self.clock.now_us(),
+                u: report.input,
+            })?;
+        }
         self.out.report(report)
     }
     fn settled(&mut self, node: &coopnav::Node, input: [f64; 2]) -> Result<()> {
-        let k = self.timing.map_or(0, |t| t.k);
-        self.actuators.apply(ActuatorCommand {
-            vehicle: self.vehicle,
-            k,
-            stamp_us: self.clock.now_us(),
-            u: input,
-        })?;
         self.out.settled(node, input)
     }
 }

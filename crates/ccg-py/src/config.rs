@@ -8,16 +8,10 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::errors::{PyResultExt, config as config_err, invalid};
 
-/// A variant by its label: `"ccg"`, `"cz"` or `"noncoop"`.
+/// A variant by name, as [`Variant`]'s `FromStr` reads it (`"ccg"`, `"cz"`,
+/// `"noncoop"` or the long names).
 pub(crate) fn variant(name: &str) -> PyResult<Variant> {
-    match name {
-        "ccg" => Ok(Variant::Ccg),
-        "cz" => Ok(Variant::ConstrainedZonotope),
-        "noncoop" => Ok(Variant::NonCooperative),
-        other => Err(invalid(format!(
-            "unknown variant {other:?} (expected \"ccg\", \"cz\" or \"noncoop\")"
-        ))),
-    }
+    name.parse::<Variant>().map_err(|e| invalid(e.to_string()))
 }
 
 /// Parameters shared by every node of a fleet (identical on all nodes, or

@@ -406,7 +406,10 @@ impl FleetConfig {
     /// Checks every field.
     ///
     /// # Errors
-    /// [`NodeError::Config`] naming the first invalid field.
+    /// [`NodeError::Config`] naming the first invalid field by its path: its
+    /// serde keys joined by `.` (`n_max`, `reduction.working_order`,
+    /// `bounds.gps_radius`), so a file that embeds this configuration under
+    /// a key names the offending entry by prefixing that key.
     pub fn validate(&self) -> Result<()> {
         let n = self.n_vehicles;
         if n < 2 {
@@ -485,17 +488,19 @@ impl FleetConfig {
             ("initial_radius", self.initial_radius.len()),
         ] {
             if len != n {
-                return Err(bad(field, format!("needs {n} entries, got {len}")));
+                return Err(bad(
+                    field,
+                    format!("needs {n} entries (n_vehicles), got {len}"),
+                ));
             }
         }
-        if self
-            .offsets
-            .iter()
-            .flatten()
-            .chain(self.initial_guess.iter().flatten())
-            .any(|v| !v.is_finite())
-        {
-            return Err(bad("offsets/initial_guess", "contains NaN or an infinity"));
+        for (field, points) in [
+            ("offsets", &self.offsets),
+            ("initial_guess", &self.initial_guess),
+        ] {
+            if points.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(bad(field, "contains NaN or an infinity"));
+            }
         }
         for &r in &self.initial_radius {
             positive("initial_radius", r)?;

@@ -18,7 +18,9 @@ pub enum NodeError {
     /// A configuration field is invalid.
     #[error("invalid configuration `{field}`: {reason}")]
     Config {
-        /// The offending field.
+        /// The offending field, by its path in [`crate::FleetConfig`]: the
+        /// serde keys joined by `.` (`n_max`, `reduction.working_order`),
+        /// or `id` for the vehicle id a node is built with.
         field: &'static str,
         /// Why it is invalid.
         reason: String,

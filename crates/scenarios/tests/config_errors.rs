@@ -109,7 +109,7 @@ fn bad_values_name_their_field() {
         (
             "offsets",
             "offsets = [[0.0, 0.0], [nan, 0.0], [-5.0, -5.0], [-5.0, 5.0]]",
-            "fleet.offsets or initial.guess",
+            "fleet.offsets",
         ),
         ("variants", "variants = []", "variants"),
         ("variants", "variants = [\"ccg\", \"ccg\"]", "variants"),

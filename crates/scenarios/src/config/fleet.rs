@@ -1,66 +1,110 @@
-//! The coopnav configuration of a scenario file ([`FleetConfig`]), and
-//! coopnav's errors named by the TOML key that sets the field.
+//! The one conversion of a scenario file into coopnav's [`FleetConfig`],
+//! and coopnav's validation errors named by the TOML key that sets the field.
+//!
+//! `[fleet]` writes [`FleetConfig`]'s own fields under their own names and
+//! types (`precision` is coopnav's [`Precision`](ccg_reduce::message::Precision),
+//! `[fleet.reduction]` its [`Reduction`](coopnav::Reduction),
+//! `[fleet.polygon]` its [`PolygonBudget`](coopnav::PolygonBudget)), so a
+//! field path of coopnav's validation (`reduction.working_order`) is the key
+//! below `fleet.` (`fleet.reduction.working_order`). The file writes the
+//! rest differently on purpose, and [`ScenarioConfig::fleet_config`] says
+//! how: the observer comes from `variants`, the reference trajectory from
+//! `[reference]` (degrees), the bounds from `[bounds]` (a symmetric range and
+//! a bearing in degrees), the initial sets from `[initial]` (with the true
+//! positions beside them), the synchronization mode from `[link]`.
 
 use coopnav::{Bounds, DEFAULT_RATE_LIMIT, FleetConfig, NodeError, Variant};
 
-use super::ScenarioConfig;
+use super::{FleetSection, ScenarioConfig};
 use crate::error::{Result, ScenarioError};
 
-/// The key of a scenario file that sets the coopnav field `field` (as
-/// [`NodeError::Config`] names it, a [`FleetConfig`] field path).
+/// The TOML key that sets the [`FleetConfig`] field at `path` (a field path
+/// as [`NodeError::Config`] names it: serde keys joined by `.`).
 ///
-/// The keys of `[fleet]` are [`FleetConfig`]'s own field names, so those map
-/// to `fleet.<name>`, and `bounds.disturbance`, `bounds.gps_radius`,
-/// `bounds.relative_radius` keep their path; the others come from other
-/// sections or from keys that set several fields.
-fn toml_path(field: &str) -> String {
-    let path = match field {
+/// The top-level fields that [`ScenarioConfig::fleet_config`] takes from
+/// other sections name the key they come from; every other path is a key of
+/// `[fleet]`.
+fn toml_key(path: &str) -> String {
+    let top = path.split('.').next().unwrap_or(path);
+    let elsewhere = match top {
+        "variant" => "variants",
         "reference" => "reference",
+        // `[bounds]` writes `disturbance`, `gps_radius` and
+        // `relative_radius` under coopnav's names; the range–bearing noise
+        // as `range_noise` and `bearing_noise_deg`.
+        "bounds" if path == "bounds.range_bearing" => {
+            "bounds.range_noise, bounds.bearing_noise_deg"
+        }
+        "bounds" => path,
         "initial_guess" => "initial.guess",
         "initial_radius" => "initial.radius",
-        "offsets/initial_guess" => "fleet.offsets or initial.guess",
-        "bounds.range_bearing" => "bounds.range_noise / bounds.bearing_noise_deg",
-        "reduction.working_order"
-        | "reduction.template_fraction"
-        | "polygon"
-        | "polygon.refine_tolerance" => "fleet.real_time",
-        "sync.input_history" => "link.mode",
-        f if f.starts_with("bounds.") => f,
-        f => return format!("fleet.{f}"),
+        "sync" => "link.mode",
+        _ => return format!("fleet.{path}"),
     };
-    path.to_string()
+    elsewhere.to_string()
 }
 
-/// Maps a coopnav error to a [`ScenarioError::Config`] naming the TOML field.
+/// Maps a coopnav error to a [`ScenarioError::Config`] naming the TOML key.
 pub fn map_node_error(e: NodeError) -> ScenarioError {
     match e {
-        NodeError::Config { field, reason } => ScenarioError::config(toml_path(field), reason),
+        NodeError::Config { field, reason } => ScenarioError::config(toml_key(field), reason),
         other => ScenarioError::config("fleet", other.to_string()),
     }
 }
 
 impl ScenarioConfig {
-    /// The coopnav configuration of the observer `variant`.
+    /// The coopnav configuration of the observer `variant`: the one
+    /// conversion of a file.
     ///
-    /// Every field the file sets, the others (synchronization mode, fleet
-    /// id, recovery, reduction and polygon budgets) from
-    /// [`FleetConfig::default`], so options coopnav may add later keep their
-    /// defaults; `fleet.real_time` then applies [`FleetConfig::real_time`].
+    /// The keys of `[fleet]` are [`FleetConfig`]'s fields (destructured
+    /// here, so a new key must be placed), `fleet.real_time` then applies
+    /// [`FleetConfig::real_time`] (validation rejects it beside an explicit
+    /// `[fleet.reduction]` or `[fleet.polygon]`). What the file writes
+    /// elsewhere, and differently on purpose:
+    ///
+    /// | `FleetConfig` | file | conversion |
+    /// |---|---|---|
+    /// | `variant` | `variants` | the argument (one fleet per observer) |
+    /// | `reference` | `[reference]` | degrees → radians |
+    /// | `bounds` | `[bounds]` | `range_noise`, `bearing_noise_deg` → a symmetric [`RangeBearingNoise`](ccg_core::measure::RangeBearingNoise) in radians |
+    /// | `initial_guess`, `initial_radius` | `initial.guess`, `initial.radius` | none |
+    ///
+    /// The synchronization mode, fleet id and recovery are
+    /// [`FleetConfig::default`]'s (see [`ScenarioConfig::run_fleet_config`]
+    /// for the mode of `[link]`).
     ///
     /// # Errors
     /// None today; reserved for fields that need conversion.
     pub fn fleet_config(&self, variant: Variant) -> Result<FleetConfig> {
-        let f = &self.fleet;
+        let FleetSection {
+            n_vehicles,
+            dt,
+            n_max,
+            n_transmit,
+            gain,
+            centroid_gain,
+            ref offsets,
+            max_speed,
+            max_speed_change,
+            precision,
+            reduction,
+            polygon,
+            real_time,
+        } = self.fleet;
         let fc = FleetConfig {
-            n_vehicles: f.n_vehicles,
-            dt: f.dt,
-            n_max: f.n_max,
-            n_transmit: f.n_transmit,
-            gain: f.gain,
-            centroid_gain: f.centroid_gain,
-            offsets: f.offsets.clone(),
-            max_speed: f.max_speed,
-            max_speed_change: f.max_speed_change,
+            n_vehicles,
+            dt,
+            n_max,
+            n_transmit,
+            gain,
+            centroid_gain,
+            offsets: offsets.clone(),
+            max_speed,
+            max_speed_change,
+            precision,
+            reduction,
+            polygon,
+            variant,
             reference: self.reference.velocity(),
             bounds: Bounds {
                 disturbance: self.bounds.disturbance,
@@ -68,13 +112,11 @@ impl ScenarioConfig {
                 gps_radius: self.bounds.gps_radius,
                 relative_radius: self.bounds.relative_radius,
             },
-            variant,
-            precision: f.precision,
             initial_guess: self.initial.guess.clone(),
             initial_radius: self.initial.radius.clone(),
             ..FleetConfig::default()
         };
-        Ok(if f.real_time { fc.real_time() } else { fc })
+        Ok(if real_time { fc.real_time() } else { fc })
     }
 
     /// The coopnav configuration of the observer `variant` in the mode of

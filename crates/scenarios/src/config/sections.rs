@@ -3,7 +3,7 @@
 //! sensors, the vehicle model, and how areas and figures are computed.
 
 use ccg_reduce::message::Precision;
-use coopnav::ReferenceVelocity;
+use coopnav::{PolygonBudget, Reduction, ReferenceVelocity};
 use serde::{Deserialize, Serialize};
 
 /// Which experiment a file describes (labels, figure numbers, the fire marker).
@@ -26,7 +26,12 @@ impl Kind {
     }
 }
 
-/// The fleet and observer parameters of the paper (Sec. 3), shared by all nodes.
+/// The fleet and observer parameters of the paper (Sec. 3), shared by all
+/// nodes: [`coopnav::FleetConfig`]'s fields under their own names and types
+/// (`fleet.precision`, `[fleet.reduction]` and `[fleet.polygon]` are
+/// coopnav's own types), plus `real_time`. The rest of the fleet
+/// configuration the file writes in other sections; `ScenarioConfig::fleet_config`
+/// is the conversion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FleetSection {
@@ -54,15 +59,28 @@ pub struct FleetSection {
     /// `"compact"` (the acoustic-modem frames of `docs/frame.md`).
     #[serde(default = "lossless", with = "coopnav::precision_name")]
     pub precision: Precision,
+    /// How the nodes keep their sets small (`[fleet.reduction]`, optional:
+    /// the paper's `ord_red` at `n_max` by default), [`coopnav::Reduction`].
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub reduction: Reduction,
+    /// How the broadcast polygon is sampled (`[fleet.polygon]`, optional),
+    /// [`coopnav::PolygonBudget`].
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub polygon: PolygonBudget,
     /// The measured real-time settings of [`coopnav::FleetConfig::real_time`]
     /// (working order `min(n_max, 15)`, template share 0.5, a cheaper
-    /// broadcast polygon) instead of the paper's `ord_red` at `n_max`.
+    /// broadcast polygon) instead of the paper's `ord_red` at `n_max`; it
+    /// sets `reduction` and `polygon`, so a file gives one or the other.
     #[serde(default, skip_serializing_if = "is_false")]
     pub real_time: bool,
 }
 
 fn is_false(b: &bool) -> bool {
     !*b
+}
+
+pub(super) fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 fn infinity() -> f64 {

@@ -3,6 +3,7 @@
 
 use std::collections::HashSet;
 
+use super::sections::is_default;
 use super::{ReferenceSection, ScenarioConfig, VehicleSection, map_node_error};
 use crate::error::{Result, ScenarioError};
 
@@ -37,41 +38,49 @@ impl ScenarioConfig {
                 ));
             }
         }
-        if n < 2 {
+        self.link.validate()?;
+        self.noise_mode.validate(n)?;
+        self.validate_file_units()?;
+        if self.fleet.real_time
+            && (!is_default(&self.fleet.reduction) || !is_default(&self.fleet.polygon))
+        {
             return Err(ScenarioError::config(
-                "fleet.n_vehicles",
-                format!("need at least 2 vehicles, got {n}"),
+                "fleet.real_time",
+                "sets fleet.reduction and fleet.polygon itself: give either real_time or those sections",
             ));
         }
-        for (field, len) in [
-            ("fleet.offsets", self.fleet.offsets.len()),
-            ("initial.positions", self.initial.positions.len()),
-            ("initial.guess", self.initial.guess.len()),
-            ("initial.radius", self.initial.radius.len()),
-        ] {
-            if len != n {
-                return Err(ScenarioError::config(
-                    field,
-                    format!("needs {n} entries (fleet.n_vehicles), got {len}"),
-                ));
-            }
-        }
+        // Everything coopnav checks (the fleet size, gains and stability,
+        // the lengths of the per-vehicle lists, the bounds, …), once, named
+        // by the key that sets the field.
+        self.run_fleet_config(self.variants[0])?
+            .validate()
+            .map_err(map_node_error)?;
+        // What coopnav cannot know: the true positions and the file's
+        // conventions.
         if self.fleet.offsets[0] != [0.0, 0.0] {
             return Err(ScenarioError::config(
                 "fleet.offsets",
                 "the first entry is d_11 = p^1 − p^1 and must be [0.0, 0.0]",
             ));
         }
-        for (field, pts) in [
-            ("initial.positions", &self.initial.positions),
-            ("initial.guess", &self.initial.guess),
-        ] {
-            if pts.iter().flatten().any(|v| !v.is_finite()) {
-                return Err(ScenarioError::config(field, "contains NaN or an infinity"));
-            }
+        let len = self.initial.positions.len();
+        if len != n {
+            return Err(ScenarioError::config(
+                "initial.positions",
+                format!("needs {n} entries (fleet.n_vehicles), got {len}"),
+            ));
         }
-        for (i, r) in self.initial.radius.iter().enumerate() {
-            finite_pos(&format!("initial.radius[{i}]"), *r)?;
+        if self
+            .initial
+            .positions
+            .iter()
+            .flatten()
+            .any(|v| !v.is_finite())
+        {
+            return Err(ScenarioError::config(
+                "initial.positions",
+                "contains NaN or an infinity",
+            ));
         }
         for (i, ((p, g), r)) in self
             .initial
@@ -93,50 +102,12 @@ impl ScenarioConfig {
                 ));
             }
         }
-        finite_non_neg("bounds.range_noise", self.bounds.range_noise)?;
-        if !(self.bounds.bearing_noise_deg.is_finite()
-            && (0.0..180.0).contains(&self.bounds.bearing_noise_deg))
-        {
-            return Err(ScenarioError::config(
-                "bounds.bearing_noise_deg",
-                format!(
-                    "must be in [0, 180) degrees, got {}",
-                    self.bounds.bearing_noise_deg
-                ),
-            ));
-        }
         for &g in &self.sensors.gps {
             if g == 0 || g > n {
                 return Err(ScenarioError::config(
                     "sensors.gps",
                     format!("vehicle numbers are 1-based, 1..={n}; got {g}"),
                 ));
-            }
-        }
-        match &self.reference {
-            ReferenceSection::Zero => {}
-            ReferenceSection::Constant { velocity } => {
-                if velocity.iter().any(|v| !v.is_finite()) {
-                    return Err(ScenarioError::config(
-                        "reference.velocity",
-                        "contains NaN or an infinity",
-                    ));
-                }
-            }
-            ReferenceSection::Turning {
-                speed,
-                course_deg,
-                turn_rate_deg_s,
-            } => {
-                finite_non_neg("reference.speed", *speed)?;
-                for (f, v) in [
-                    ("reference.course_deg", course_deg),
-                    ("reference.turn_rate_deg_s", turn_rate_deg_s),
-                ] {
-                    if !v.is_finite() {
-                        return Err(ScenarioError::config(f, "must be finite"));
-                    }
-                }
             }
         }
         match &self.vehicles {
@@ -181,12 +152,53 @@ impl ScenarioConfig {
                 ),
             ));
         }
-        self.link.validate()?;
-        self.noise_mode.validate(n)?;
-        // Everything coopnav checks (gains, stability, bounds, …).
-        self.run_fleet_config(self.variants[0])?
-            .validate()
-            .map_err(map_node_error)?;
+        Ok(())
+    }
+
+    /// The sections the conversion to [`coopnav::FleetConfig`] reads in the
+    /// file's own units and keys (see `ScenarioConfig::fleet_config`),
+    /// checked by those keys: the bearing bound in degrees (below 180°, which
+    /// the symmetric noise of coopnav cannot tell from a wrapped angle) and
+    /// the reference trajectory.
+    fn validate_file_units(&self) -> Result<()> {
+        finite_non_neg("bounds.range_noise", self.bounds.range_noise)?;
+        if !(self.bounds.bearing_noise_deg.is_finite()
+            && (0.0..180.0).contains(&self.bounds.bearing_noise_deg))
+        {
+            return Err(ScenarioError::config(
+                "bounds.bearing_noise_deg",
+                format!(
+                    "must be in [0, 180) degrees, got {}",
+                    self.bounds.bearing_noise_deg
+                ),
+            ));
+        }
+        match &self.reference {
+            ReferenceSection::Zero => {}
+            ReferenceSection::Constant { velocity } => {
+                if velocity.iter().any(|v| !v.is_finite()) {
+                    return Err(ScenarioError::config(
+                        "reference.velocity",
+                        "contains NaN or an infinity",
+                    ));
+                }
+            }
+            ReferenceSection::Turning {
+                speed,
+                course_deg,
+                turn_rate_deg_s,
+            } => {
+                finite_non_neg("reference.speed", *speed)?;
+                for (f, v) in [
+                    ("reference.course_deg", course_deg),
+                    ("reference.turn_rate_deg_s", turn_rate_deg_s),
+                ] {
+                    if !v.is_finite() {
+                        return Err(ScenarioError::config(f, "must be finite"));
+                    }
+                }
+            }
+        }
         Ok(())
     }
 }

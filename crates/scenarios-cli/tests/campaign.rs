@@ -3,6 +3,8 @@
 //! (non-zero status naming the seed and configuration).
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
+// The integration tests of `scenarios` and of this crate share one helper file.
+#[path = "../../scenarios/tests/common/mod.rs"]
 mod common;
 
 use std::path::PathBuf;

@@ -148,3 +148,14 @@ fn a_job_array_runs_one_command_line_and_merges() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn printed_configurations_parse_back_to_the_built_in_ones() {
+    use scenarios::config::{Kind, ScenarioConfig};
+    for (name, kind) in [("auv", Kind::Auv), ("drone", Kind::Drone)] {
+        let o = scenarios(&["print-config", name]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let printed = ScenarioConfig::from_toml_str(&stdout(&o), "printed.toml").unwrap();
+        assert_eq!(printed, ScenarioConfig::builtin(kind).unwrap(), "{name}");
+    }
+}

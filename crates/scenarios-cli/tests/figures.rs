@@ -2,6 +2,8 @@
 //! `reproduce` writes the folder `cargo xtask reproduce-figures` checks.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
+// The integration tests of `scenarios` and of this crate share one helper file.
+#[path = "../../scenarios/tests/common/mod.rs"]
 mod common;
 
 use std::path::Path;

@@ -365,3 +365,176 @@ fn the_precision_is_the_librarys_type_and_names() {
         .to_string();
     assert!(e.contains("f16") && e.contains("compact"), "{e}");
 }
+
+/// The error of a file, as (field, message).
+fn field_of(text: &str) -> (String, String) {
+    let e = ScenarioConfig::from_toml_str(text, "test.toml").unwrap_err();
+    let field = e.field().unwrap_or("(no field)").to_string();
+    (field, e.to_string())
+}
+
+#[test]
+fn fleet_budgets_are_coopnavs_types_under_fleet() {
+    let text = auv_plus(
+        "[fleet.reduction]\nworking_order = 30\ntemplate_fraction = 0.3\n\n\
+         [fleet.polygon]\ninitial_directions = 10\nmax_directions = 24\n",
+    );
+    let cfg = ScenarioConfig::from_toml_str(&text, "test.toml").unwrap();
+    let want_reduction = coopnav::Reduction {
+        working_order: Some(30),
+        template_fraction: 0.3,
+        ..coopnav::Reduction::default()
+    };
+    let want_polygon = coopnav::PolygonBudget {
+        initial_directions: 10,
+        max_directions: 24,
+        ..coopnav::PolygonBudget::default()
+    };
+    assert_eq!(cfg.fleet.reduction, want_reduction);
+    assert_eq!(cfg.fleet.polygon, want_polygon);
+    let fc = cfg.fleet_config(Variant::Ccg).unwrap();
+    assert_eq!((fc.reduction, fc.polygon), (want_reduction, want_polygon));
+    assert_eq!(fc.reduction_order(), 30);
+    // Written back as coopnav writes them, and read back to the same file.
+    let written = cfg.to_toml_string().unwrap();
+    assert!(written.contains("[fleet.reduction]"), "{written}");
+    let again = ScenarioConfig::from_toml_str(&written, "again.toml").unwrap();
+    assert_eq!(again, cfg);
+    // The paper's files leave them out, and so does a written paper file.
+    let paper = ScenarioConfig::builtin(Kind::Auv).unwrap();
+    assert_eq!(paper.fleet.reduction, coopnav::Reduction::default());
+    let written = paper.to_toml_string().unwrap();
+    assert!(
+        !written.contains("[fleet.reduction]") && !written.contains("[fleet.polygon]"),
+        "{written}"
+    );
+}
+
+#[test]
+fn coopnavs_checks_name_the_files_key() {
+    for (text, field) in [
+        // Fields of [fleet] and its sub-tables: coopnav's path below `fleet.`.
+        (
+            auv_plus("[fleet.reduction]\nworking_order = 1"),
+            "fleet.reduction.working_order",
+        ),
+        (
+            auv_plus("[fleet.reduction]\nworking_order = 101"),
+            "fleet.reduction.working_order",
+        ),
+        (
+            auv_plus("[fleet.reduction]\ntemplate_fraction = 0.9"),
+            "fleet.reduction.template_fraction",
+        ),
+        (
+            auv_plus("[fleet.reduction]\nthreads = 0"),
+            "fleet.reduction.threads",
+        ),
+        (
+            auv_plus("[fleet.polygon]\ninitial_directions = 40"),
+            "fleet.polygon",
+        ),
+        (
+            auv_plus("[fleet.polygon]\nrefine_tolerance = -0.1"),
+            "fleet.polygon.refine_tolerance",
+        ),
+        (auv_with("n_vehicles", "n_vehicles = 1"), "fleet.n_vehicles"),
+        (
+            auv_with("centroid_gain", "centroid_gain = -0.1"),
+            "fleet.centroid_gain",
+        ),
+        (
+            auv_with("offsets", "offsets = [[0.0, 0.0], [5.0, 0.0]]"),
+            "fleet.offsets",
+        ),
+        (
+            auv_with("n_transmit", "n_transmit = 200\nprecision = \"compact\"")
+                .replace("precision = \"f64\"", ""),
+            "fleet.precision",
+        ),
+        // Fields the conversion takes from other sections: their own key.
+        (
+            auv_with("guess", "guess = [[0.5, -0.5], [-4.5, -0.5]]"),
+            "initial.guess",
+        ),
+        (
+            auv_with(
+                "guess",
+                "guess = [[nan, -0.5], [-4.5, -0.5], [5.5, 4.5], [5.5, -5.5]]",
+            ),
+            "initial.guess",
+        ),
+        (
+            auv_with("radius", "radius = [2.0, 0.0, 2.0, 2.0]"),
+            "initial.radius",
+        ),
+        (
+            auv_with("relative_radius", "relative_radius = -1.0"),
+            "bounds.relative_radius",
+        ),
+        // What only the file knows.
+        (
+            auv_with("positions", "positions = [[0.0, 0.0]]"),
+            "initial.positions",
+        ),
+        (
+            auv_with(
+                "offsets",
+                "offsets = [[1.0, 0.0], [5.0, 0.0], [-5.0, -5.0], [-5.0, 5.0]]",
+            ),
+            "fleet.offsets",
+        ),
+        (
+            auv_with("n_max", "n_max = 100\nreal_time = true")
+                + "\n[fleet.reduction]\nworking_order = 20\n",
+            "fleet.real_time",
+        ),
+    ] {
+        let (got, msg) = field_of(&text);
+        assert_eq!(got, field, "{msg}");
+        assert!(msg.contains(field) && msg.contains("test.toml"), "{msg}");
+    }
+}
+
+#[test]
+fn unknown_keys_below_fleet_are_named() {
+    for (section, key) in [
+        ("[fleet.reduction]\norder = 3", "order"),
+        ("[fleet.polygon]\nsides = 8", "sides"),
+    ] {
+        let e = err(&auv_plus(section));
+        assert!(e.contains(key) && e.contains("test.toml"), "{e}");
+    }
+    // Fields the file writes elsewhere are not keys of [fleet].
+    for line in [
+        "variant = \"cz\"",
+        "initial_guess = []",
+        "fleet_id = 3",
+        "sync = \"lossless\"",
+    ] {
+        let key = line.split(' ').next().unwrap();
+        let e = err(&auv_with("n_max", &format!("n_max = 100\n{line}")));
+        assert!(e.contains(key), "{line}: {e}");
+    }
+}
+
+#[test]
+fn a_written_file_reads_back_to_the_same_configuration() {
+    let rich = auv_plus(
+        "[link]\nbursts = { good_to_bad = 0.05, bad_to_good = 0.3, loss_good = 0.0, loss_bad = 0.8 }\n\
+         corrupt = 0.01\nrate_limit = 0.04\n\n\
+         [noise]\nmode = \"push\"\nvehicle = 2\nsigns = [1, -1]\n\n\
+         [fleet.reduction]\nworking_order = 40\nthreads = 2\n",
+    );
+    let texts = [AUV_TOML.to_string(), DRONE_TOML.to_string(), rich];
+    for text in &texts {
+        let cfg = ScenarioConfig::from_toml_str(text, "a.toml").unwrap();
+        let written = cfg.to_toml_string().unwrap();
+        let back = ScenarioConfig::from_toml_str(&written, "b.toml").unwrap();
+        assert_eq!(back, cfg, "{written}");
+        assert_eq!(
+            back.run_fleet_config(back.variants[0]).unwrap(),
+            cfg.run_fleet_config(cfg.variants[0]).unwrap()
+        );
+    }
+}

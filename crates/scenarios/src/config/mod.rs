@@ -17,10 +17,18 @@
 //! Vehicle numbers in the file are **1-based**, as in the paper (vehicle 1
 //! has the GPS); angles are in **degrees**.
 //!
+//! `[fleet]` writes [`coopnav::FleetConfig`]'s own fields under their own
+//! names, with coopnav's types for the precision and the optional
+//! `[fleet.reduction]` and `[fleet.polygon]`; [`ScenarioConfig::fleet_config`]
+//! is the one conversion, and says what the file writes elsewhere and
+//! differently on purpose (degrees, the observer list, the initial sets).
+//!
 //! Every section denies unknown fields, so a typo is an error naming the
 //! key. [`ScenarioConfig::validate`] then checks the values and names the
-//! offending field by its dotted path (`fleet.n_max`, `initial.radius`, …),
-//! including the checks of [`coopnav::FleetConfig::validate`].
+//! offending field by its dotted path (`fleet.n_max`,
+//! `fleet.reduction.working_order`, `initial.radius`, …): the fleet once,
+//! by [`coopnav::FleetConfig::validate`] on the converted configuration,
+//! and the rest (what coopnav cannot know) itself.
 //!
 //! ```
 //! let cfg = scenarios::config::ScenarioConfig::from_toml_str(

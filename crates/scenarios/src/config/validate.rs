@@ -1,5 +1,6 @@
-//! [`ScenarioConfig::validate`]: every value checked, errors naming the
-//! field by its TOML path, then coopnav's own checks of the fleet.
+//! [`ScenarioConfig::validate`]: every value checked once, errors naming
+//! the field by its TOML path: the fleet by coopnav's own checks of the
+//! converted configuration, the rest here.
 
 use std::collections::HashSet;
 
@@ -9,6 +10,13 @@ use crate::error::{Result, ScenarioError};
 
 impl ScenarioConfig {
     /// Checks every value; errors name the field by its TOML path.
+    ///
+    /// In order: the top level, `[link]` and `[noise]`, the keys the
+    /// conversion reads in the file's own units ([`ScenarioConfig::fleet_config`]),
+    /// then the whole fleet by [`coopnav::FleetConfig::validate`] (with the
+    /// key that sets each field, see [`crate::config::map_node_error`]), then
+    /// what coopnav does not know: the true positions, the sensors, the
+    /// vehicle model, areas and figures.
     ///
     /// # Errors
     /// [`ScenarioError::Config`] for the first invalid field.

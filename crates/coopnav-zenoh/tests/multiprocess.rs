@@ -1,7 +1,7 @@
 //! Multi-process runs on 127.0.0.1: the `coopnav-zenoh` binary launches a
 //! world and one process per vehicle (frames go vehicle → vehicle); the
 //! results are compared with the in-process runs of the same experiment:
-//! the harness `coopnav::sim::SimFleet` with the `scenarios` truth, node by
+//! the harness `coopnav_sim::SimFleet` with the `scenarios` truth, node by
 //! node and slot by slot, and `scenarios::run::run`, record by record.
 #![allow(clippy::unwrap_used, unreachable_pub)]
 
@@ -10,7 +10,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use coopnav::Variant;
-use coopnav::sim::{Restart, SimFleet};
+use coopnav_sim::{Restart, SimFleet};
 use coopnav_zenoh::RunOptions;
 use coopnav_zenoh::world::{SlotRecord, Summary};
 use serde_json::Value;
@@ -36,13 +36,14 @@ fn in_process(opts: &RunOptions, restarts: Vec<Restart>) -> Vec<Vec<NodeState>> 
     let resolved = opts.resolve().unwrap();
     let (mut setup, dynamics) = resolved.world().unwrap();
     setup.restarts = restarts;
-    let mut fleet = SimFleet::with_dynamics(setup, dynamics).unwrap();
+    let mut fleet = SimFleet::with_vehicles(setup, dynamics).unwrap();
     (0..resolved.steps())
         .map(|_| {
             let report = fleet.step().unwrap();
-            report.outputs[0]
-                .iter()
-                .map(|(i, _)| {
+            report
+                .observer(0)
+                .map(|r| {
+                    let i = &r.vehicle;
                     let node = fleet.node(0, *i).unwrap();
                     let set = node.fleet_set();
                     NodeState {

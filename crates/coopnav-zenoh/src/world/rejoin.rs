@@ -18,7 +18,7 @@
 //! in the paper mode the world declines, and says why.
 
 use coopnav::JoinPrior;
-use coopnav::sim::Dynamics;
+use coopnav_sim::Vehicle;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
@@ -147,7 +147,7 @@ impl World {
         let outside = self
             .vehicles
             .iter()
-            .map(Dynamics::position)
+            .map(Vehicle::position)
             .position(|p| (0..2).any(|a| (p[a] - c[a]).abs() > r));
         outside.map(|j| {
             format!(

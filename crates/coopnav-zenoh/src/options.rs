@@ -331,6 +331,7 @@ pub struct Args {
 const FLAGS: &[&str] = &[
     "--loss-tolerant",
     "--realtime",
+    "--clocked",
     "--quiet",
     "--join",
     "--blocked",

@@ -25,9 +25,9 @@ pub(crate) const CLOSE_TIMEOUT: Duration = Duration::from_secs(1);
 /// The vehicle's Zenoh side: its session to the world and the other
 /// vehicles, the frames it received, its presence.
 pub struct ZenohVehicleLink {
-    session: Session,
-    vehicle: usize,
-    fleet: u64,
+    pub(super) session: Session,
+    pub(super) vehicle: usize,
+    pub(super) fleet: u64,
     fingerprints: Vec<u64>,
     rx: mpsc::Receiver<Received>,
     /// Per observer fleet (`[0]` the driving one), its frames.
@@ -38,8 +38,8 @@ pub struct ZenohVehicleLink {
     pinger: Option<std::thread::JoinHandle<()>>,
     greeted: bool,
     incarnation: u32,
-    opts: VehicleOptions,
-    out: Arc<ControlOut>,
+    pub(super) opts: VehicleOptions,
+    pub(super) out: Arc<ControlOut>,
     /// The world's messages in.
     opener: Opener,
     /// The other vehicles' pings in (opened on Zenoh's callback thread).
@@ -52,6 +52,9 @@ pub struct ZenohVehicleLink {
     state_failed: bool,
     /// Payload bytes published (frames, reports, pings).
     pub bytes_out: u64,
+    /// A clocked vehicle's frames of the driving fleet (its inbox gets
+    /// none: the clock's loop takes them, [`super::clocked::SlotFrames`]).
+    pub(super) clocked_frames: Option<mpsc::Receiver<Received>>,
 }
 
 /// Opens a ping: the sender's incarnation id, if the envelope verifies.
@@ -59,6 +62,20 @@ fn open_ping(opener: &Mutex<Opener>, from: usize, bytes: &[u8]) -> Option<u32> {
     let mut o = opener.lock().ok()?;
     let body = o.open(Stream::Peer, Member::Vehicle(from), bytes)?;
     Some(u32::from_le_bytes(<[u8; 4]>::try_from(body).ok()?))
+}
+
+/// A clocked vehicle's driving-fleet frames go to the clock's loop
+/// (`clocked`), its inbox gets an idle channel and is never asked.
+fn take_clocked(
+    clocked: bool,
+    rx: mpsc::Receiver<Received>,
+    kept: &mut Option<mpsc::Receiver<Received>>,
+) -> mpsc::Receiver<Received> {
+    if !clocked {
+        return rx;
+    }
+    *kept = Some(rx);
+    mpsc::channel().1
 }
 
 /// Pings `key` with `incarnation` every 100 ms until `stop`.
@@ -116,6 +133,7 @@ impl ZenohVehicleLink {
         // Frames before pings: a peer that hears our pings knows our frame
         // subscriptions too.
         let mut inboxes = Vec::with_capacity(configs.len());
+        let mut clocked = None;
         for (f, c) in configs.iter().enumerate() {
             let (ftx, frames_rx) = mpsc::channel();
             subs.push(transport::subscribe(
@@ -123,12 +141,8 @@ impl ZenohVehicleLink {
                 &keys::observer_frames(fleet, f),
                 ftx,
             )?);
-            inboxes.push(FrameInbox::new(
-                c.clone(),
-                &opts.credentials,
-                vehicle,
-                frames_rx,
-            ));
+            let rx = take_clocked(f == 0 && opts.clock.is_some(), frames_rx, &mut clocked);
+            inboxes.push(FrameInbox::new(c.clone(), &opts.credentials, vehicle, rx));
         }
         let heard: Arc<Mutex<BTreeMap<usize, u32>>> = Arc::default();
         let incarnation = incarnation();
@@ -201,7 +215,110 @@ impl ZenohVehicleLink {
             pending: None,
             state_failed: false,
             bytes_out: 0,
+            clocked_frames: clocked,
         })
+    }
+
+    /// Says hello every 200 ms until UNIX time `t_us` (a clocked vehicle
+    /// waiting for the mission start): `false` if the world ended the run
+    /// meanwhile.
+    ///
+    /// # Errors
+    /// [`Error::Refused`] if the world refuses or declines the vehicle; a
+    /// transport failure; [`Error::Stopped`].
+    pub fn greet_until(&mut self, t_us: i64) -> Result<bool> {
+        let mut hello_at: Option<Instant> = None;
+        while super::clock::unix_now_us() < t_us {
+            crate::stop::check()?;
+            if hello_at.is_none_or(|t| t.elapsed() >= Duration::from_millis(200)) {
+                let hello = ToWorld::Hello {
+                    vehicle: self.vehicle,
+                    fingerprints: self.fingerprints.clone(),
+                    incarnation: self.incarnation,
+                    heard: self.heard_now(),
+                };
+                self.send(&hello)?;
+                hello_at = Some(Instant::now());
+            }
+            let wait = super::clock::instant_of(t_us)
+                .saturating_duration_since(Instant::now())
+                .min(crate::stop::POLL);
+            match self.rx.recv_timeout(wait) {
+                Ok(sample) => {
+                    if let Some(msg) = self.open_world(&sample) {
+                        match msg {
+                            ToVehicle::End => return Ok(false),
+                            ToVehicle::Refused { fingerprints } => {
+                                return Err(self.refused(&fingerprints));
+                            }
+                            ToVehicle::Declined { reason } => {
+                                return Err(Error::Refused(format!(
+                                    "the world cannot take vehicle {} into the run: {reason}",
+                                    self.vehicle
+                                )));
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Zenoh("subscriber closed".into()));
+                }
+            }
+        }
+        self.greeted = true;
+        Ok(true)
+    }
+
+    /// Whether the world has ended the run (what has arrived, no wait).
+    ///
+    /// # Errors
+    /// [`Error::Stopped`] on a signal.
+    pub fn poll_end(&mut self) -> Result<bool> {
+        crate::stop::check()?;
+        while let Ok(sample) = self.rx.try_recv() {
+            if let Some(ToVehicle::End) = self.open_world(&sample) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Waits for the world's end message, at most `--idle-timeout`.
+    ///
+    /// # Errors
+    /// [`Error::Timeout`] when it does not come; [`Error::Stopped`].
+    pub fn wait_end(&mut self) -> Result<()> {
+        let started = Instant::now();
+        while !self.poll_end()? {
+            if started.elapsed() >= self.opts.idle_timeout {
+                return Err(Error::Timeout(format!(
+                    "--idle-timeout {} s elapsed: vehicle {} ran its last slot and the world sent no end",
+                    self.opts.idle_timeout.as_secs_f64(),
+                    self.vehicle
+                )));
+            }
+            std::thread::sleep(crate::stop::POLL);
+        }
+        Ok(())
+    }
+
+    /// A message from the world, if it verifies and decodes.
+    fn open_world(&mut self, sample: &Received) -> Option<ToVehicle> {
+        let body = self
+            .opener
+            .open(Stream::Sense, Member::World, &sample.bytes)?;
+        ToVehicle::decode(body).ok()
+    }
+
+    fn refused(&self, theirs: &[u64]) -> Error {
+        Error::Refused(format!(
+            "the world refuses vehicle {}: its configuration fingerprints {} are not the world's {}",
+            self.vehicle,
+            hex_list(&self.fingerprints),
+            hex_list(theirs)
+        ))
     }
 
     fn heard_now(&self) -> Vec<(usize, u32)> {

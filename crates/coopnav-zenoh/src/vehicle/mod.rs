@@ -7,6 +7,16 @@
 //! here, a sensor driver and a radio later); what the vehicle sends goes to
 //! a [`SlotSink`].
 //!
+//! # Its own clock
+//! Given a mission start (`--start-at`, [`ClockOptions`]) the vehicle runs
+//! its slots by its own clock instead ([`clock::WallClock`], `k = ⌊(t −
+//! t₀)/Δt⌋ + 1`), takes its readings from a [`sensing::SensorSource`] and
+//! gives its input to a [`sensing::ActuatorSink`] ([`clocked::Clocked`],
+//! driven by the same [`drive`] loop); over Zenoh those are the keys
+//! `coopnav/<fleet>/sensor/<vehicle>` and `coopnav/<fleet>/command/<vehicle>`
+//! ([`zenoh_io`]), where the simulated world is one participant. A
+//! published tick is the other clock ([`clock::LockStepClock`]).
+//!
 //! # Frames, directly between vehicles
 //! Every vehicle subscribes to `coopnav/<fleet>/frame/*` itself and receives
 //! the other vehicles' frames directly. The world still plays the radio
@@ -47,11 +57,16 @@ use crate::error::{Error, Result};
 use crate::pki::TlsIdentity;
 use crate::wire::{EventCounts, FaultNote, SlotTick, VehicleReport};
 
+pub mod clock;
+pub mod clocked;
 mod inbox;
 mod link;
+pub mod sensing;
 mod state;
+pub mod zenoh_io;
 pub use link::{Start, ZenohVehicleLink};
 pub use state::{STATE_FORMAT, StateFile, VehicleState};
+pub use zenoh_io::ClockOptions;
 
 /// Where a vehicle's slots come from: the tick and the measurements of each
 /// slot, and the frames delivered in it.
@@ -206,55 +221,66 @@ pub fn step_node(node: &mut Node, tick: SlotTick) -> Result<(VehicleReport, Opti
 /// another number of ticks than nodes.
 pub fn drive<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Result<u64> {
     let mut slots = 0;
-    while let Some(ticks) = link.next_slot()? {
-        if ticks.len() != nodes.len() {
-            return Err(Error::Protocol(format!(
-                "{} ticks for {} observers",
-                ticks.len(),
-                nodes.len()
-            )));
-        }
-        let mut answers = Vec::with_capacity(nodes.len());
-        for (f, (node, tick)) in nodes.iter_mut().zip(ticks).enumerate() {
-            let answered = respond(node, tick)?;
-            // The frame first: the world tells the receivers about it once
-            // the broadcaster says it was sent.
-            if let Some(frame) = answered.frame() {
-                link.publish_frame(f, frame.to_vec())?;
-            }
-            answers.push(answered);
-        }
-        let Some(first) = nodes.first() else {
-            return Ok(slots);
-        };
-        let k = answers[0].tick_k;
-        if coopnav::broadcaster(k, first.config().n_vehicles) == first.id() {
-            let crcs = answers
-                .iter()
-                .map(|a| a.frame().and_then(crate::wire::frame_crc))
-                .collect();
-            link.answered(k, crcs)?;
-        }
-        let mut reports = Vec::with_capacity(nodes.len());
-        for (f, (node, answered)) in nodes.iter_mut().zip(answers).enumerate() {
-            let mut report = settle(node, answered)?;
-            report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
-            reports.push(report);
-        }
-        let input = reports.first().map(|r| r.input);
-        // The driving fleet's report last.
-        reports.rotate_left(1);
-        for report in reports {
-            link.report(report)?;
-        }
-        // After the reports: writing the state (a synced file, ≈ 7 ms
-        // measured on this machine) does not hold up the world's slot.
-        if let (Some(node), Some(input)) = (nodes.first(), input) {
-            link.settled(node, input)?;
-        }
+    while step_slot(nodes, link)? {
         slots += 1;
     }
     Ok(slots)
+}
+
+/// One slot of [`drive`]: `false` when the source has ended.
+///
+/// # Errors
+/// As [`drive`].
+pub fn step_slot<L: SlotSource + SlotSink>(nodes: &mut [Node], link: &mut L) -> Result<bool> {
+    let Some(ticks) = link.next_slot()? else {
+        return Ok(false);
+    };
+    if ticks.len() != nodes.len() {
+        return Err(Error::Protocol(format!(
+            "{} ticks for {} observers",
+            ticks.len(),
+            nodes.len()
+        )));
+    }
+    let mut answers = Vec::with_capacity(nodes.len());
+    for (f, (node, tick)) in nodes.iter_mut().zip(ticks).enumerate() {
+        let answered = respond(node, tick)?;
+        // The frame first: the world tells the receivers about it once
+        // the broadcaster says it was sent.
+        if let Some(frame) = answered.frame() {
+            link.publish_frame(f, frame.to_vec())?;
+        }
+        answers.push(answered);
+    }
+    let Some(first) = nodes.first() else {
+        return Ok(false);
+    };
+    let k = answers[0].tick_k;
+    if coopnav::broadcaster(k, first.config().n_vehicles) == first.id() {
+        let crcs = answers
+            .iter()
+            .map(|a| a.frame().and_then(crate::wire::frame_crc))
+            .collect();
+        link.answered(k, crcs)?;
+    }
+    let mut reports = Vec::with_capacity(nodes.len());
+    for (f, (node, answered)) in nodes.iter_mut().zip(answers).enumerate() {
+        let mut report = settle(node, answered)?;
+        report.fleet = u8::try_from(f).unwrap_or(u8::MAX);
+        reports.push(report);
+    }
+    let input = reports.first().map(|r| r.input);
+    // The driving fleet's report last.
+    reports.rotate_left(1);
+    for report in reports {
+        link.report(report)?;
+    }
+    // After the reports: writing the state (a synced file, ≈ 7 ms
+    // measured on this machine) does not hold up the world's slot.
+    if let (Some(node), Some(input)) = (nodes.first(), input) {
+        link.settled(node, input)?;
+    }
+    Ok(true)
 }
 
 /// How a vehicle process connects and waits.
@@ -277,6 +303,10 @@ pub struct VehicleOptions {
     pub credentials: Credentials,
     /// Where the vehicle keeps what a restart needs (none: nothing kept).
     pub state: Option<StateFile>,
+    /// Slots by the vehicle's own clock from this mission start
+    /// ([`clock`], [`clocked`]); none: the world's ticks (lock-step or the
+    /// world's real-time clock).
+    pub clock: Option<ClockOptions>,
 }
 
 /// This process's incarnation id: its process id mixed with the clock, never
@@ -345,6 +375,9 @@ pub fn run_vehicle(id: usize, configs: Vec<FleetConfig>, opts: VehicleOptions) -
         .map(|c| Node::new(id, c.clone(), &credentials))
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let saved = saved_state(id, &configs, &opts);
+    if let Some(clock) = opts.clock {
+        return zenoh_io::run_clocked(id, configs, opts, clock, saved);
+    }
     let mut link = ZenohVehicleLink::connect(id, &configs, opts)?;
     let start = match link.wait_start() {
         Ok(s) => s,
@@ -401,6 +434,9 @@ pub fn run_vehicle(id: usize, configs: Vec<FleetConfig>, opts: VehicleOptions) -
     link.close()?;
     driven
 }
+
+#[cfg(test)]
+mod clocked_tests;
 
 #[cfg(test)]
 mod tests {

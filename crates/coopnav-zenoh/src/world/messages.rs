@@ -5,9 +5,7 @@
 use std::io::Write;
 use std::time::Instant;
 
-use coopnav::JoinPrior;
-use coopnav_sim::{Restart, Vehicle};
-use rand::RngExt;
+use coopnav_sim::Restart;
 
 use super::World;
 use super::record::ProcessUse;
@@ -58,6 +56,12 @@ impl World {
         }
         self.summary.report_bytes += sample.bytes.len() as u64;
         let n = self.n();
+        if sample.key.contains("/command/") {
+            if let Some(from) = from.filter(|&v| v < n) {
+                self.command_in(from, &sample.bytes);
+            }
+            return Ok(true);
+        }
         // Nothing of a report counts before its envelope verifies: sealed
         // under this fleet's keys and mission, by the vehicle that owns the
         // key, for the world, and newer than the last one from it.
@@ -171,7 +175,11 @@ impl World {
     /// # Errors
     /// A Zenoh failure, or no vehicle at all.
     pub fn handshake(&mut self) -> Result<()> {
-        let deadline = Instant::now() + self.opts.join_timeout;
+        let mut deadline = Instant::now() + self.opts.join_timeout;
+        // A clocked mission starts at t0 whoever is up.
+        if let Some(t0) = self.t0.filter(|_| self.participant.is_some()) {
+            deadline = deadline.min(t0);
+        }
         let n = self.n();
         // Every vehicle up or refused, and those up hear each other.
         let meshed = |w: &World| {
@@ -185,7 +193,10 @@ impl World {
         let up: Vec<usize> = (0..n).filter(|&i| self.incarnation[i] != 0).collect();
         // Vehicles that came up late may still be meshing: give them the
         // rest of a short grace period.
-        let grace = Instant::now() + std::time::Duration::from_secs(2);
+        let mut grace = Instant::now() + std::time::Duration::from_secs(2);
+        if let Some(t0) = self.t0.filter(|_| self.participant.is_some()) {
+            grace = grace.min(t0);
+        }
         while !up.iter().all(|&i| self.hears(i, &up)) && self.pump(grace)? {}
         for &i in &up {
             self.live[i] = true;
@@ -198,9 +209,15 @@ impl World {
         self.summary.started = up.clone();
         self.summary.never_started = (0..n).filter(|i| !up.contains(i)).collect();
         if self.summary.started.is_empty() {
+            let by = match self.opts.start_at_ms {
+                Some(ms) => format!("the mission start (--start-at {ms}) came"),
+                None => format!(
+                    "--join-timeout {} s elapsed",
+                    self.opts.join_timeout.as_secs_f64()
+                ),
+            };
             return Err(Error::Timeout(format!(
-                "--join-timeout {} s elapsed: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)",
-                self.opts.join_timeout.as_secs_f64()
+                "{by}: no vehicle said hello (same --fleet-id, authority, fleet key and --mission?)"
             )));
         }
         for i in &self.summary.never_started {
@@ -237,7 +254,7 @@ impl World {
             }
             // Real time: late in every slot for `--slot-timeout` is lost.
             let since = *self.late_since[i].get_or_insert(self.k);
-            let late_for = (self.k - since + 1) as f64 * self.setup.config.dt;
+            let late_for = (self.k - since + 1) as f64 * self.setup().config.dt;
             if self.opts.realtime && late_for < self.opts.slot_timeout.as_secs_f64() {
                 self.summary.late_reports += 1;
                 self.late_now.push(i);
@@ -270,7 +287,7 @@ impl World {
 
     /// Brings a restarted vehicle back: `@start I` for `launch`, then its
     /// hello, then every live vehicle hearing it and it hearing them, then
-    /// the join prior, drawn as [`coopnav_sim::SimFleet`] does.
+    /// the join prior, drawn by the simulated world.
     pub(super) fn bring_up(&mut self, r: Restart) -> Result<()> {
         let v = r.vehicle;
         crate::out!("@start {v}");
@@ -292,41 +309,7 @@ impl World {
                 "vehicle {v} and the fleet do not all hear each other: frames may be missed"
             ));
         }
-        let truth: Vec<[f64; 2]> = self.vehicles.iter().map(Vehicle::position).collect();
-        let (area_c, area_r) = r.area;
-        if truth
-            .iter()
-            .any(|p| (0..2).any(|a| (p[a] - area_c[a]).abs() > area_r))
-        {
-            return Err(Error::Args(
-                "a vehicle is outside the operating area of the join prior".into(),
-            ));
-        }
-        // The own prior: a box of the stated radius, off-centre by up to half of it.
-        let mut centre = truth[v];
-        for c in &mut centre {
-            let (lo, hi) = (-0.5 * r.own_radius, 0.5 * r.own_radius);
-            *c += if hi > lo {
-                self.link_rng.random_range(lo..=hi)
-            } else {
-                lo
-            };
-        }
-        let boxes = (0..self.n())
-            .map(|j| {
-                if j == v {
-                    (centre, r.own_radius)
-                } else {
-                    (area_c, area_r)
-                }
-            })
-            .collect();
-        let prior = JoinPrior {
-            k: self.k - 1,
-            boxes,
-            own_input: self.held[v],
-        };
-        self.send(v, &ToVehicle::Join(prior))?;
+        self.join_planned(&r)?;
         self.live[v] = true;
         self.late_since[v] = None;
         self.summary.rejoined.push(v);

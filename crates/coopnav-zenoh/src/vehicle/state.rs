@@ -234,7 +234,9 @@ impl VehicleState {
     pub fn refine(&self, prior: &JoinPrior, config: &FleetConfig) -> Option<JoinPrior> {
         let m = prior.k.checked_sub(self.k)?;
         let step = config.dt * config.max_speed + config.bounds.disturbance;
-        let grow = ((m as f64) * step).next_up();
+        // Three roundings (the product, the sum, the product by `m`), each
+        // at most a relative ε: a relative 4ε and one ulp cover them.
+        let grow = ((m as f64) * step * (1.0 + 4.0 * f64::EPSILON)).next_up();
         if !(grow.is_finite() && grow >= 0.0) || self.boxes.len() != prior.boxes.len() {
             return None;
         }

@@ -17,6 +17,7 @@
 //! ([`NdReduceOptions::template_directions`]) and the message period
 //! ([`message::bits_per_second`]).
 
+pub mod coupling;
 mod error;
 pub mod message;
 pub mod nd;

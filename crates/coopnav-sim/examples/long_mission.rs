@@ -10,6 +10,7 @@
 //! Settings, applied in order: `real-time` ([`coopnav::FleetConfig::real_time`]),
 //! `order=K` (the working order of [`coopnav::Reduction`]; default `n_max`),
 //! `template=F` (its template share), `threads=T` (its threads),
+//! `window=K` (its coupling window), `full` (no coupling window),
 //! `polygon=K0,TOL` (the broadcast polygon's initial directions and
 //! refinement tolerance), `area=S` (slots between area samples, default 20).
 //!
@@ -134,6 +135,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "order" => c.reduction.working_order = Some(value.parse().map_err(|_| bad())?),
             "template" => c.reduction.template_fraction = value.parse().map_err(|_| bad())?,
             "threads" => c.reduction.threads = value.parse().map_err(|_| bad())?,
+            "window" => c.reduction.window = Some(value.parse().map_err(|_| bad())?),
+            "full" => c.reduction.window = None,
             "polygon" => {
                 let (k0, tol) = value.split_once(',').ok_or_else(bad)?;
                 c.polygon.initial_directions = k0.parse().map_err(|_| bad())?;
@@ -197,6 +200,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .any(|e| matches!(e, NodeEvent::Reduced { .. }))
             {
                 slot.reduced.push(settle);
+            }
+            for e in &out.events {
+                if matches!(e, NodeEvent::Fault { .. } | NodeEvent::Fallback { .. }) {
+                    eprintln!("  vehicle {}: {e:?}", r.vehicle);
+                }
             }
             slot.faults += out
                 .events

@@ -443,9 +443,16 @@ fn canonical_words(config: &FleetConfig) -> Vec<u64> {
         working_order,
         template_fraction,
         threads: _,
+        window,
     } = reduction;
     w.push(working_order.map_or(0, |o| o as u64));
     w.push(template_fraction.to_bits());
+    // Appended only when set, so that the fingerprints of configurations
+    // without a window are those they had before it existed.
+    if let Some(k) = window {
+        w.push(u64::MAX);
+        w.push(*k as u64);
+    }
     let PolygonBudget {
         initial_directions,
         max_directions,

@@ -214,6 +214,16 @@ pub struct Reduction {
     /// whatever the number, so it is not part of the fleet fingerprint.
     /// Default 1.
     pub threads: usize,
+    /// The coupling window `K`: at a reduction, the node keeps coupled only
+    /// its own vehicle and the vehicles that broadcast in the last `K` slots,
+    /// and replaces every other vehicle's coordinates by their certified
+    /// interval hull (`X ⊆ P X × box(π_m X)`, a sound decoupling); the
+    /// reduction then works in the coupled coordinates only, at the working
+    /// order, so a node's work per slot does not grow with the fleet (the
+    /// argument is in the `window` module's source docs; the measurements in
+    /// `docs/performance.md`, "Fleets of 16 to 64"). `None`, or a window of `N − 1` or more: the whole fleet
+    /// stays coupled, as in the paper. Default `None`.
+    pub window: Option<usize>,
 }
 
 impl Default for Reduction {
@@ -222,6 +232,7 @@ impl Default for Reduction {
             working_order: None,
             template_fraction: 0.25,
             threads: 1,
+            window: None,
         }
     }
 }
@@ -436,6 +447,9 @@ impl FleetConfig {
         if self.reduction.threads == 0 {
             return Err(bad("reduction.threads", "must be at least 1"));
         }
+        if self.reduction.window == Some(0) {
+            return Err(bad("reduction.window", "must be at least 1"));
+        }
         let f = self.reduction.template_fraction;
         if !(0.0..=0.5).contains(&f) {
             return Err(bad(
@@ -580,6 +594,12 @@ impl FleetConfig {
         self.reduction
             .working_order
             .map_or(self.n_max, |o| o.min(self.n_max))
+    }
+
+    /// The coupling window in effect ([`Reduction::window`]): `None` when
+    /// every vehicle stays coupled (no window, or one of `N − 1` or more).
+    pub fn coupling_window(&self) -> Option<usize> {
+        self.reduction.window.filter(|&k| k + 1 < self.n_vehicles)
     }
 
     /// The measured real-time settings for the paper's fleets

@@ -128,12 +128,15 @@ impl InputBook {
 
 /// The prediction of eq. (5) with `A = I`, `B = Δt I` and input intervals:
 /// `X ⊕ box`, where the box `[Δt·lo − w̄, Δt·hi + w̄]` per coordinate (rounded
-/// outward) holds both the input's effect and the disturbance.
+/// outward) holds both the input's effect and the disturbance. With
+/// `merge` (the coupling window, [`crate::Reduction::window`]) each
+/// coordinate's interval goes into that coordinate's separable column.
 pub(crate) fn predict_with_intervals(
     set: &Ccg,
     intervals: &[InputBox],
     dt: f64,
     w: f64,
+    merge: bool,
 ) -> Result<Ccg> {
     let mut lo = Vec::with_capacity(2 * intervals.len());
     let mut hi = Vec::with_capacity(2 * intervals.len());
@@ -152,6 +155,20 @@ pub(crate) fn predict_with_intervals(
                 h
             });
         }
+    }
+    if merge {
+        // The coupling window's form: each coordinate's interval merged into
+        // its separable column (`ccg_reduce::coupling`).
+        let mid: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| 0.5 * l + 0.5 * h).collect();
+        let radius: Vec<f64> = lo
+            .iter()
+            .zip(&hi)
+            .zip(&mid)
+            .map(|((l, h), m)| (h - m).max(m - l).next_up())
+            .collect();
+        return Ok(ccg_reduce::coupling::minkowski_sum_box_merged(
+            set, &mid, &radius,
+        )?);
     }
     let shift = Ccg::interval(&lo, &hi)?;
     Ok(set.minkowski_sum(&shift)?)
@@ -205,6 +222,7 @@ impl ReplayLog {
         final_before: u64,
         dt: f64,
         w: f64,
+        merge: bool,
     ) -> Result<Option<(Option<Ccg>, ReplayStats)>> {
         let fresh: Vec<Vec<InputBox>> = self
             .slots
@@ -234,7 +252,7 @@ impl ReplayLog {
         let mut set = self.base.clone();
         let mut new_base = None;
         for (idx, (record, intervals)) in self.slots.iter_mut().zip(fresh).take(upto).enumerate() {
-            set = predict_with_intervals(&set, &intervals, dt, w)?;
+            set = predict_with_intervals(&set, &intervals, dt, w, merge)?;
             for (r, y) in &record.updates {
                 set = set.intersect_mapped(r.as_ref(), y)?;
             }
@@ -301,7 +319,7 @@ mod tests {
     fn the_prediction_box_covers_the_shifted_interval() {
         let set = Ccg::point(&[0.1, -0.2]).unwrap();
         let b = [[0.3, 0.3 + 1e-9], [-1.0 / 3.0, -1.0 / 3.0]];
-        let p = predict_with_intervals(&set, &[b], 0.5, 0.1).unwrap();
+        let p = predict_with_intervals(&set, &[b], 0.5, 0.1, false).unwrap();
         let hull = p.interval_hull().unwrap();
         assert!(
             hull.lo[0] <= 0.1 + 0.5 * 0.3 - 0.1 && hull.hi[0] >= 0.1 + 0.5 * (0.3 + 1e-9) + 0.1

@@ -48,3 +48,17 @@ fn the_thread_count_is_not_fingerprinted() {
     c.reduction.threads = 7;
     assert_eq!(config_fingerprint(&c), config_fingerprint(&every_part()));
 }
+
+/// The coupling window changes the sets, so it is fingerprinted; a
+/// configuration without one hashes as it did before the window existed.
+#[test]
+fn the_coupling_window_is_fingerprinted() {
+    let mut c = FleetConfig::default();
+    c.reduction.window = None;
+    assert_eq!(config_fingerprint(&c), 0x59cd_a010_b080_3206);
+    c.reduction.window = Some(3);
+    let three = config_fingerprint(&c);
+    assert_ne!(three, 0x59cd_a010_b080_3206);
+    c.reduction.window = Some(4);
+    assert_ne!(config_fingerprint(&c), three);
+}

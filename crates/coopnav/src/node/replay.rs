@@ -76,7 +76,8 @@ impl Node {
         // Inputs before `k − h` can never be confirmed by a later frame.
         let final_before = k.saturating_sub(t.history as u64);
         let provisional = self.set.clone();
-        let replayed = t.log.replay(&t.book, n, final_before, dt, w)?;
+        let merge = self.config.coupling_window().is_some();
+        let replayed = t.log.replay(&t.book, n, final_before, dt, w, merge)?;
         let mut replayed_any = false;
         if let Some((set, stats)) = replayed {
             if let Some(set) = set {
@@ -90,7 +91,7 @@ impl Node {
         }
         t.book.prune_before(t.log.base_k.min(final_before));
         let intervals: Vec<_> = (0..n).map(|j| t.book.interval(j, k - 1)).collect();
-        self.set = predict_with_intervals(&self.set, &intervals, dt, w)?;
+        self.set = predict_with_intervals(&self.set, &intervals, dt, w, merge)?;
         Ok(Some(SlotReplay {
             provisional,
             replayed: replayed_any,
@@ -113,6 +114,7 @@ impl Node {
         }
         let dt = self.config.dt;
         let w = self.config.bounds.disturbance;
+        let merge = self.config.coupling_window().is_some();
         let mut all = self.set.clone();
         for (r, y, _) in updates {
             all = all.intersect_mapped(r.as_ref(), y)?;
@@ -130,7 +132,8 @@ impl Node {
             // The provisional set becomes the checkpoint: the logged
             // updates are suspect, and nothing is re-run from them again.
             t.log = ReplayLog::new(k - 1, replay.provisional.clone());
-            self.set = predict_with_intervals(&replay.provisional, &replay.intervals, dt, w)?;
+            self.set =
+                predict_with_intervals(&replay.provisional, &replay.intervals, dt, w, merge)?;
         }
         Ok(())
     }

@@ -5,11 +5,13 @@
 
 use ccg_core::Ccg;
 use ccg_core::measure::{position_set, range_bearing_set};
+use ccg_reduce::coupling;
 use ccg_reduce::nd::reduce_outer;
 
 use super::faults::Update;
-use super::sets::{hull_box, relative_selector, selector, vehicles_of};
+use super::sets::{hull_box, relative_selector, selector, shown_non_empty, vehicles_of};
 use super::{DesyncCause, FaultSource, Measurement, Node, NodeEvent, SlotInput, SlotOutput};
+use crate::directions::fleet_directions;
 use crate::error::{NodeError, Result};
 use crate::formation::formation_inputs;
 use crate::tdma::broadcaster;
@@ -247,6 +249,10 @@ impl Node {
         let dt = self.config.dt;
         let w = self.config.bounds.disturbance;
         let shift: Vec<f64> = u_prev.iter().flat_map(|u| [dt * u[0], dt * u[1]]).collect();
+        if self.config.coupling_window().is_some() {
+            self.set = coupling::minkowski_sum_box_merged(&self.set, &shift, &vec![w; 2 * n])?;
+            return Ok(());
+        }
         let mut predicted = self.set.translate(&shift)?;
         if w > 0.0 {
             let zeros = vec![0.0; 2 * n];
@@ -308,20 +314,52 @@ impl Node {
     fn reduce(&mut self, k: u64, events: &mut Vec<NodeEvent>) -> bool {
         let order = self.set.order();
         let target = self.config.reduction_order();
-        if order < 2 * target {
-            return false;
-        }
-        let r = match reduce_outer(&self.set, target, &self.reduce_options) {
+        let result = if let Some(window) = self.config.coupling_window() {
+            // The coupling window: reduce once the coupled part holds twice
+            // the window's budget, in the window's coordinates only.
+            let keep = window_of(self.id, k, self.config.n_vehicles, window);
+            if coupling::joint_generators(&self.set) < 2 * target * 2 * keep.len() {
+                return false;
+            }
+            let dirs = |m: usize| fleet_directions(m, 4, 4);
+            coupling::reduce_coupled(&self.set, &keep, target, &self.reduce_options, dirs)
+                .map_err(|e| e.to_string())
+        } else {
+            if order < 2 * target {
+                return false;
+            }
+            reduce_outer(&self.set, target, &self.reduce_options).map_err(|e| e.to_string())
+        };
+        // A reduced set the emptiness test cannot show non-empty would make
+        // every later update of the node fail its guard (the set is sound,
+        // but the node would stop learning): seen once at N = 16 with a
+        // window of 6, where the Scott part left the feasible generator
+        // coefficients on their bounds. It counts as a failed reduction.
+        let result = result.and_then(|r| {
+            if shown_non_empty(&r) {
+                Ok(r)
+            } else {
+                Err("the reduced set could not be shown non-empty".into())
+            }
+        });
+        let r = match result {
             Ok(r) => Some(r),
             Err(e) => {
-                // A cruder sound step: the certified interval hull (or,
-                // failing that, the unreduced set).
+                // A cruder sound step: the certified interval hull (of the
+                // coupled vehicles, with a window), or, failing that, the
+                // unreduced set.
                 events.push(NodeEvent::Fallback {
                     k,
                     operation: "reduction",
-                    reason: e.to_string(),
+                    reason: e,
                 });
-                hull_box(&self.set)
+                if self.config.coupling_window().is_some() {
+                    coupling::coupled_points(&self.set)
+                        .and_then(|all| coupling::decouple(&self.set, &all))
+                        .ok()
+                } else {
+                    hull_box(&self.set)
+                }
             }
         };
         if let Some(r) = r {
@@ -333,5 +371,35 @@ impl Node {
             return true;
         }
         false
+    }
+}
+
+/// The coupling window of slot `k` for vehicle `own`
+/// ([`crate::Reduction::window`]): itself and the broadcasters of slots
+/// `k − K + 1, …, k`, in increasing order.
+fn window_of(own: usize, k: u64, n_vehicles: usize, window: usize) -> Vec<usize> {
+    let mut out = vec![own];
+    for back in 0..window as u64 {
+        if let Some(slot) = k.checked_sub(back).filter(|&s| s >= 1) {
+            out.push(broadcaster(slot, n_vehicles));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::window_of;
+
+    #[test]
+    fn window_of_takes_the_last_broadcasters() {
+        // N = 6, slot 8: the broadcasters of slots 8, 7, 6 are 1, 0, 5.
+        assert_eq!(window_of(3, 8, 6, 3), vec![0, 1, 3, 5]);
+        // Early slots: only those that have broadcast yet.
+        assert_eq!(window_of(3, 1, 6, 3), vec![0, 3]);
+        // The own vehicle among them is not repeated.
+        assert_eq!(window_of(1, 8, 6, 3), vec![0, 1, 5]);
     }
 }

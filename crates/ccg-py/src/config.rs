@@ -104,6 +104,14 @@ impl PyFleetConfig {
         checked(self.inner.clone().with_working_order(order))
     }
 
+    /// This configuration with the coupling window ``window``: at a
+    /// reduction a node keeps coupled only itself and the last ``window``
+    /// broadcasters (``None``: the whole fleet, as in the paper).
+    #[pyo3(signature = (window))]
+    fn with_coupling_window(&self, window: Option<usize>) -> PyResult<Self> {
+        checked(self.inner.clone().with_coupling_window(window))
+    }
+
     /// Number of vehicles ``N``.
     #[getter]
     fn n_vehicles(&self) -> usize {

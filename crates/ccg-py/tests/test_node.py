@@ -42,6 +42,11 @@ def test_config_round_trips_and_replaces():
     assert cfg.broadcast_sides == 6 and cfg.broadcast_bytes > cc.message_bytes(4)
     assert cfg.loss_tolerant() != cfg and cfg.real_time().to_dict()["reduction"]["working_order"] == 10
     assert cc.FleetConfig.drone_paper("cz").variant == "cz"
+    windowed = cfg.with_coupling_window(3)
+    assert windowed.to_dict()["reduction"]["window"] == 3
+    assert windowed.with_coupling_window(None) == cfg
+    with pytest.raises(cc.ConfigError, match="reduction.window"):
+        cfg.with_coupling_window(0)
     with pytest.raises(cc.ConfigError, match="unknown field `n_maxx`"):
         cfg.replace(n_maxx=3)
     with pytest.raises(cc.ConfigError, match="offsets"):

@@ -1,10 +1,11 @@
 //! Coupling in a state of planar points `x = (p⁰, …, p^{N−1}) ∈ ℝ^{2N}`:
 //! which points a CCG couples, an exact Minkowski sum with a box that keeps
 //! the uncoupled points small, the sound decoupling of points, and an order
-//! reduction of the coupled points alone. A cooperative-navigation node uses
-//! them to keep coupled only its own vehicle and the vehicles it heard last
-//! (`coopnav`'s coupling window), so that its work per slot does not grow
-//! with the fleet; the policy of which points to keep is the caller's.
+//! reduction of the coupled points alone. A caller that needs only some of
+//! the points coupled (an observer of many agents may keep its own point and
+//! those it heard from last) keeps the work of a reduction bounded by their
+//! number, not by the dimension of the state; the policy of which points to
+//! keep is the caller's.
 //!
 //! # Separable columns
 //! A generator column is *separable* when it lies in an ℓ∞ block, is zero in
@@ -182,9 +183,9 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
     Ok(Ccg::new(g.as_ref(), &c, a.as_ref(), set.b(), &blocks)?)
 }
 
-/// `P X ⊕ B`: every point of `vehicles` replaced by the certified interval
+/// `P X ⊕ B`: every point of `points` replaced by the certified interval
 /// hull of its projection, as one separable column per coordinate; columns
-/// of an ℓ∞ block left zero in `G` and `A` (the vehicles' old separable
+/// of an ℓ∞ block left zero in `G` and `A` (the points' old separable
 /// columns) are dropped. A point whose hull has an infinite face stays as it is.
 ///
 /// # Soundness
@@ -195,18 +196,18 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
 /// # Errors
 /// [`ReduceError::InvalidArgument`] for an odd dimension or a point out of
 /// range; the errors of the certified hull.
-pub fn decouple(set: &Ccg, vehicles: &[usize]) -> Result<Ccg> {
+pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
     let n_points = points_of(set, "decouple")?;
-    if let Some(&m) = vehicles.iter().find(|&&m| m >= n_points) {
+    if let Some(&m) = points.iter().find(|&&m| m >= n_points) {
         return Err(invalid(
             "decouple",
             format!("point {m} out of range for {n_points} points"),
         ));
     }
-    if vehicles.is_empty() {
+    if points.is_empty() {
         return Ok(set.clone());
     }
-    let coords: Vec<usize> = vehicles.iter().flat_map(|&m| [2 * m, 2 * m + 1]).collect();
+    let coords: Vec<usize> = points.iter().flat_map(|&m| [2 * m, 2 * m + 1]).collect();
     let hull = set.project(&coords)?.interval_hull()?;
     let n = set.dim();
     let mut centre = vec![0.0; n];
@@ -395,9 +396,9 @@ mod tests {
     use rand::rngs::StdRng;
     use rand::{RngExt, SeedableRng};
 
-    /// A fleet-like set of 4 vehicles in ℝ⁸: a dense witnessed core plus a
+    /// A state of 4 planar points in ℝ⁸: a dense witnessed core plus a
     /// separable box on every coordinate, with members drawn from both.
-    fn fleet_like(seed: u64, n_gens: usize, n_cons: usize) -> (Ccg, Vec<Vec<f64>>) {
+    fn points_like(seed: u64, n_gens: usize, n_cons: usize) -> (Ccg, Vec<Vec<f64>>) {
         let mut rng = StdRng::seed_from_u64(seed);
         let w: Witnessed = random_witnessed(&mut rng, 8, n_gens, n_cons);
         let radius: Vec<f64> = (0..8).map(|_| rng.random_range(0.01..0.5)).collect();
@@ -419,7 +420,7 @@ mod tests {
         (set, members)
     }
 
-    /// The per-point axes, as the fleet's directions would list them.
+    /// Two diagonal directions per point.
     pub(super) fn pair_directions(m: usize) -> Vec<Vec<f64>> {
         (0..m)
             .flat_map(|i| {
@@ -451,7 +452,7 @@ mod tests {
         /// where one could be merged into.
         #[test]
         fn add_box_merged_is_the_minkowski_sum(seed in any::<u64>()) {
-            let (set, members) = fleet_like(seed, 14, 4);
+            let (set, members) = points_like(seed, 14, 4);
             let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed);
             let centre: Vec<f64> = (0..8).map(|_| rng.random_range(-3.0..3.0)).collect();
             let radius: Vec<f64> = (0..8).map(|_| rng.random_range(0.0..0.3)).collect();
@@ -479,11 +480,11 @@ mod tests {
             }
         }
 
-        /// Decoupling keeps every member, leaves the vehicle separable, and
+        /// Decoupling keeps every member, leaves the point separable, and
         /// its interval hull is the one it had.
         #[test]
         fn decouple_is_an_outer_bound(seed in any::<u64>(), m in 0usize..4) {
-            let (set, members) = fleet_like(seed, 16, 5);
+            let (set, members) = points_like(seed, 16, 5);
             let out = decouple(&set, &[m]).unwrap();
             assert_members(&out, &members);
             prop_assert!(!coupled_points(&out).unwrap().contains(&m));
@@ -500,14 +501,14 @@ mod tests {
         /// window, and meets the window's budget.
         #[test]
         fn reduce_windowed_is_an_outer_bound(seed in any::<u64>()) {
-            let (set, members) = fleet_like(seed, 40, 10);
+            let (set, members) = points_like(seed, 40, 10);
             let window = [1usize, 2];
             let options = NdReduceOptions::default();
             let dirs = |m: usize| crate::coupling::tests::pair_directions(m);
             let out = reduce_coupled(&set, &window, 2, &options, dirs).unwrap();
             assert_members(&out, &members);
             for v in coupled_points(&out).unwrap() {
-                prop_assert!(window.contains(&v), "vehicle {v} still coupled");
+                prop_assert!(window.contains(&v), "point {v} still coupled");
             }
             prop_assert!(joint_generators(&out) <= 2 * 2 * window.len());
         }
@@ -517,7 +518,7 @@ mod tests {
     fn bad_input_is_an_error() {
         let odd = Ccg::interval(&[0.0; 3], &[1.0; 3]).unwrap();
         assert!(coupled_points(&odd).is_err());
-        let (set, _) = fleet_like(3, 12, 3);
+        let (set, _) = points_like(3, 12, 3);
         assert!(minkowski_sum_box_merged(&set, &[0.0; 7], &[0.0; 8]).is_err());
         assert!(minkowski_sum_box_merged(&set, &[0.0; 8], &[-1.0; 8]).is_err());
         assert!(minkowski_sum_box_merged(&set, &[f64::NAN; 8], &[0.0; 8]).is_err());

@@ -443,15 +443,17 @@ fn canonical_words(config: &FleetConfig) -> Vec<u64> {
         working_order,
         template_fraction,
         threads: _,
-        window,
+        window: _,
     } = reduction;
     w.push(working_order.map_or(0, |o| o as u64));
     w.push(template_fraction.to_bits());
-    // Appended only when set, so that the fingerprints of configurations
-    // without a window are those they had before it existed.
-    if let Some(k) = window {
+    // The window in effect (`FleetConfig::coupling_window`: none when it
+    // covers the fleet), appended only when there is one: configurations
+    // whose sets the window does not change keep the fingerprints they had
+    // before it existed.
+    if let Some(k) = config.coupling_window() {
         w.push(u64::MAX);
-        w.push(*k as u64);
+        w.push(k as u64);
     }
     let PolygonBudget {
         initial_directions,

@@ -609,9 +609,15 @@ impl FleetConfig {
     /// On the paper's AUVs (N = 4) the mean own-set area stays within
     /// ≈ 1–2 % of the paper's `n_max = 100`, and the broadcaster's median
     /// step falls from 44–1 000 ms (growing over a mission) to ≈ 10 ms.
+    /// Fleets of more than five vehicles also get a coupling window of 4
+    /// ([`Reduction::window`]; `docs/performance.md`, "Fleets of 16 to
+    /// 64"), which keeps a node's slot within 250 ms at N = 16 and bounds it
+    /// as the fleet grows; for five vehicles or fewer the window covers the
+    /// fleet and changes nothing.
     pub fn real_time(mut self) -> FleetConfig {
         self.reduction.working_order = Some(self.n_max.min(15));
         self.reduction.template_fraction = 0.5;
+        self.reduction.window = Some(4);
         self.polygon = PolygonBudget {
             initial_directions: 8,
             max_directions: 32,
@@ -623,6 +629,13 @@ impl FleetConfig {
     /// This configuration working at order `order` (see [`Reduction`]).
     pub fn with_working_order(mut self, order: usize) -> FleetConfig {
         self.reduction.working_order = Some(order);
+        self
+    }
+
+    /// This configuration with the coupling window `window`
+    /// ([`Reduction::window`]; `None`: the whole fleet stays coupled).
+    pub fn with_coupling_window(mut self, window: Option<usize>) -> FleetConfig {
+        self.reduction.window = window;
         self
     }
 

@@ -55,6 +55,36 @@ pub fn fleet_directions(n_vehicles: usize, per_vehicle: usize, per_pair: usize) 
     out
 }
 
+/// The template directions of a coupling window's reduction over `m`
+/// coupled vehicles ([`crate::Reduction::window`]): [`fleet_directions`]
+/// with 4 directions per pair but only the two diagonals `θ = π/4, 3π/4` per
+/// vehicle. The reduction always certifies the box faces `±e_i` first, and
+/// the per-vehicle directions `θ = 0, π/2` of [`fleet_directions`] repeat
+/// them (to rounding), so each would cost a support query for a half-space
+/// it already has; the share of the budget goes to relative directions
+/// instead.
+///
+/// # Examples
+/// ```
+/// let d = coopnav::window_directions(3);
+/// assert_eq!(d.len(), 3 * 2 + 3 * 4);
+/// ```
+pub fn window_directions(m: usize) -> Vec<Vec<f64>> {
+    let n = 2 * m;
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let mut out = Vec::new();
+    for i in 0..m {
+        for sign in [1.0, -1.0] {
+            let mut d = vec![0.0; n];
+            d[2 * i] = s;
+            d[2 * i + 1] = sign * s;
+            out.push(d);
+        }
+    }
+    out.extend(fleet_directions(m, 0, 4));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -60,7 +60,7 @@ pub use config::{
     Bounds, DEFAULT_RATE_LIMIT, FleetConfig, PolygonBudget, Recovery, Reduction, ReferenceVelocity,
     SyncMode, UnknownVariant, Variant,
 };
-pub use directions::fleet_directions;
+pub use directions::{fleet_directions, window_directions};
 pub use error::{NodeError, Result};
 pub use formation::formation_inputs;
 pub use node::{

@@ -49,16 +49,20 @@ fn the_thread_count_is_not_fingerprinted() {
     assert_eq!(config_fingerprint(&c), config_fingerprint(&every_part()));
 }
 
-/// The coupling window changes the sets, so it is fingerprinted; a
-/// configuration without one hashes as it did before the window existed.
+/// The coupling window changes the sets, so the window in effect is
+/// fingerprinted; one that covers the fleet (`N − 1` or more) changes no
+/// set and hashes as no window, as configurations did before it existed.
 #[test]
-fn the_coupling_window_is_fingerprinted() {
+fn the_coupling_window_in_effect_is_fingerprinted() {
     let mut c = FleetConfig::default();
-    c.reduction.window = None;
-    assert_eq!(config_fingerprint(&c), 0x59cd_a010_b080_3206);
+    assert_eq!(c.n_vehicles, 4);
+    let none = config_fingerprint(&c);
+    assert_eq!(none, 0x59cd_a010_b080_3206);
     c.reduction.window = Some(3);
-    let three = config_fingerprint(&c);
-    assert_ne!(three, 0x59cd_a010_b080_3206);
-    c.reduction.window = Some(4);
-    assert_ne!(config_fingerprint(&c), three);
+    assert_eq!(config_fingerprint(&c), none);
+    c.reduction.window = Some(2);
+    let two = config_fingerprint(&c);
+    assert_ne!(two, none);
+    c.reduction.window = Some(1);
+    assert_ne!(config_fingerprint(&c), two);
 }

@@ -376,13 +376,14 @@ fn field_of(text: &str) -> (String, String) {
 #[test]
 fn fleet_budgets_are_coopnavs_types_under_fleet() {
     let text = auv_plus(
-        "[fleet.reduction]\nworking_order = 30\ntemplate_fraction = 0.3\n\n\
+        "[fleet.reduction]\nworking_order = 30\ntemplate_fraction = 0.3\nwindow = 3\n\n\
          [fleet.polygon]\ninitial_directions = 10\nmax_directions = 24\n",
     );
     let cfg = ScenarioConfig::from_toml_str(&text, "test.toml").unwrap();
     let want_reduction = coopnav::Reduction {
         working_order: Some(30),
         template_fraction: 0.3,
+        window: Some(3),
         ..coopnav::Reduction::default()
     };
     let want_polygon = coopnav::PolygonBudget {
@@ -425,6 +426,10 @@ fn coopnavs_checks_name_the_files_key() {
         (
             auv_plus("[fleet.reduction]\ntemplate_fraction = 0.9"),
             "fleet.reduction.template_fraction",
+        ),
+        (
+            auv_plus("[fleet.reduction]\nwindow = 0"),
+            "fleet.reduction.window",
         ),
         (
             auv_plus("[fleet.reduction]\nthreads = 0"),

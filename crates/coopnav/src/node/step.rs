@@ -11,7 +11,7 @@ use ccg_reduce::nd::reduce_outer;
 use super::faults::Update;
 use super::sets::{hull_box, relative_selector, selector, shown_non_empty, vehicles_of};
 use super::{DesyncCause, FaultSource, Measurement, Node, NodeEvent, SlotInput, SlotOutput};
-use crate::directions::fleet_directions;
+use crate::directions::window_directions;
 use crate::error::{NodeError, Result};
 use crate::formation::formation_inputs;
 use crate::tdma::broadcaster;
@@ -321,9 +321,14 @@ impl Node {
             if coupling::joint_generators(&self.set) < 2 * target * 2 * keep.len() {
                 return false;
             }
-            let dirs = |m: usize| fleet_directions(m, 4, 4);
-            coupling::reduce_coupled(&self.set, &keep, target, &self.reduce_options, dirs)
-                .map_err(|e| e.to_string())
+            coupling::reduce_coupled(
+                &self.set,
+                &keep,
+                target,
+                &self.reduce_options,
+                window_directions,
+            )
+            .map_err(|e| e.to_string())
         } else {
             if order < 2 * target {
                 return false;

@@ -484,3 +484,45 @@ fn outer_area_of_a_far_square_is_an_upper_bound() {
         assert!(ab.outer >= 0.875 && ab.outer < 1.0, "{c:?}: {ab:?}");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+
+    /// Free intervals (ℓ∞ columns with no entry in `A`, here a box added to
+    /// a constrained set, as a disturbance after the last intersection or a
+    /// decoupled vehicle): the certified value is an upper bound for every
+    /// member, it equals `h_W(d) + dᵀm + Σ|dᵢ| rᵢ` to the certified gaps,
+    /// and its own gap stays small.
+    #[test]
+    fn supports_with_free_intervals_are_certified(
+        (w, dirs) in set_and_dirs(4),
+        seed in any::<u64>(),
+    ) {
+        let n = w.set.dim();
+        let mut r = rng(seed);
+        let mid: Vec<f64> = (0..n).map(|_| rand::RngExt::random_range(&mut r, -2.0..2.0)).collect();
+        let rad: Vec<f64> = (0..n).map(|_| rand::RngExt::random_range(&mut r, 0.0..0.5)).collect();
+        let lo: Vec<f64> = mid.iter().zip(&rad).map(|(m, q)| m - q).collect();
+        let hi: Vec<f64> = mid.iter().zip(&rad).map(|(m, q)| m + q).collect();
+        let sum = w.set.minkowski_sum(&Ccg::interval(&lo, &hi).unwrap()).unwrap();
+        let corners: Vec<Vec<f64>> = members(&w, seed, 6)
+            .into_iter()
+            .flat_map(|p| {
+                let (lo, hi) = (lo.clone(), hi.clone());
+                [p.iter().zip(&lo).map(|(x, l)| x + l).collect::<Vec<f64>>(),
+                 p.iter().zip(&hi).map(|(x, h)| x + h).collect()]
+            })
+            .collect();
+        for d in &dirs {
+            let got = sum.support(d).unwrap();
+            check_support_bound(&sum, d, &got, &corners).map_err(fail)?;
+            let base = w.set.support(d).unwrap();
+            let want = base.upper + dot(d, &mid) + d.iter().zip(&rad).map(|(a, q)| a.abs() * q).sum::<f64>();
+            let tol = SUPPORT_REL_TOL * support_scale(&sum, d);
+            prop_assert!((got.upper - want).abs() <= tol, "{} vs {want}", got.upper);
+            if got.certificate == Certificate::Dual {
+                prop_assert!(got.upper - got.estimate <= DUAL_GAP_REL_TOL * support_scale(&sum, d));
+            }
+        }
+    }
+}

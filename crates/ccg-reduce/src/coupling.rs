@@ -170,12 +170,7 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
             0.0
         }
     });
-    let a0 = set.a();
-    let a = Mat::from_fn(
-        a0.nrows(),
-        total,
-        |i, j| if j < ng { a0[(i, j)] } else { 0.0 },
-    );
+    let a = zero_padded(set.a(), total);
     let mut blocks = set.blocks().to_vec();
     if !new_cols.is_empty() {
         blocks.push(Block::Linf(new_cols.len()));
@@ -250,6 +245,16 @@ pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
     let blocks = kept_blocks(set, &keep);
     let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), set.b(), &blocks)?;
     minkowski_sum_box_merged(&projected, &centre, &radius)
+}
+
+/// `A` with zero columns appended up to `cols` (new generators that no
+/// constraint involves).
+fn zero_padded(a: ccg_core::faer::MatRef<'_, f64>, cols: usize) -> Mat<f64> {
+    Mat::from_fn(
+        a.nrows(),
+        cols,
+        |i, j| if j < a.ncols() { a[(i, j)] } else { 0.0 },
+    )
 }
 
 /// The blocks of the columns `keep` (increasing) of `set`: ℓ∞ blocks keep
@@ -370,12 +375,7 @@ pub fn reduce_coupled(
             g0[(i, separable[j - nr])]
         }
     });
-    let ar = reduced.a();
-    let a = Mat::from_fn(
-        ar.nrows(),
-        total,
-        |r, j| if j < nr { ar[(r, j)] } else { 0.0 },
-    );
+    let a = zero_padded(reduced.a(), total);
     let mut c = set.c().to_vec();
     for (k, &i) in coords.iter().enumerate() {
         c[i] = reduced.c()[k];

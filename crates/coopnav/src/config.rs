@@ -611,13 +611,17 @@ impl FleetConfig {
     /// step falls from 44–1 000 ms (growing over a mission) to ≈ 10 ms.
     /// Fleets of more than five vehicles also get a coupling window of 4
     /// ([`Reduction::window`]; `docs/performance.md`, "Fleets of 16 to
-    /// 64"), which keeps a node's slot within 250 ms at N = 16 and bounds it
-    /// as the fleet grows; for five vehicles or fewer the window covers the
-    /// fleet and changes nothing.
+    /// 64"), which bounds a node's slot as the fleet grows (within 250 ms
+    /// at N = 16 on two threads); for five vehicles or fewer the window covers the
+    /// fleet and changes nothing. The reduction's certified supports run on
+    /// two threads (a vehicle's computer has at least two cores, as the
+    /// measuring machine; the results are the same bit for bit whatever the
+    /// number, see [`Reduction::threads`]).
     pub fn real_time(mut self) -> FleetConfig {
         self.reduction.working_order = Some(self.n_max.min(15));
         self.reduction.template_fraction = 0.5;
         self.reduction.window = Some(4);
+        self.reduction.threads = 2;
         self.polygon = PolygonBudget {
             initial_directions: 8,
             max_directions: 32,

@@ -391,7 +391,10 @@ pub fn reduce_coupled(
 mod tests {
     use super::*;
     use ccg_core::Containment;
-    use ccg_core::testkit::{Witnessed, random_direction, random_witnessed, support_scale};
+    use ccg_core::testkit::{
+        SOUNDNESS_REL_TOL, SUPPORT_REL_TOL, Witnessed, random_direction, random_witnessed,
+        support_scale,
+    };
     use proptest::prelude::*;
     use rand::rngs::StdRng;
     use rand::{RngExt, SeedableRng};
@@ -471,12 +474,22 @@ mod tests {
             assert_members(&out, &moved);
             for _ in 0..4 {
                 let d = random_direction(&mut rng, 8);
-                let expect = set.support(&d).unwrap().upper
-                    + d.iter().zip(&centre).map(|(a, b)| a * b).sum::<f64>()
+                // h_{X ⊕ B}(d) = h_X(d) + dᵀm + Σ|dᵢ| rᵢ: the merged set's
+                // certified value never lies below a member of the sum, and
+                // agrees with the sum of the parts' certified values to the
+                // solver's gaps.
+                let base = set.support(&d).unwrap();
+                let shift = d.iter().zip(&centre).map(|(a, b)| a * b).sum::<f64>()
                     + d.iter().zip(&radius).map(|(a, b)| a.abs() * b).sum::<f64>();
                 let got = out.support(&d).unwrap().upper;
-                let tol = 1e-6 * support_scale(&out, &d);
-                prop_assert!(got >= expect - tol && got <= expect + tol, "{got} vs {expect}");
+                let scale = support_scale(&out, &d);
+                let best = moved
+                    .iter()
+                    .map(|p| p.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                prop_assert!(got >= best - SOUNDNESS_REL_TOL * scale, "{got} below {best}");
+                let expect = base.upper + shift;
+                prop_assert!((got - expect).abs() <= SUPPORT_REL_TOL * scale, "{got} vs {expect}");
             }
         }
 

@@ -609,14 +609,10 @@ impl FleetConfig {
     /// On the paper's AUVs (N = 4) the mean own-set area stays within
     /// ≈ 1–2 % of the paper's `n_max = 100`, and the broadcaster's median
     /// step falls from 44–1 000 ms (growing over a mission) to ≈ 10 ms.
-    /// Fleets of more than five vehicles also get a coupling window of 4
-    /// ([`Reduction::window`]; `docs/performance.md`, "Fleets of 16 to
-    /// 64"), which bounds a node's slot as the fleet grows (within 250 ms
-    /// at N = 16 on two threads); for five vehicles or fewer the window covers the
-    /// fleet and changes nothing. The reduction's certified supports run on
-    /// two threads (a vehicle's computer has at least two cores, as the
-    /// measuring machine; the results are the same bit for bit whatever the
-    /// number, see [`Reduction::threads`]).
+    /// A coupling window of 4 ([`Reduction::window`]; `docs/performance.md`,
+    /// "Fleets of 16 to 64") bounds a node's slot as the fleet grows (within
+    /// 250 ms at N = 16) and changes nothing for five vehicles or fewer. The
+    /// reduction's supports run on two threads (results bit-identical).
     pub fn real_time(mut self) -> FleetConfig {
         self.reduction.working_order = Some(self.n_max.min(15));
         self.reduction.template_fraction = 0.5;

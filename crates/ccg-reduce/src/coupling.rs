@@ -145,12 +145,17 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
     }
     let mut new_cols: Vec<(usize, f64)> = Vec::new();
     for i in 0..n {
-        let rounding = f64::EPSILON * (c[i].abs() + centre[i].abs());
+        // `c + centre` rounds only when `centre ≠ 0`.
+        let rounding = if centre[i] == 0.0 {
+            0.0
+        } else {
+            f64::EPSILON * (c[i].abs() + centre[i].abs())
+        };
         c[i] += centre[i];
-        let r = (radius[i] + rounding).next_up();
-        if r == 0.0 {
+        if radius[i] == 0.0 && rounding == 0.0 {
             continue;
         }
+        let r = (radius[i] + rounding).next_up();
         match owner[i] {
             Some(j) => {
                 let v = (g[(i, j)].abs() + r).next_up();
@@ -179,13 +184,18 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
 }
 
 /// `P X ⊕ B`: every point of `points` replaced by the certified interval
-/// hull of its projection, as one separable column per coordinate; columns
-/// of an ℓ∞ block left zero in `G` and `A` (the points' old separable
-/// columns) are dropped. A point whose hull has an infinite face stays as it is.
+/// hull of its projection, as one separable column per coordinate. Rows of
+/// `A` left with no column that moves a coordinate are dropped, and so are
+/// the columns then in no row and zero in `G` (the points' old history; a
+/// ball or cone block only as a whole).
+/// A point whose hull has an infinite face stays as it is.
 ///
 /// # Soundness
 /// `X ⊆ π_{−m} X × π_m X ⊆ π_{−m} X × box(π_m X)`, and `P X ⊕ B` is that
-/// product. The hull is certified ([`Ccg::interval_hull`]); its centre and
+/// product. Dropping rows relaxes the constraints (a larger set); a column
+/// in no row and zero in `G` moves nothing and is constrained by nothing
+/// (an ℓ∞ coordinate alone, or a whole block), so dropping it changes
+/// nothing. The hull is certified ([`Ccg::interval_hull`]); its centre and
 /// radius are rounded so that `[mid − r, mid + r] ⊇ [lo, hi]`.
 ///
 /// # Errors
@@ -219,19 +229,27 @@ pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
         radius[i] = (hi - mid).max(mid - lo).next_up();
     }
     let (g0, a0) = (set.g(), set.a());
-    let mut linf = vec![false; set.n_generators()];
+    let ng = set.n_generators();
+    // Columns that still move a coordinate, and the rows that involve one:
+    // the other rows constrain only coefficients that move nothing any more
+    // (the decoupled points' own history), so they are dropped (a
+    // relaxation), and with them every ℓ∞ column left in no row.
+    let moves: Vec<bool> = (0..ng)
+        .map(|j| (0..n).any(|i| !zeroed[i] && g0[(i, j)] != 0.0))
+        .collect();
+    let rows: Vec<usize> = (0..a0.nrows())
+        .filter(|&r| (0..ng).any(|j| moves[j] && a0[(r, j)] != 0.0))
+        .collect();
+    let used = |j: usize| moves[j] || rows.iter().any(|&r| a0[(r, j)] != 0.0);
+    let mut keep: Vec<usize> = Vec::with_capacity(ng);
     for (blk, range) in set.block_ranges() {
         if matches!(blk, Block::Linf(_)) {
-            range.for_each(|j| linf[j] = true);
+            keep.extend(range.filter(|&j| used(j)));
+        } else if range.clone().any(used) {
+            // A ball or cone is kept whole while any of its columns is used.
+            keep.extend(range);
         }
     }
-    let keep: Vec<usize> = (0..set.n_generators())
-        .filter(|&j| {
-            !linf[j]
-                || (0..n).any(|i| !zeroed[i] && g0[(i, j)] != 0.0)
-                || (0..a0.nrows()).any(|r| a0[(r, j)] != 0.0)
-        })
-        .collect();
     let mut c = set.c().to_vec();
     for i in 0..n {
         if zeroed[i] {
@@ -241,9 +259,10 @@ pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
     let g = Mat::from_fn(n, keep.len(), |i, j| {
         if zeroed[i] { 0.0 } else { g0[(i, keep[j])] }
     });
-    let a = Mat::from_fn(a0.nrows(), keep.len(), |r, j| a0[(r, keep[j])]);
+    let a = Mat::from_fn(rows.len(), keep.len(), |r, j| a0[(rows[r], keep[j])]);
+    let b: Vec<f64> = rows.iter().map(|&r| set.b()[r]).collect();
     let blocks = kept_blocks(set, &keep);
-    let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), set.b(), &blocks)?;
+    let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?;
     minkowski_sum_box_merged(&projected, &centre, &radius)
 }
 
@@ -525,6 +544,18 @@ mod tests {
             }
             prop_assert!(joint_generators(&out) <= 2 * 2 * window.len());
         }
+    }
+
+    /// Decoupling every point leaves a box: no row constrains anything that
+    /// still moves a coordinate.
+    #[test]
+    fn decoupling_every_point_leaves_a_box() {
+        let (set, members) = points_like(11, 20, 6);
+        let all = coupled_points(&set).unwrap();
+        let out = decouple(&set, &all).unwrap();
+        assert_eq!((out.n_constraints(), joint_generators(&out)), (0, 0));
+        assert_eq!(out.n_generators(), 8);
+        assert_members(&out, &members);
     }
 
     #[test]

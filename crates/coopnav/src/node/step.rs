@@ -308,9 +308,13 @@ impl Node {
         updates
     }
 
-    /// Step 5: `X ← ord_red(X, n_max)` once `order(X) ≥ 2 n_max`; a failed
-    /// reduction falls back to the certified interval hull (or, failing
-    /// that, keeps the unreduced set). Returns whether the set was reduced.
+    /// Step 5: `X ← ord_red(X, n_max)` once `order(X) ≥ 2 n_max`, or with a
+    /// coupling window ([`crate::Reduction::window`]) the reduction of the
+    /// coupled part once it holds twice the window's budget; a failed
+    /// reduction, or one whose result cannot be shown non-empty, falls back
+    /// to the certified interval hull (of the coupled vehicles, with a
+    /// window), or, failing that, keeps the unreduced set. Returns whether
+    /// the set was reduced.
     fn reduce(&mut self, k: u64, events: &mut Vec<NodeEvent>) -> bool {
         let order = self.set.order();
         let target = self.config.reduction_order();
@@ -337,9 +341,9 @@ impl Node {
         };
         // A reduced set the emptiness test cannot show non-empty would make
         // every later update of the node fail its guard (the set is sound,
-        // but the node would stop learning): seen once at N = 16 with a
-        // window of 6, where the Scott part left the feasible generator
-        // coefficients on their bounds. It counts as a failed reduction.
+        // but the node would stop learning): seen at N = 16 with a window
+        // of 6 (`docs/performance.md`, "A guard found on the way"). It
+        // counts as a failed reduction.
         let result = result.and_then(|r| {
             if shown_non_empty(&r) {
                 Ok(r)

@@ -202,6 +202,20 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
 /// [`ReduceError::InvalidArgument`] for an odd dimension or a point out of
 /// range; the errors of the certified hull.
 pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
+    decouple_on(set, points, 1)
+}
+
+/// [`decouple`] with the certified hulls computed on up to `threads`
+/// scoped threads, each with its own solver on its share of the points.
+/// A support value depends on the set and the direction only, so the
+/// result is the same bit for bit whatever the number of threads.
+///
+/// # Soundness
+/// As [`decouple`].
+///
+/// # Errors
+/// As [`decouple`].
+pub fn decouple_on(set: &Ccg, points: &[usize], threads: usize) -> Result<Ccg> {
     let n_points = points_of(set, "decouple")?;
     if let Some(&m) = points.iter().find(|&&m| m >= n_points) {
         return Err(invalid(
@@ -213,7 +227,7 @@ pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
         return Ok(set.clone());
     }
     let coords: Vec<usize> = points.iter().flat_map(|&m| [2 * m, 2 * m + 1]).collect();
-    let hull = set.project(&coords)?.interval_hull()?;
+    let hull = hull_on(set, &coords, threads)?;
     let n = set.dim();
     let mut centre = vec![0.0; n];
     let mut radius = vec![0.0; n];
@@ -264,6 +278,36 @@ pub fn decouple(set: &Ccg, points: &[usize]) -> Result<Ccg> {
     let blocks = kept_blocks(set, &keep);
     let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?;
     minkowski_sum_box_merged(&projected, &centre, &radius)
+}
+
+/// The certified interval hull of the coordinates `coords` of `set`, split
+/// over up to `threads` scoped threads (in order).
+fn hull_on(set: &Ccg, coords: &[usize], threads: usize) -> Result<ccg_core::IntervalHull> {
+    let threads = threads.clamp(1, coords.len().max(1));
+    if threads == 1 {
+        return Ok(set.project(coords)?.interval_hull()?);
+    }
+    let chunk = coords.len().div_ceil(threads);
+    let parts: Vec<Result<ccg_core::IntervalHull>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = coords
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || Ok(set.project(part)?.interval_hull()?)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    let mut hull = ccg_core::IntervalHull {
+        lo: Vec::with_capacity(coords.len()),
+        hi: Vec::with_capacity(coords.len()),
+    };
+    for part in parts {
+        let part = part?;
+        hull.lo.extend(part.lo);
+        hull.hi.extend(part.hi);
+    }
+    Ok(hull)
 }
 
 /// `A` with zero columns appended up to `cols` (new generators that no
@@ -350,7 +394,7 @@ pub fn reduce_coupled(
         .into_iter()
         .filter(|m| !keep.contains(m))
         .collect();
-    let set = decouple(set, &stale)?;
+    let set = decouple_on(set, &stale, options.threads)?;
     let coupled = coupled_points(&set)?;
     if coupled.is_empty() {
         return Ok(set);
@@ -544,6 +588,15 @@ mod tests {
             }
             prop_assert!(joint_generators(&out) <= 2 * 2 * window.len());
         }
+    }
+
+    /// The hulls on two threads give the same set bit for bit.
+    #[test]
+    fn decoupling_on_threads_is_bit_identical() {
+        let (set, _) = points_like(5, 24, 7);
+        let one = decouple(&set, &[0, 2, 3]).unwrap();
+        assert_eq!(decouple_on(&set, &[0, 2, 3], 2).unwrap(), one);
+        assert_eq!(decouple_on(&set, &[0, 2, 3], 5).unwrap(), one);
     }
 
     /// Decoupling every point leaves a box: no row constrains anything that

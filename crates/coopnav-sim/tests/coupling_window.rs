@@ -104,3 +104,23 @@ fn a_window_over_the_whole_fleet_is_the_full_observer() {
     };
     assert_eq!(run(None), run(Some(3)));
 }
+
+/// The reduction's threads change no set (they are not fingerprinted): the
+/// window's decoupling and reduction on two threads give the one-thread
+/// fleet bit for bit.
+#[test]
+fn threads_change_no_windowed_set() {
+    let run = |threads: usize| {
+        let mut setup = windowed(7, Variant::Ccg, 8, 2);
+        setup.config.reduction.threads = threads;
+        let mut fleet = SimFleet::new(setup).unwrap();
+        for _ in 0..20 {
+            fleet.step().unwrap();
+        }
+        fleet
+            .live_nodes(0)
+            .map(|(_, n)| n.fleet_set().clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(1), run(2));
+}

@@ -184,18 +184,15 @@ pub fn minkowski_sum_box_merged(set: &Ccg, centre: &[f64], radius: &[f64]) -> Re
 }
 
 /// `P X ⊕ B`: every point of `points` replaced by the certified interval
-/// hull of its projection, as one separable column per coordinate. Rows of
-/// `A` left with no column that moves a coordinate are dropped, and so are
-/// the columns then in no row and zero in `G` (the points' old history; a
-/// ball or cone block only as a whole).
+/// hull of its projection, as one separable column per coordinate; columns
+/// left zero in `G` and `A` (the points' old separable columns; a ball or
+/// cone block only as a whole) are dropped.
 /// A point whose hull has an infinite face stays as it is.
 ///
 /// # Soundness
 /// `X ⊆ π_{−m} X × π_m X ⊆ π_{−m} X × box(π_m X)`, and `P X ⊕ B` is that
-/// product. Dropping rows relaxes the constraints (a larger set); a column
-/// in no row and zero in `G` moves nothing and is constrained by nothing
-/// (an ℓ∞ coordinate alone, or a whole block), so dropping it changes
-/// nothing. The hull is certified ([`Ccg::interval_hull`]); its centre and
+/// product. A column zero in `G` and `A` moves nothing and is constrained
+/// by nothing, so dropping it changes nothing. The hull is certified ([`Ccg::interval_hull`]); its centre and
 /// radius are rounded so that `[mid − r, mid + r] ⊇ [lo, hi]`.
 ///
 /// # Errors
@@ -244,23 +241,17 @@ pub fn decouple_on(set: &Ccg, points: &[usize], threads: usize) -> Result<Ccg> {
     }
     let (g0, a0) = (set.g(), set.a());
     let ng = set.n_generators();
-    // Columns that still move a coordinate, and the rows that involve one:
-    // the other rows constrain only coefficients that move nothing any more
-    // (the decoupled points' own history), so they are dropped (a
-    // relaxation), and with them every ℓ∞ column left in no row.
-    let moves: Vec<bool> = (0..ng)
-        .map(|j| (0..n).any(|i| !zeroed[i] && g0[(i, j)] != 0.0))
-        .collect();
-    let rows: Vec<usize> = (0..a0.nrows())
-        .filter(|&r| (0..ng).any(|j| moves[j] && a0[(r, j)] != 0.0))
-        .collect();
-    let used = |j: usize| moves[j] || rows.iter().any(|&r| a0[(r, j)] != 0.0);
+    // Columns left zero in `G` and `A` move nothing and are constrained by
+    // nothing: dropped (an ℓ∞ coordinate alone, or a whole block).
+    let used = |j: usize| {
+        (0..n).any(|i| !zeroed[i] && g0[(i, j)] != 0.0)
+            || (0..a0.nrows()).any(|r| a0[(r, j)] != 0.0)
+    };
     let mut keep: Vec<usize> = Vec::with_capacity(ng);
     for (blk, range) in set.block_ranges() {
         if matches!(blk, Block::Linf(_)) {
             keep.extend(range.filter(|&j| used(j)));
         } else if range.clone().any(used) {
-            // A ball or cone is kept whole while any of its columns is used.
             keep.extend(range);
         }
     }
@@ -273,10 +264,9 @@ pub fn decouple_on(set: &Ccg, points: &[usize], threads: usize) -> Result<Ccg> {
     let g = Mat::from_fn(n, keep.len(), |i, j| {
         if zeroed[i] { 0.0 } else { g0[(i, keep[j])] }
     });
-    let a = Mat::from_fn(rows.len(), keep.len(), |r, j| a0[(rows[r], keep[j])]);
-    let b: Vec<f64> = rows.iter().map(|&r| set.b()[r]).collect();
+    let a = Mat::from_fn(a0.nrows(), keep.len(), |r, j| a0[(r, keep[j])]);
     let blocks = kept_blocks(set, &keep);
-    let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), &b, &blocks)?;
+    let projected = Ccg::new(g.as_ref(), &c, a.as_ref(), set.b(), &blocks)?;
     minkowski_sum_box_merged(&projected, &centre, &radius)
 }
 
@@ -597,18 +587,6 @@ mod tests {
         let one = decouple(&set, &[0, 2, 3]).unwrap();
         assert_eq!(decouple_on(&set, &[0, 2, 3], 2).unwrap(), one);
         assert_eq!(decouple_on(&set, &[0, 2, 3], 5).unwrap(), one);
-    }
-
-    /// Decoupling every point leaves a box: no row constrains anything that
-    /// still moves a coordinate.
-    #[test]
-    fn decoupling_every_point_leaves_a_box() {
-        let (set, members) = points_like(11, 20, 6);
-        let all = coupled_points(&set).unwrap();
-        let out = decouple(&set, &all).unwrap();
-        assert_eq!((out.n_constraints(), joint_generators(&out)), (0, 0));
-        assert_eq!(out.n_generators(), 8);
-        assert_members(&out, &members);
     }
 
     #[test]

@@ -312,9 +312,8 @@ impl Node {
     /// coupling window ([`crate::Reduction::window`]) the reduction of the
     /// coupled part once it holds twice the window's budget; a failed
     /// reduction, or one whose result cannot be shown non-empty, falls back
-    /// to the certified interval hull (of the coupled vehicles, with a
-    /// window), or, failing that, keeps the unreduced set. Returns whether
-    /// the set was reduced.
+    /// to the certified interval hull, or, failing that, keeps the
+    /// unreduced set. Returns whether the set was reduced.
     fn reduce(&mut self, k: u64, events: &mut Vec<NodeEvent>) -> bool {
         let order = self.set.order();
         let target = self.config.reduction_order();
@@ -354,21 +353,14 @@ impl Node {
         let r = match result {
             Ok(r) => Some(r),
             Err(e) => {
-                // A cruder sound step: the certified interval hull (of the
-                // coupled vehicles, with a window), or, failing that, the
-                // unreduced set.
+                // A cruder sound step: the certified interval hull (a box,
+                // no constraint left), or, failing that, the unreduced set.
                 events.push(NodeEvent::Fallback {
                     k,
                     operation: "reduction",
                     reason: e,
                 });
-                if self.config.coupling_window().is_some() {
-                    coupling::coupled_points(&self.set)
-                        .and_then(|all| coupling::decouple(&self.set, &all))
-                        .ok()
-                } else {
-                    hull_box(&self.set)
-                }
+                hull_box(&self.set)
             }
         };
         if let Some(r) = r {

@@ -86,6 +86,18 @@ fn the_coupled_part_does_not_grow_with_the_fleet() {
     assert!(joint > 72 && coupled == 12, "{joint}, {coupled}");
 }
 
+/// Every node's fleet set after `slots` slots of `setup`.
+fn fleet_sets_after(setup: SimSetup, slots: usize) -> Vec<ccg_core::Ccg> {
+    let mut fleet = SimFleet::new(setup).unwrap();
+    for _ in 0..slots {
+        fleet.step().unwrap();
+    }
+    fleet
+        .live_nodes(0)
+        .map(|(_, n)| n.fleet_set().clone())
+        .collect()
+}
+
 /// A window of N − 1 or more couples the whole fleet: the paper's observer.
 #[test]
 fn a_window_over_the_whole_fleet_is_the_full_observer() {
@@ -93,14 +105,7 @@ fn a_window_over_the_whole_fleet_is_the_full_observer() {
         let mut setup = SimSetup::auv_paper(Variant::Ccg, 4);
         setup.config = setup.config.clone().real_time();
         setup.config.reduction.window = window;
-        let mut fleet = SimFleet::new(setup).unwrap();
-        for _ in 0..12 {
-            fleet.step().unwrap();
-        }
-        fleet
-            .live_nodes(0)
-            .map(|(_, n)| n.fleet_set().clone())
-            .collect::<Vec<_>>()
+        fleet_sets_after(setup, 12)
     };
     assert_eq!(run(None), run(Some(3)));
 }
@@ -113,14 +118,7 @@ fn threads_change_no_windowed_set() {
     let run = |threads: usize| {
         let mut setup = windowed(7, Variant::Ccg, 8, 2);
         setup.config.reduction.threads = threads;
-        let mut fleet = SimFleet::new(setup).unwrap();
-        for _ in 0..20 {
-            fleet.step().unwrap();
-        }
-        fleet
-            .live_nodes(0)
-            .map(|(_, n)| n.fleet_set().clone())
-            .collect::<Vec<_>>()
+        fleet_sets_after(setup, 20)
     };
     assert_eq!(run(1), run(2));
 }
